@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(stewart_calib VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------
+# Options
+# ---------------------------------------------------------------------------
+option(STEWART_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(STEWART_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(STEWART_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(STEWART_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+include(cmake/StewartWarnings.cmake)
+
+# ---------------------------------------------------------------------------
+# Dependencies (Debian packages; see scripts/deps/apt.txt)
+# ---------------------------------------------------------------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# ---------------------------------------------------------------------------
+# Project
+# ---------------------------------------------------------------------------
+add_subdirectory(kinematics)
+add_subdirectory(tools)
+
+if(STEWART_BUILD_TESTS)
+  enable_testing()
+  find_package(Catch2 2.13 REQUIRED)
+  include(Catch)
+  add_subdirectory(tests)
+endif()
+
+if(STEWART_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,17 @@
+# Warning and sanitizer flags shared by every target of the project.
+# stewart_target_defaults(<target>) applies them; third-party headers come in
+# through imported targets and are therefore treated as system headers.
+add_library(stewart_build_flags INTERFACE)
+target_compile_options(stewart_build_flags INTERFACE -Wall -Wextra -Wpedantic)
+if(STEWART_WERROR)
+  target_compile_options(stewart_build_flags INTERFACE -Werror)
+endif()
+if(STEWART_SANITIZE)
+  target_compile_options(stewart_build_flags INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(stewart_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+function(stewart_target_defaults target)
+  target_link_libraries(${target} PRIVATE stewart_build_flags)
+endfunction()

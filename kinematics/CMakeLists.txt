@@ -1,0 +1,22 @@
+# kinematics/: Eigen (and yaml-cpp for the loaders) only — no vision, LCM or threads.
+add_library(stewart_kinematics STATIC
+  accuracy.cpp
+  atomic_file.cpp
+  dataset.cpp
+  forward_kinematics.cpp
+  geometry.cpp
+  geometry_yaml.cpp
+  identification.cpp
+  inverse_kinematics.cpp
+  jacobians.cpp
+  least_squares.cpp
+  pose.cpp
+  pose_set.cpp
+  schedule_io.cpp
+  simulation.cpp
+  workspace.cpp
+  yaml_util.cpp
+)
+target_include_directories(stewart_kinematics PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stewart_kinematics PUBLIC Eigen3::Eigen yaml-cpp)
+stewart_target_defaults(stewart_kinematics)

@@ -1,0 +1,102 @@
+#include "kinematics/yaml_util.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace stewart::yaml {
+
+Ctx Ctx::child(const std::string& k) const {
+  Ctx c{file, key.empty() ? k : key + "." + k, YAML::Node()};
+  if (!node.IsMap()) fail("expected a mapping with key '" + k + "'");
+  const YAML::Node n = node[k];
+  if (!n.IsDefined() || n.IsNull()) {
+    Ctx where = *this;
+    where.key = c.key;
+    where.fail("missing required key");
+  }
+  c.node = n;
+  return c;
+}
+
+Ctx Ctx::at(std::size_t i) const {
+  return Ctx{file, key + "[" + std::to_string(i) + "]", node[i]};
+}
+
+int Ctx::line() const {
+  const YAML::Mark m = node.Mark();
+  return m.line >= 0 ? m.line + 1 : 0;
+}
+
+void Ctx::fail(const std::string& what) const {
+  std::ostringstream os;
+  os << file << ":";
+  if (line() > 0) os << line() << ":";
+  os << " " << (key.empty() ? "(top level)" : key) << ": " << what;
+  throw ConfigError(os.str());
+}
+
+double Ctx::number() const {
+  if (!node.IsScalar()) fail("expected a number");
+  double v = 0;
+  try {
+    v = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail("expected a number, got '" + node.Scalar() + "'");
+  }
+  if (!std::isfinite(v)) fail("value must be finite, got '" + node.Scalar() + "'");
+  return v;
+}
+
+std::string Ctx::string() const {
+  if (!node.IsScalar()) fail("expected a string");
+  return node.Scalar();
+}
+
+std::vector<double> Ctx::numbers(std::size_t expected) const {
+  if (!node.IsSequence()) fail("expected a list of numbers");
+  if (expected && node.size() != expected)
+    fail("expected " + std::to_string(expected) + " numbers, got " + std::to_string(node.size()));
+  std::vector<double> v;
+  for (std::size_t i = 0; i < node.size(); ++i) v.push_back(at(i).number());
+  return v;
+}
+
+Vec3 Ctx::vec3() const {
+  const auto v = numbers(3);
+  return Vec3(v[0], v[1], v[2]);
+}
+
+namespace {
+Ctx parse(const std::string& text, const std::string& name) {
+  try {
+    return Ctx{name, "", YAML::Load(text)};
+  } catch (const YAML::ParserException& e) {
+    std::ostringstream os;
+    os << name << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": YAML syntax error: " << e.msg;
+    throw ConfigError(os.str());
+  }
+}
+}  // namespace
+
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file (does it exist and is it readable?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Ctx loadFile(const std::string& path) {
+  Ctx c = parse(readTextFile(path), path);
+  if (!c.node.IsMap()) c.fail("expected a YAML mapping at the top level");
+  return c;
+}
+
+Ctx loadString(const std::string& text, const std::string& name) {
+  Ctx c = parse(text, name);
+  if (!c.node.IsMap()) c.fail("expected a YAML mapping at the top level");
+  return c;
+}
+
+}  // namespace stewart::yaml

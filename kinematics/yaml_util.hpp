@@ -1,0 +1,42 @@
+// Small helpers for reading YAML configuration with precise error messages
+// (file:line:key). Shared by every loader of the project.
+#pragma once
+
+#include "kinematics/config_error.hpp"
+#include "kinematics/types.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+namespace stewart::yaml {
+
+/// A node together with where it came from, for error messages.
+struct Ctx {
+  std::string file;
+  std::string key;  ///< dotted path, e.g. "limits.stroke_mm"
+  YAML::Node node;
+
+  Ctx child(const std::string& k) const;
+  Ctx at(std::size_t i) const;
+  bool has(const std::string& k) const { return node.IsMap() && node[k].IsDefined() && !node[k].IsNull(); }
+  int line() const;  ///< 1-based; 0 when unknown
+  [[noreturn]] void fail(const std::string& what) const;
+
+  double number() const;
+  std::string string() const;
+  Vec3 vec3() const;
+  std::vector<double> numbers(std::size_t expected = 0) const;
+  double numberOr(const std::string& k, double fallback) const { return has(k) ? child(k).number() : fallback; }
+};
+
+/// Whole file as text; throws ConfigError when it cannot be read.
+std::string readTextFile(const std::string& path);
+
+/// Parses a file; syntax errors become ConfigError with file:line:column.
+Ctx loadFile(const std::string& path);
+/// Parses text (for tests); `name` stands in for the file name.
+Ctx loadString(const std::string& text, const std::string& name);
+
+}  // namespace stewart::yaml
