@@ -34,8 +34,14 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # ---------------------------------------------------------------------------
 # Project
 # ---------------------------------------------------------------------------
-add_subdirectory(kinematics)
-add_subdirectory(tools)
+# Folders in dependency order (DESIGN.md): kinematics <- vision <- daemon, sim, tools;
+# lcmtypes <- daemon, sim. A folder joins the build once it has a CMakeLists.txt.
+set(STEWART_VENV "${PROJECT_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (scripts/setup)")
+foreach(dir kinematics vision lcmtypes daemon sim tools)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
 
 if(STEWART_BUILD_TESTS)
   enable_testing()

@@ -71,7 +71,8 @@ FkResult forwardKinematics(const Geometry& g, const LegVector& q, const Pose& se
       r.reason = os.str();
       return r;
     }
-    // Linearise: J_Sr·[Δt/r_a; Δθ] = −f  (Eq. 9 with the left side only).
+    // Linearise: J_S·Δx = −f; in the dimensionless form of Eq. 9 (left side)
+    // J_Sr·[Δt/r_a; Δθ] = −f/r_a.
     jacobianSr(ws.legs, eulerRateToOmega(x.angles), r_a, ws.J);
     ws.lu.compute(ws.J);
     r.rcond = ws.lu.rcond();
@@ -84,7 +85,7 @@ FkResult forwardKinematics(const Geometry& g, const LegVector& q, const Pose& se
       r.reason = os.str();
       return r;
     }
-    const Vec6 y = ws.lu.solve(-ws.f);
+    const Vec6 y = ws.lu.solve(-ws.f / r_a);
     if (!y.allFinite() || y.norm() * r_a > opt.max_step) {
       r.status = FkStatus::Diverged;
       r.reason = "Newton step is not finite or too large: the leg lengths are probably not reachable";

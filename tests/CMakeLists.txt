@@ -1,1 +1,22 @@
+# Catch2 2.13 tests, registered one TEST_CASE per ctest test via catch_discover_tests.
+# stewart_add_test(<name> LABELS <labels> SOURCES <files> LIBS <libs>)
+add_library(stewart_catch_main STATIC catch_main.cpp)
+target_link_libraries(stewart_catch_main PUBLIC Catch2::Catch2)
 
+function(stewart_add_test name)
+  cmake_parse_arguments(T "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE stewart_catch_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  stewart_target_defaults(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${T_LABELS}"
+                       WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endfunction()
+
+foreach(dir kinematics vision daemon sim tools integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,1 +1,31 @@
-int main(){}
+// `stewart`: the command line over kinematics/ (and later vision/).
+#include "common.hpp"
+
+#include "kinematics/config_error.hpp"
+
+#include <iostream>
+
+int main(int argc, char** argv) {
+  CLI::App app{"stewart: Stewart platform kinematics and calibration tools (stewart-calib)"};
+  app.require_subcommand(1);
+  stewart::cli::registerIk(app);
+  stewart::cli::registerFk(app);
+  stewart::cli::registerSchedule(app);
+  stewart::cli::registerIdentify(app);
+  stewart::cli::registerSimulate(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const stewart::cli::Exit& e) {
+    if (!e.message.empty()) std::cerr << "stewart: error: " << e.message << "\n";
+    return e.code;
+  } catch (const stewart::ConfigError& e) {
+    std::cerr << "stewart: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "stewart: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

@@ -7,7 +7,8 @@
 #   platform joints A_i on a circle of radius r_a = 200 mm, in pairs 20 deg apart centred at 60/180/300 deg,
 #                   35 mm below the platform's top surface ({A} lies on that surface);
 #   home            520 mm above the base plate, level; S_i = leg length at home, so q = 0 at home.
-#   actuators       +/-100 mm stroke; spherical joints with 45 deg cones; legs 50 mm in diameter.
+#   actuators       +/-150 mm stroke; legs 50 mm in diameter; spherical joints with 35 deg cones, mounted
+#                   along each leg's home direction (joint_axes below).
 name: reference
 base_joints_mm:
   - [295.442326, -52.094453, 40.000000]
@@ -28,7 +29,23 @@ home:
   t_mm: [0, 0, 520]
   angles_deg: [0, 0, 0]
 limits:
-  stroke_mm: [-100, 100]
-  base_joint_cone_deg: 45
-  platform_joint_cone_deg: 45
+  stroke_mm: [-150, 150]
+  base_joint_cone_deg: 35
+  platform_joint_cone_deg: 35
   leg_diameter_mm: 50
+# The joints are mounted along the legs' home direction, so the cone angles count from there.
+joint_axes:
+  base:
+    - [-0.343454, -0.208097, 0.915825]
+    - [-0.343454, 0.208097, 0.915825]
+    - [0.351944, -0.193392, 0.915825]
+    - [-0.008490, -0.401489, 0.915825]
+    - [-0.008490, 0.401489, 0.915825]
+    - [0.351944, 0.193392, 0.915825]
+  platform:
+    - [0.343454, 0.208097, -0.915825]
+    - [0.343454, -0.208097, -0.915825]
+    - [-0.351944, 0.193392, -0.915825]
+    - [0.008490, 0.401489, -0.915825]
+    - [0.008490, -0.401489, -0.915825]
+    - [-0.351944, -0.193392, -0.915825]

@@ -1,0 +1,53 @@
+// Shared pieces of the `stewart` command line: platform loading, pose
+// parsing, JSON conversion and output files.
+#pragma once
+
+#include "kinematics/accuracy.hpp"
+#include "kinematics/geometry.hpp"
+#include "kinematics/identification.hpp"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace stewart::cli {
+
+/// Thrown by a subcommand to end the program with a message and exit code
+/// (1: the computation failed, 2: bad input or configuration).
+struct Exit {
+  int code;
+  std::string message;
+};
+
+/// config/ of the source tree (STEWART_CONFIG_DIR overrides).
+std::string configDir();
+std::string defaultPlatformPath();
+
+/// Adds --platform FILE (default: the reference platform).
+CLI::Option* addPlatformOption(CLI::App& app, std::string& path);
+
+/// Loads a geometry; configuration errors become Exit{2}.
+Geometry loadPlatform(const std::string& path);
+
+/// [x, y, z (mm), α, β, γ (deg)] → Pose; rejects non-finite values (Exit{2}).
+Pose poseFromCli(const std::vector<double>& v, const char* what);
+
+nlohmann::json toJson(const Pose& p);               ///< {t_mm: [...], angles_deg: [...]}
+nlohmann::json toJson(const ErrorStats& s);
+nlohmann::json paramsToJson(const Vec42& z);        ///< {"B1.x": …, …} in Eq. 11 order
+nlohmann::json historyToJson(const IdentificationSummary& s);
+nlohmann::json toJson(const IdentificationSummary& s);
+
+/// Writes atomically or throws Exit{1} naming the file.
+void writeOutput(const std::string& path, const std::string& content);
+
+/// Registration of the subcommands (one file each).
+void registerIk(CLI::App& app);
+void registerFk(CLI::App& app);
+void registerSchedule(CLI::App& app);
+void registerIdentify(CLI::App& app);
+void registerSimulate(CLI::App& app);
+
+}  // namespace stewart::cli
