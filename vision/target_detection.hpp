@@ -1,0 +1,37 @@
+// The detection of one target in one image: the type every target family
+// (ring-coded targets of [V1], AprilTag 36h11) delivers and everything
+// downstream (triangulation, clusters, the daemon) consumes.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace stewart::vision {
+
+enum class TargetFamily : std::uint8_t {
+  RingCodeSchneider = 0,  ///< circular coded target, DE19733466A1 bit order
+  RingCodeCctDecode = 1,  ///< circular coded target, CCTDecode bit order
+  AprilTag36h11 = 2,
+};
+
+struct TargetDetection {
+  int id = -1;                 ///< target ID in its family's numbering (>= 1 for ring codes)
+  std::uint32_t code = 0;      ///< raw code as decoded (smallest rotation for ring codes)
+  TargetFamily family = TargetFamily::RingCodeSchneider;
+  /// Sub-pixel centre, OpenCV convention (x right, y down, integer
+  /// coordinates at pixel centres).
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  /// Covariance of the centre (px²).
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
+  /// 0 … 1, higher is better (ellipse-fit and decoding margins).
+  double quality = 0;
+  /// Imaged dot: ellipse semi-axes (px) and the major axis' angle (rad,
+  /// from image x toward image y).
+  double semi_major = 0, semi_minor = 0, angle = 0;
+};
+
+using Detections = std::vector<TargetDetection>;
+
+}  // namespace stewart::vision
