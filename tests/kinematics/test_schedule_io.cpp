@@ -1,0 +1,32 @@
+#include "kinematics/config_error.hpp"
+#include "kinematics/schedule_io.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace stewart;
+
+TEST_CASE("schedule YAML round trip") {
+  Schedule s;
+  s.platform = "reference";
+  s.calibration.push_back(Pose{Vec3(1, 2, 520), Vec3(0.1, -0.2, 0.05)});
+  s.calibration.push_back(Pose{Vec3(-1, 2, 510), Vec3(0, 0, 0)});
+  s.validation.push_back(Pose{Vec3(3, 3, 500), Vec3(0.01, 0, 0)});
+  const Schedule b = parseSchedule(scheduleToYaml(s), "s.yaml");
+  CHECK(b.platform == "reference");
+  REQUIRE(b.calibration.size() == 2);
+  REQUIRE(b.validation.size() == 1);
+  CHECK((b.calibration[0].angles - s.calibration[0].angles).norm() < 1e-11);
+  CHECK(scheduleToCsv(s).find("2,validation,3,3,500") != std::string::npos);
+}
+
+TEST_CASE("schedule errors are precise") {
+  try {
+    parseSchedule("platform: x\ncalibration_poses:\n  - [1, 2, 3, 4, 5, 6]\n  - [1, 2, 3]\n", "s.yaml");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    CHECK(m.find("s.yaml:4") != std::string::npos);
+    CHECK(m.find("calibration_poses[1]") != std::string::npos);
+  }
+  CHECK_THROWS_AS(parseSchedule("platform: x\n", "s.yaml"), ConfigError);
+}
