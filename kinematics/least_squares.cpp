@@ -12,7 +12,7 @@ void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, doubl
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
   const Eigen::VectorXd qtb = (qr.householderQ().transpose() * b).head(n);
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::BDCSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   out.singular_values = svd.singularValues();
   out.V = svd.matrixV();
   const double smax = out.singular_values.size() ? out.singular_values[0] : 0.0;
@@ -34,7 +34,7 @@ void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, doubl
 double conditionNumber(const Eigen::MatrixXd& A) {
   Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
   const Eigen::MatrixXd R = qr.matrixQR().topRows(A.cols()).triangularView<Eigen::Upper>();
-  const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
+  const Eigen::VectorXd s = Eigen::BDCSVD<Eigen::MatrixXd>(R).singularValues();
   return s[s.size() - 1] > 0 ? s[0] / s[s.size() - 1] : std::numeric_limits<double>::infinity();
 }
 
