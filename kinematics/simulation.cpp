@@ -84,6 +84,9 @@ SimulationReport simulateIdentification(const Geometry& nominal, const Simulatio
     after.push_back(poseError(measured, model.pose));
     oracle.push_back(poseError(measured, actual.pose));
   }
+  rep.validation_before = before;
+  rep.validation_after = after;
+  rep.validation_oracle = oracle;
   rep.validation.before = errorStats(before);
   rep.validation.after = errorStats(after);
   rep.oracle = errorStats(oracle);

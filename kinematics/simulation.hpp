@@ -39,6 +39,8 @@ struct SimulationReport {
   double condition_number_dimensional = 0;    ///< same problem in mm / rad
   AccuracyTable validation;                ///< before / after on the held-out poses
   ErrorStats oracle;                       ///< the true geometry on the same poses
+  /// Per validation pose: errors of the nominal, identified and true model (Fig. 5).
+  std::vector<PoseError> validation_before, validation_after, validation_oracle;
   int validation_fk_failures = 0;
   std::string failure;                     ///< non-empty when the simulation could not run
 

@@ -29,6 +29,7 @@ nlohmann::json simulationJson(const SimulationReport& r) {
       {"r_a_mm", r.summary.r_a},
       {"true_params", paramsToJson(r.true_delta)},
       {"identified_params", paramsToJson(r.summary.delta_zeta)},
+      {"parameter_order", parameterOrder()},
       {"validation",
        {{"n", v.after.n},
         {"fk_failures", r.validation_fk_failures},
@@ -47,6 +48,18 @@ nlohmann::json simulationJson(const SimulationReport& r) {
         {"improvement_position_pct", v.improvement_mean_position_pct()},
         {"improvement_orientation_pct", v.improvement_mean_orientation_pct()}}}};
   if (r.summary.has_std_dev) j["std_dev_mm"] = paramsToJson(r.summary.std_dev);
+  nlohmann::json per = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.validation_after.size(); ++k)
+    per.push_back({{"before_mm", r.validation_before[k].dP},
+                   {"after_mm", r.validation_after[k].dP},
+                   {"oracle_mm", r.validation_oracle[k].dP},
+                   {"before_deg", rad2deg(r.validation_before[k].dPhi)},
+                   {"after_deg", rad2deg(r.validation_after[k].dPhi)},
+                   {"oracle_deg", rad2deg(r.validation_oracle[k].dPhi)}});
+  j["validation_poses"] = per;
+  nlohmann::json poses = nlohmann::json::array();
+  for (const Pose& p : r.pose_set.poses) poses.push_back(toJson(p));
+  j["measurement_poses"] = poses;
   return j;
 }
 

@@ -54,6 +54,12 @@ nlohmann::json paramsToJson(const Vec42& z) {
   return j;
 }
 
+nlohmann::json parameterOrder() {
+  nlohmann::json j = nlohmann::json::array();
+  for (int k = 0; k < kParams; ++k) j.push_back(parameterName(k));
+  return j;
+}
+
 nlohmann::json historyToJson(const IdentificationSummary& s) {
   nlohmann::json h = nlohmann::json::array();
   for (const auto& r : s.history)
@@ -79,6 +85,7 @@ nlohmann::json toJson(const IdentificationSummary& s) {
                    {"condition_number", s.condition_number},
                    {"residual_history", historyToJson(s)},
                    {"identified_params", paramsToJson(s.delta_zeta)},
+                   {"parameter_order", parameterOrder()},
                    {"excluded", s.excluded}};
   if (s.has_std_dev) j["std_dev_mm"] = paramsToJson(s.std_dev);
   std::vector<double> sv(s.singular_values.data(), s.singular_values.data() + s.singular_values.size());

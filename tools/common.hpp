@@ -37,6 +37,7 @@ Pose poseFromCli(const std::vector<double>& v, const char* what);
 nlohmann::json toJson(const Pose& p);               ///< {t_mm: [...], angles_deg: [...]}
 nlohmann::json toJson(const ErrorStats& s);
 nlohmann::json paramsToJson(const Vec42& z);        ///< {"B1.x": …, …} in Eq. 11 order
+nlohmann::json parameterOrder();                   ///< names in Eq. 11 order (JSON objects sort keys)
 nlohmann::json historyToJson(const IdentificationSummary& s);
 nlohmann::json toJson(const IdentificationSummary& s);
 
