@@ -45,18 +45,14 @@ std::string formatTable4(const AccuracyTable& t) {
   os << std::fixed;
   os << "Table 4 — pose errors before and after calibration (" << t.after.n << " poses)\n";
   os << "                      before        after   improvement\n";
-  os << std::setprecision(4);
-  os << "  max  dP  (mm)  " << std::setw(10) << t.before.max_mm << "   " << std::setw(10) << t.after.max_mm << "   "
-     << std::setprecision(3) << std::setw(8) << t.improvement_max_position_pct() << " %\n";
-  os << std::setprecision(4);
-  os << "  mean dP  (mm)  " << std::setw(10) << t.before.mean_mm << "   " << std::setw(10) << t.after.mean_mm << "   "
-     << std::setprecision(3) << std::setw(8) << t.improvement_mean_position_pct() << " %\n";
-  os << std::setprecision(4);
-  os << "  max  dPhi (deg)" << std::setw(10) << t.before.max_deg << "   " << std::setw(10) << t.after.max_deg << "   "
-     << std::setprecision(3) << std::setw(8) << t.improvement_max_orientation_pct() << " %\n";
-  os << std::setprecision(4);
-  os << "  mean dPhi (deg)" << std::setw(10) << t.before.mean_deg << "   " << std::setw(10) << t.after.mean_deg << "   "
-     << std::setprecision(3) << std::setw(8) << t.improvement_mean_orientation_pct() << " %\n";
+  auto row = [&](const char* label, double before, double after, double pct) {
+    os << "  " << label << std::setprecision(4) << std::setw(10) << before << "   " << std::setw(10) << after << "   "
+       << std::setprecision(3) << std::setw(8) << pct << " %\n";
+  };
+  row("max  dP  (mm)  ", t.before.max_mm, t.after.max_mm, t.improvement_max_position_pct());
+  row("mean dP  (mm)  ", t.before.mean_mm, t.after.mean_mm, t.improvement_mean_position_pct());
+  row("max  dPhi (deg)", t.before.max_deg, t.after.max_deg, t.improvement_max_orientation_pct());
+  row("mean dPhi (deg)", t.before.mean_deg, t.after.mean_deg, t.improvement_mean_orientation_pct());
   return os.str();
 }
 
