@@ -11,6 +11,7 @@ add_library(stewart_kinematics STATIC
   jacobians.cpp
   least_squares.cpp
   pose.cpp
+  pose_average.cpp
   pose_set.cpp
   schedule_io.cpp
   simulation.cpp

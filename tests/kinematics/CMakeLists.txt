@@ -8,6 +8,7 @@ stewart_add_test(test_kinematics LABELS unit
     test_identification.cpp
     test_jacobians.cpp
     test_pose.cpp
+    test_pose_average.cpp
     test_pose_set.cpp
     test_schedule_io.cpp
     test_workspace.cpp

@@ -1,0 +1,81 @@
+#include "kinematics/pose_average.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart {
+
+namespace {
+double median(std::vector<double> v) {
+  const std::size_t n = v.size();
+  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
+  double m = v[n / 2];
+  if (n % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n / 2));
+  return m;
+}
+}  // namespace
+
+PoseAverage averagePoses(const std::vector<Pose>& poses, const std::vector<Mat6>* covs,
+                         const PoseAverageOptions& opt) {
+  PoseAverage r;
+  const std::size_t n = poses.size();
+  if (covs && covs->size() != n) {
+    r.reason = "frame covariances do not match the number of poses";
+    return r;
+  }
+  if (static_cast<int>(n) < opt.min_used) {
+    r.reason = "only " + std::to_string(n) + " measurements, at least " + std::to_string(opt.min_used) + " needed";
+    return r;
+  }
+  for (const Pose& p : poses)
+    if (!p.allFinite()) {
+      r.reason = "a measurement contains NaN or inf";
+      return r;
+    }
+  const Pose& ref = poses.front();
+  std::vector<Vec6> d(n);
+  for (std::size_t k = 0; k < n; ++k) d[k] = poseDifference(poses[k], ref);
+  Vec6 med, limit;
+  for (int c = 0; c < 6; ++c) {
+    std::vector<double> col(n);
+    for (std::size_t k = 0; k < n; ++k) col[k] = d[k][c];
+    med[c] = median(col);
+    for (double& x : col) x = std::abs(x - med[c]);
+    const double robust_sigma = 1.4826 * median(col);
+    const double floor = c < 3 ? opt.min_spread_mm : opt.min_spread_rad;
+    limit[c] = robust_sigma > floor ? opt.reject_sigma * robust_sigma : std::numeric_limits<double>::infinity();
+  }
+  std::vector<std::size_t> keep;
+  for (std::size_t k = 0; k < n; ++k) {
+    bool good = true;
+    for (int c = 0; c < 6; ++c) good = good && std::abs(d[k][c] - med[c]) <= limit[c];
+    if (good) keep.push_back(k);
+  }
+  r.used = static_cast<int>(keep.size());
+  r.rejected = static_cast<int>(n - keep.size());
+  if (r.used < opt.min_used) {
+    r.reason = "only " + std::to_string(r.used) + " of " + std::to_string(n) +
+               " measurements agree with each other (the rest are outliers); at least " +
+               std::to_string(opt.min_used) + " needed";
+    return r;
+  }
+  Vec6 mean = Vec6::Zero();
+  for (std::size_t k : keep) mean += d[k];
+  mean /= r.used;
+  for (std::size_t k : keep) r.scatter += (d[k] - mean) * (d[k] - mean).transpose();
+  r.scatter /= std::max(1, r.used - 1);
+  r.mean.t = ref.t + mean.head<3>();
+  for (int c = 0; c < 3; ++c) r.mean.angles[c] = wrapAngle(ref.angles[c] + mean[3 + c]);
+  r.covariance = r.scatter / r.used;
+  if (covs) {
+    Mat6 avg = Mat6::Zero();
+    for (std::size_t k : keep) avg += (*covs)[k];
+    avg /= r.used;
+    const Mat6 from_frames = avg / r.used;
+    if (from_frames.trace() > r.covariance.trace()) r.covariance = from_frames;
+  }
+  r.ok = true;
+  return r;
+}
+
+}  // namespace stewart
