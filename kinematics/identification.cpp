@@ -224,6 +224,23 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
   return identify(nominal, samples, opt, ws);
 }
 
+std::string formatTable3(const IdentificationSummary& s, const Vec42* truth) {
+  std::ostringstream os;
+  os << "Table 3 — identified geometric parameter errors (mm)" << (truth ? ", next to the true ones" : "") << "\n";
+  os << "  param    identified";
+  if (s.has_std_dev) os << "    std.dev";
+  if (truth) os << "        true    ident-true";
+  os << "\n" << std::fixed;
+  for (int k = 0; k < kParams; ++k) {
+    os << "  " << std::left << std::setw(6) << parameterName(k) << std::right << std::setprecision(4) << std::setw(12)
+       << s.delta_zeta[k];
+    if (s.has_std_dev) os << std::setw(11) << s.std_dev[k];
+    if (truth) os << std::setw(12) << (*truth)[k] << std::setw(13) << s.delta_zeta[k] - (*truth)[k];
+    os << "\n";
+  }
+  return os.str();
+}
+
 std::string IdentificationSummary::BriefReport() const {
   std::ostringstream os;
   os << (converged ? "CONVERGED" : "NOT CONVERGED") << " after " << iterations << " iteration(s): "

@@ -102,6 +102,10 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
 IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample>& samples,
                                const IdentificationOptions& opt = {});
 
+/// Table 3 of the paper: identified parameter errors (mm) per leg, with the
+/// true ones and the difference when `truth` is given (simulation).
+std::string formatTable3(const IdentificationSummary& s, const Vec42* truth = nullptr);
+
 /// Stacked error model (Eq. 13) of a pose set at scale r_a (r_a = 1 gives the
 /// dimensional model in mm / rad). Poses whose J_Sr is singular give zero rows.
 Eigen::MatrixXd stackedErrorModel(const Geometry& g, const std::vector<Pose>& poses, double r_a);

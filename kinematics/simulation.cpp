@@ -109,6 +109,7 @@ std::string SimulationReport::text() const {
   os << "max |identified - true| parameter error    : " << max_abs_param_error_mm
      << " mm   (paper: 1.820e-11 at worst)\n\n";
   os << summary.FullReport() << "\n";
+  os << formatTable3(summary, &true_delta) << "\n";
   os << "Validation on " << validation.after.n << " held-out workspace poses (" << validation_fk_failures
      << " FK failures):\n";
   os << formatTable4(validation);

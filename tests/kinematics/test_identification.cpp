@@ -117,6 +117,9 @@ TEST_CASE("identification refuses too few poses, rank deficiency and bad samples
   CHECK(s.excluded.size() == 2);
   CHECK((s.delta_zeta - r.true_delta).cwiseAbs().maxCoeff() < 1e-9);
   CHECK(s.FullReport().find("Eq. 14") != std::string::npos);
+  const std::string t3 = formatTable3(s, &r.true_delta);
+  CHECK(t3.find("S6") != std::string::npos);
+  CHECK(t3.find("ident-true") != std::string::npos);
 }
 
 TEST_CASE("covariance weighting uses the samples' covariances") {
