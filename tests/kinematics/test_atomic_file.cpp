@@ -18,7 +18,7 @@ std::string slurp(const std::string& p) {
 }
 }  // namespace
 
-TEST_CASE("atomic write replaces the file; a failed write leaves the old one intact") {
+TEST_CASE("atomic write replaces the file, a failed write leaves the old one intact") {
   char dir[] = "/tmp/stewart-atomic-XXXXXX";
   REQUIRE(mkdtemp(dir));
   const std::string path = std::string(dir) + "/out.txt";

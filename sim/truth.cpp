@@ -1,0 +1,88 @@
+#include "sim/truth.hpp"
+
+#include "kinematics/accuracy.hpp"
+#include "kinematics/atomic_file.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/yaml_util.hpp"
+
+#include <random>
+#include <sstream>
+
+namespace stewart::sim {
+
+ErrorStats beforeCalibrationError(const Geometry& nominal, const Geometry& truth, const PoseSetSpec& box, int n,
+                                  std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<PoseError> e;
+  FkWorkspace ws;
+  for (const Pose& X : randomWorkspacePoses(nominal, box, n, rng)) {
+    const FkResult r = forwardKinematics(truth, inverseKinematics(nominal, X).q, X, ws);
+    if (r.ok()) e.push_back(poseError(r.pose, X));
+  }
+  return errorStats(e);
+}
+
+Truth drawTruth(const Geometry& nominal, const TruthOptions& opt, ErrorStats* before) {
+  std::mt19937_64 rng(opt.seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Vec42 unit;
+  for (int k = 0; k < kParams; ++k) unit[k] = u(rng);
+  Truth t;
+  double scale = opt.error_mm > 0 ? opt.error_mm : 1.0;
+  if (opt.error_mm <= 0) {
+    // The pose error is first-order linear in δζ: two rescalings hit the target.
+    for (int it = 0; it < 3; ++it) {
+      const ErrorStats s = beforeCalibrationError(nominal, nominal.perturbed(unit * scale), opt.workspace,
+                                                  opt.evaluation_poses, opt.seed + 1);
+      if (s.mean_mm <= 0) break;
+      scale *= opt.target_mean_position_mm / s.mean_mm;
+    }
+  }
+  t.delta_zeta = unit * scale;
+  t.geometry = nominal.perturbed(t.delta_zeta);
+  t.geometry.name = nominal.name + "-truth";
+  if (before)
+    *before = beforeCalibrationError(nominal, t.geometry, opt.workspace, opt.evaluation_poses, opt.seed + 1);
+  return t;
+}
+
+std::string truthToYaml(const Truth& t) {
+  std::ostringstream os;
+  os << geometryToYaml(t.geometry, {{"source", "stewart-sim truth (nominal + delta_zeta)"}});
+  os.precision(17);
+  os << "truth:\n  delta_zeta_mm: [";
+  for (int k = 0; k < kParams; ++k) os << (k ? ", " : "") << t.delta_zeta[k];
+  os << "]\n  actuator_scale: [";
+  for (int i = 0; i < kLegs; ++i) os << (i ? ", " : "") << t.effects.actuator_scale[i];
+  os << "]\n  backlash_mm: " << t.effects.backlash_mm << "\n";
+  return os.str();
+}
+
+std::string saveTruth(const std::string& path, const Truth& t) { return writeFileAtomically(path, truthToYaml(t)); }
+
+Truth loadTruth(const std::string& path, const Geometry& nominal) {
+  Truth t;
+  t.geometry = loadGeometry(path);
+  t.delta_zeta = t.geometry.parameters() - nominal.parameters();
+  const yaml::Ctx top = yaml::loadFile(path);
+  if (top.has("truth")) {
+    const yaml::Ctx tr = top.child("truth");
+    if (tr.has("actuator_scale")) {
+      const yaml::Ctx c = tr.child("actuator_scale");
+      const auto v = c.numbers(kLegs);
+      for (int i = 0; i < kLegs; ++i) {
+        if (!(v[i] > 0.5 && v[i] < 1.5)) c.at(i).fail("actuator scale must be near 1 (0.5 … 1.5)");
+        t.effects.actuator_scale[i] = v[i];
+      }
+    }
+    if (tr.has("backlash_mm")) {
+      const yaml::Ctx c = tr.child("backlash_mm");
+      if (!(c.number() >= 0 && c.number() < 10)) c.fail("backlash must be in [0, 10) mm");
+      t.effects.backlash_mm = c.number();
+    }
+  }
+  return t;
+}
+
+}  // namespace stewart::sim
