@@ -35,13 +35,20 @@ PoseAverage averagePoses(const std::vector<Pose>& poses, const std::vector<Mat6>
   const Pose& ref = poses.front();
   std::vector<Vec6> d(n);
   for (std::size_t k = 0; k < n; ++k) d[k] = poseDifference(poses[k], ref);
+  // Expected per-frame σ from the frames' own covariances (if given): a floor
+  // under the MAD estimate, which is itself noisy for small K.
+  Vec6 frame_sigma = Vec6::Zero();
+  if (covs) {
+    for (const Mat6& C : *covs) frame_sigma += C.diagonal().cwiseMax(0.0);
+    frame_sigma = (frame_sigma / static_cast<double>(n)).cwiseSqrt();
+  }
   Vec6 med, limit;
   for (int c = 0; c < 6; ++c) {
     std::vector<double> col(n);
     for (std::size_t k = 0; k < n; ++k) col[k] = d[k][c];
     med[c] = median(col);
     for (double& x : col) x = std::abs(x - med[c]);
-    const double robust_sigma = 1.4826 * median(col);
+    const double robust_sigma = std::max(1.4826 * median(col), frame_sigma[c]);
     const double floor = c < 3 ? opt.min_spread_mm : opt.min_spread_rad;
     limit[c] = robust_sigma > floor ? opt.reject_sigma * robust_sigma : std::numeric_limits<double>::infinity();
   }

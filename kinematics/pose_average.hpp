@@ -14,7 +14,8 @@ namespace stewart {
 
 struct PoseAverageOptions {
   /// Reject a measurement when any component lies further than this many
-  /// robust standard deviations (1.4826·MAD) from the component's median.
+  /// robust standard deviations from the component's median; the robust σ is
+  /// 1.4826·MAD, but never below the frames' own σ when covariances are given.
   double reject_sigma = 3.5;
   /// Spread below which a component is not used for rejection (mm, rad): a
   /// perfectly repeatable component would otherwise reject everything.

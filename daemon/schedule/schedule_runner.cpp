@@ -1,0 +1,280 @@
+#include "daemon/schedule/schedule_runner.hpp"
+
+#include "kinematics/inverse_kinematics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace stewart::daemon {
+
+namespace {
+std::string secs(std::int64_t us) {
+  std::ostringstream os;
+  os << us / 1e6 << " s";
+  return os.str();
+}
+}  // namespace
+
+const char* toString(ScheduleState s) {
+  switch (s) {
+    case ScheduleState::Idle: return "IDLE";
+    case ScheduleState::Request: return "REQUEST";
+    case ScheduleState::Moving: return "MOVING";
+    case ScheduleState::Settling: return "SETTLING";
+    case ScheduleState::Capturing: return "CAPTURING";
+    case ScheduleState::Identifying: return "IDENTIFYING";
+    case ScheduleState::Done: return "DONE";
+    case ScheduleState::Fault: return "FAULT";
+    case ScheduleState::Aborted: return "ABORTED";
+  }
+  return "?";
+}
+
+// --- Window ------------------------------------------------------------------
+
+void ScheduleRunner::Window::push(std::int64_t t, const Vec6& v) {
+  buf_[head_] = {t, v};
+  head_ = (head_ + 1) % buf_.size();
+  n_ = std::min(n_ + 1, buf_.size());
+}
+
+int ScheduleRunner::Window::spread(std::int64_t since, Vec6& out) const {
+  // Standard deviation per component over the samples with t ≥ since.
+  Vec6 sum = Vec6::Zero(), sq = Vec6::Zero();
+  int count = 0;
+  const Vec6 ref = n_ ? buf_[(head_ + buf_.size() - 1) % buf_.size()].v : Vec6::Zero();
+  for (std::size_t k = 0; k < n_; ++k) {
+    const Timed& s = buf_[(head_ + buf_.size() - 1 - k) % buf_.size()];
+    if (s.t < since) break;
+    const Vec6 d = s.v - ref;  // about the newest sample, for precision
+    sum += d;
+    sq += d.cwiseAbs2();
+    ++count;
+  }
+  if (count < 2) {
+    out.setZero();
+    return count;
+  }
+  const Vec6 mean = sum / count;
+  out = ((sq / count - mean.cwiseAbs2()).cwiseMax(0.0) * (double(count) / (count - 1))).cwiseSqrt();
+  return count;
+}
+
+bool ScheduleRunner::Window::coversSince(std::int64_t since) const {
+  if (n_ == 0) return false;
+  const Timed& oldest = buf_[(head_ + buf_.size() - n_) % buf_.size()];
+  return oldest.t <= since;
+}
+
+// --- Runner --------------------------------------------------------------------
+
+ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
+                               ScheduleOptions opt)
+    : geometry_(current), sink_(sink), opt_(opt), legs_(8192), poses_(1024) {
+  const int total = static_cast<int>(schedule.calibration.size() + schedule.validation.size());
+  auto add = [&](const Pose& p, bool validation) {
+    PoseTarget t;
+    t.index = static_cast<int>(targets_.size());
+    t.total = total;
+    t.validation = validation;
+    t.pose = p;
+    t.q_expected = inverseKinematics(current, p).q;
+    targets_.push_back(t);
+  };
+  for (const Pose& p : schedule.calibration) add(p, false);
+  for (const Pose& p : schedule.validation) add(p, true);
+  capture_poses_.reserve(opt_.capture_frames);
+  capture_covs_.reserve(opt_.capture_frames);
+  samples_.reserve(targets_.size());
+}
+
+int ScheduleRunner::capturedCalibration() const {
+  return static_cast<int>(std::count_if(samples_.begin(), samples_.end(), [](const auto& s) { return !s.validation; }));
+}
+
+void ScheduleRunner::enter(ScheduleState s, std::int64_t now, const std::string& msg) {
+  state_ = s;
+  entered_ = now;
+  const bool has_pose = index_ < total() && s != ScheduleState::Idle && s != ScheduleState::Identifying &&
+                        s != ScheduleState::Done && s != ScheduleState::Fault && s != ScheduleState::Aborted;
+  sink_.stateChanged(s, has_pose ? &targets_[index_] : nullptr, msg);
+}
+
+void ScheduleRunner::start(std::int64_t now) {
+  if (state_ != ScheduleState::Idle) return;
+  if (targets_.empty()) {
+    enter(ScheduleState::Fault, now, "the schedule has no poses");
+    return;
+  }
+  index_ = 0;
+  samples_.clear();
+  skipped_.clear();
+  requestCurrent(now);
+}
+
+void ScheduleRunner::abort(std::int64_t now, const std::string& why) {
+  if (state_ == ScheduleState::Idle || state_ == ScheduleState::Done || state_ == ScheduleState::Aborted) return;
+  enter(ScheduleState::Aborted, now, why);
+}
+
+void ScheduleRunner::reset(std::int64_t now) {
+  if (state_ == ScheduleState::Identifying) return;  // the identification thread owns the samples until it reports
+  index_ = 0;
+  samples_.clear();
+  skipped_.clear();
+  enter(ScheduleState::Idle, now, "reset");
+}
+
+void ScheduleRunner::skip(std::int64_t now) {
+  if (state_ == ScheduleState::Request || state_ == ScheduleState::Moving || state_ == ScheduleState::Settling ||
+      state_ == ScheduleState::Capturing)
+    skipCurrent(now, "skipped by command");
+}
+
+void ScheduleRunner::identifyNow(std::int64_t now) {
+  if (state_ == ScheduleState::Identifying) return;
+  if (capturedCalibration() < opt_.min_poses) {
+    sink_.stateChanged(state_, nullptr,
+                       "identify now refused: " + std::to_string(capturedCalibration()) + " calibration poses captured, " +
+                           std::to_string(opt_.min_poses) + " needed");
+    return;
+  }
+  enter(ScheduleState::Identifying, now, "identification requested with " + std::to_string(capturedCalibration()) +
+                                              " calibration poses");
+  sink_.startIdentification(samples_);
+}
+
+void ScheduleRunner::identificationFinished(std::int64_t now, bool ok, const std::string& message) {
+  if (state_ != ScheduleState::Identifying) return;
+  enter(ok ? ScheduleState::Done : ScheduleState::Fault, now, message);
+}
+
+void ScheduleRunner::requestCurrent(std::int64_t now) {
+  enter(ScheduleState::Request, now, "pose " + std::to_string(index_ + 1) + " of " + std::to_string(total()));
+  sink_.requestPose(targets_[index_]);
+  enter(ScheduleState::Moving, now, "moving to pose " + std::to_string(index_ + 1));
+}
+
+void ScheduleRunner::skipCurrent(std::int64_t now, const std::string& reason) {
+  std::ostringstream os;
+  os << "pose " << index_ + 1 << (targets_[index_].validation ? " (validation)" : "") << ": " << reason;
+  skipped_.push_back(os.str());
+  sink_.poseSkipped(targets_[index_], reason);
+  next(now);
+}
+
+void ScheduleRunner::next(std::int64_t now) {
+  ++index_;
+  if (index_ < total()) {
+    requestCurrent(now);
+    return;
+  }
+  const int n = capturedCalibration();
+  if (n < opt_.min_poses) {
+    enter(ScheduleState::Fault, now,
+          "schedule finished with " + std::to_string(n) + " calibration poses captured; at least " +
+              std::to_string(opt_.min_poses) + " are needed for identification (" +
+              std::to_string(skipped_.size()) + " skipped)");
+    return;
+  }
+  enter(ScheduleState::Identifying, now, "schedule complete: " + std::to_string(n) + " calibration and " +
+                                             std::to_string(samples_.size() - n) + " validation poses captured");
+  sink_.startIdentification(samples_);
+}
+
+void ScheduleRunner::onLegs(std::int64_t utime, const LegVector& q) {
+  if (!q.allFinite()) return;
+  last_q_ = q;
+  have_legs_ = true;
+  legs_.push(utime, q);
+  if (state_ == ScheduleState::Moving) {
+    const double worst = (q - targets_[index_].q_expected).cwiseAbs().maxCoeff();
+    if (worst <= opt_.leg_tolerance_mm) {
+      legs_.clear();
+      poses_.clear();
+      legs_.push(utime, q);
+      enter(ScheduleState::Settling, utime, "arrived at pose " + std::to_string(index_ + 1) + ", settling");
+    }
+  } else if (state_ == ScheduleState::Settling) {
+    checkSettled(utime);
+  } else if (state_ == ScheduleState::Capturing) {
+    capture_q_sum_ += q;
+    ++capture_q_n_;
+  }
+}
+
+void ScheduleRunner::checkSettled(std::int64_t now) {
+  const std::int64_t since = now - opt_.steady_us;
+  if (now - entered_ < opt_.steady_us || !legs_.coversSince(since)) return;
+  Vec6 dq, dp;
+  legs_.spread(since, dq);
+  if (dq.maxCoeff() > opt_.leg_steady_mm) return;
+  if ((last_q_ - targets_[index_].q_expected).cwiseAbs().maxCoeff() > opt_.leg_tolerance_mm) return;
+  if (poses_.spread(since, dp) < 2) return;  // need measured poses over the window too
+  if (dp.head<3>().maxCoeff() > opt_.pose_steady_mm || dp.tail<3>().maxCoeff() > opt_.pose_steady_rad) return;
+  capture_poses_.clear();
+  capture_covs_.clear();
+  capture_q_sum_.setZero();
+  capture_q_n_ = 0;
+  last_invalid_.clear();
+  enter(ScheduleState::Capturing, now, "settled at pose " + std::to_string(index_ + 1) + ", capturing " +
+                                           std::to_string(opt_.capture_frames) + " frames");
+}
+
+void ScheduleRunner::onPose(std::int64_t utime, const Pose& pose, const Mat6& cov, bool valid,
+                            const std::string& reason) {
+  if (!valid || !pose.allFinite()) {
+    if (state_ == ScheduleState::Capturing) last_invalid_ = reason.empty() ? "invalid pose" : reason;
+    return;
+  }
+  poses_.push(utime, pose.vector());
+  if (state_ == ScheduleState::Settling) {
+    checkSettled(utime);
+  } else if (state_ == ScheduleState::Capturing) {
+    capture_poses_.push_back(pose);
+    capture_covs_.push_back(cov);
+    if (static_cast<int>(capture_poses_.size()) >= opt_.capture_frames) finishCapture(utime);
+  }
+}
+
+void ScheduleRunner::finishCapture(std::int64_t now) {
+  CapturedSample s;
+  s.index = index_;
+  s.validation = targets_[index_].validation;
+  s.utime = now;
+  s.q = capture_q_n_ ? LegVector(capture_q_sum_ / capture_q_n_) : last_q_;
+  s.pose = averagePoses(capture_poses_, &capture_covs_, opt_.averaging);
+  if (!s.pose.ok) {
+    skipCurrent(now, "capture rejected: " + s.pose.reason);
+    return;
+  }
+  samples_.push_back(s);
+  sink_.sampleCaptured(samples_.back());
+  next(now);
+}
+
+void ScheduleRunner::tick(std::int64_t now) {
+  const std::int64_t dt = now - entered_;
+  if (state_ == ScheduleState::Moving && dt > opt_.move_timeout_us) {
+    std::ostringstream os;
+    os << "not reached within " << secs(opt_.move_timeout_us);
+    if (have_legs_) {
+      Eigen::Index i = 0;
+      const double worst = (last_q_ - targets_[index_].q_expected).cwiseAbs().maxCoeff(&i);
+      os << " (leg " << i + 1 << " is " << worst << " mm from the expected reading)";
+    } else {
+      os << " (no leg readings received)";
+    }
+    skipCurrent(now, os.str());
+  } else if (state_ == ScheduleState::Settling && dt > opt_.settle_timeout_us) {
+    skipCurrent(now, "did not settle within " + secs(opt_.settle_timeout_us) +
+                         " (legs or measured pose not steady, or no valid pose measured)");
+  } else if (state_ == ScheduleState::Capturing && dt > opt_.capture_timeout_us) {
+    skipCurrent(now, "not measured: " + std::to_string(capture_poses_.size()) + " of " +
+                         std::to_string(opt_.capture_frames) + " valid frames in " + secs(opt_.capture_timeout_us) +
+                         (last_invalid_.empty() ? "" : " (last: " + last_invalid_ + ")"));
+  }
+}
+
+}  // namespace stewart::daemon

@@ -1,0 +1,141 @@
+// The schedule state machine of stewart-calibd ([D2], active mode), as pure
+// logic: inputs are leg readings, measured poses, commands and the clock
+// (µs; the messages' utime in replay), outputs go to a ScheduleSink. No LCM,
+// no threads, no allocation per message after construction.
+//
+//   IDLE --start--> REQUEST --(request sent)--> MOVING --(legs within tolerance of the request)-->
+//   SETTLING --(legs and measured pose steady for T)--> CAPTURING --(K valid frames averaged)-->
+//   REQUEST (next pose) … --(all poses)--> IDENTIFYING --(result)--> DONE | FAULT
+//   any --abort--> ABORTED;  ABORTED/DONE/FAULT --reset--> IDLE
+// A pose that is not reached, does not settle or is not measured within its
+// timeout is skipped with the reason; identification runs when at least
+// min_poses calibration poses were captured.
+#pragma once
+
+#include "kinematics/geometry.hpp"
+#include "kinematics/pose_average.hpp"
+#include "kinematics/schedule_io.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace stewart::daemon {
+
+enum class ScheduleState { Idle, Request, Moving, Settling, Capturing, Identifying, Done, Fault, Aborted };
+const char* toString(ScheduleState s);
+
+struct ScheduleOptions {
+  double leg_tolerance_mm = 1.0;     ///< arrived: every |q_i − q_expected,i| ≤ this
+  double leg_steady_mm = 0.005;      ///< steady: std. dev. of each leg over the window ≤ this
+  double pose_steady_mm = 0.03;      ///< steady: std. dev. of the measured position over the window ≤ this
+  double pose_steady_rad = 3e-4;     ///< steady: std. dev. of the measured angles over the window ≤ this
+  std::int64_t steady_us = 500000;   ///< T: the steadiness window
+  int capture_frames = 10;           ///< K: frames averaged into one sample
+  std::int64_t move_timeout_us = 30000000;
+  std::int64_t settle_timeout_us = 10000000;
+  std::int64_t capture_timeout_us = 10000000;
+  int min_poses = 7;                 ///< calibration poses needed for identification (§2)
+  PoseAverageOptions averaging;
+};
+
+/// One pose of the schedule as requested.
+struct PoseTarget {
+  int index = 0;           ///< 0-based over calibration then validation poses
+  int total = 0;
+  bool validation = false;
+  Pose pose;
+  LegVector q_expected = LegVector::Zero();  ///< IK with the current parameters
+};
+
+/// One captured sample: the legs and the averaged measured pose at a dwell.
+struct CapturedSample {
+  int index = 0;
+  bool validation = false;
+  std::int64_t utime = 0;   ///< end of the capture
+  LegVector q = LegVector::Zero();  ///< mean leg readings during the capture
+  PoseAverage pose;
+};
+
+class ScheduleSink {
+ public:
+  virtual ~ScheduleSink() = default;
+  virtual void requestPose(const PoseTarget& target) = 0;
+  virtual void stateChanged(ScheduleState state, const PoseTarget* current, const std::string& message) = 0;
+  virtual void sampleCaptured(const CapturedSample& sample) = 0;
+  virtual void poseSkipped(const PoseTarget& target, const std::string& reason) = 0;
+  /// Start identification (on a background thread); report back with identificationFinished().
+  virtual void startIdentification(const std::vector<CapturedSample>& samples) = 0;
+};
+
+class ScheduleRunner {
+ public:
+  ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink, ScheduleOptions opt = {});
+
+  // Commands.
+  void start(std::int64_t now);
+  void abort(std::int64_t now, const std::string& why = "abort command");
+  void reset(std::int64_t now);
+  void skip(std::int64_t now);
+  void identifyNow(std::int64_t now);
+  void identificationFinished(std::int64_t now, bool ok, const std::string& message);
+
+  // Data.
+  void onLegs(std::int64_t utime, const LegVector& q);
+  void onPose(std::int64_t utime, const Pose& pose, const Mat6& covariance, bool valid, const std::string& reason = {});
+  /// Timeouts; call at least a few times per second.
+  void tick(std::int64_t now);
+
+  ScheduleState state() const { return state_; }
+  int index() const { return index_; }
+  int total() const { return static_cast<int>(targets_.size()); }
+  const std::vector<CapturedSample>& samples() const { return samples_; }
+  int capturedCalibration() const;
+  const std::vector<std::string>& skipped() const { return skipped_; }
+
+ private:
+  struct Timed {
+    std::int64_t t;
+    Vec6 v;
+  };
+  /// Fixed-capacity ring of timed 6-vectors (legs or poses).
+  class Window {
+   public:
+    explicit Window(std::size_t cap) : buf_(cap) {}
+    void push(std::int64_t t, const Vec6& v);
+    void clear() { n_ = 0; }
+    /// Standard deviation per component over samples with t ≥ since; count returned.
+    int spread(std::int64_t since, Vec6& out) const;
+    bool coversSince(std::int64_t since) const;  ///< has a sample at or before `since`
+   private:
+    std::vector<Timed> buf_;
+    std::size_t head_ = 0, n_ = 0;
+  };
+
+  void enter(ScheduleState s, std::int64_t now, const std::string& msg);
+  void requestCurrent(std::int64_t now);
+  void skipCurrent(std::int64_t now, const std::string& reason);
+  void next(std::int64_t now);
+  void finishCapture(std::int64_t now);
+  void checkSettled(std::int64_t now);
+
+  const Geometry& geometry_;
+  ScheduleSink& sink_;
+  ScheduleOptions opt_;
+  std::vector<PoseTarget> targets_;
+  ScheduleState state_ = ScheduleState::Idle;
+  int index_ = 0;
+  std::int64_t entered_ = 0;
+  LegVector last_q_ = LegVector::Zero();
+  bool have_legs_ = false;
+  Window legs_, poses_;
+  std::vector<Pose> capture_poses_;
+  std::vector<Mat6> capture_covs_;
+  LegVector capture_q_sum_ = LegVector::Zero();
+  int capture_q_n_ = 0;
+  std::string last_invalid_;
+  std::vector<CapturedSample> samples_;
+  std::vector<std::string> skipped_;
+};
+
+}  // namespace stewart::daemon

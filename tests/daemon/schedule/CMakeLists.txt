@@ -1,0 +1,1 @@
+stewart_add_test(test_schedule_runner LABELS unit SOURCES test_schedule_runner.cpp LIBS stewart_schedule stewart_sim)

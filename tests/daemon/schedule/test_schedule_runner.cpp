@@ -1,0 +1,183 @@
+// The schedule state machine driven by the simulated controller of sim/ and a
+// measured pose = true pose + noise at 20 Hz, in simulated time.
+#include "daemon/schedule/schedule_runner.hpp"
+
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/identification.hpp"
+#include "kinematics/pose_set.hpp"
+#include "sim/controller.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace stewart;
+using namespace stewart::daemon;
+
+namespace {
+
+Geometry reference() { return loadGeometry(std::string(STEWART_SOURCE_DIR) + "/config/platforms/reference.yaml"); }
+
+struct Recorder : ScheduleSink {
+  std::vector<PoseTarget> requests;
+  std::vector<ScheduleState> states;
+  std::vector<std::string> messages;
+  std::vector<CapturedSample> captured;
+  std::vector<std::string> skips;
+  std::vector<CapturedSample> identify_with;
+  int identify_calls = 0;
+  sim::SimulatedController* ctrl = nullptr;
+  void requestPose(const PoseTarget& t) override {
+    requests.push_back(t);
+    if (ctrl) ctrl->requestPose(t.pose);
+  }
+  void stateChanged(ScheduleState s, const PoseTarget*, const std::string& m) override {
+    states.push_back(s);
+    messages.push_back(m);
+  }
+  void sampleCaptured(const CapturedSample& s) override { captured.push_back(s); }
+  void poseSkipped(const PoseTarget&, const std::string& r) override { skips.push_back(r); }
+  void startIdentification(const std::vector<CapturedSample>& s) override {
+    identify_with = s;
+    ++identify_calls;
+  }
+};
+
+/// Runs simulated time: legs at 500 Hz, poses at 20 Hz (invalid when `blind`).
+void run(ScheduleRunner& r, sim::SimulatedController& c, std::int64_t& t, std::int64_t until, std::mt19937_64& rng,
+         bool blind = false) {
+  std::normal_distribution<double> n(0, 1);
+  for (; t < until; t += 2000) {
+    c.step(0.002);
+    r.onLegs(t, c.readings());
+    if (t % 50000 == 0) {
+      const FkResult real = c.truePose();
+      Pose m = real.pose;
+      for (int k = 0; k < 3; ++k) m.t[k] += 0.01 * n(rng);
+      for (int k = 0; k < 3; ++k) m.angles[k] += 5e-5 * n(rng);
+      Vec6 v;
+      v << Vec3::Constant(1e-4), Vec3::Constant(2.5e-9);
+      r.onPose(t, m, v.asDiagonal(), real.ok() && !blind, "fewer than 3 targets in cluster aa");
+    }
+    if (t % 100000 == 0) r.tick(t);
+    if (r.state() == ScheduleState::Identifying || r.state() == ScheduleState::Fault) return;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a whole schedule: request, move, settle, capture every pose, then identify") {
+  const Geometry g = reference();
+  sim::TruthOptions to;
+  to.error_mm = 1.0;
+  const sim::Truth truth = sim::drawTruth(g, to);
+  sim::SimulatedController ctrl(g, truth);
+  Recorder rec;
+  rec.ctrl = &ctrl;
+  Schedule s;
+  s.calibration = gridPoseSet(g, PoseSetSpec{}).poses;
+  s.calibration.resize(24);
+  PoseSetSpec box;
+  std::mt19937_64 rng(3);
+  s.validation = randomWorkspacePoses(g, box, 4, rng);
+  ScheduleRunner runner(g, s, rec);
+  std::int64_t t = 1'000'000;
+  runner.start(t);
+  REQUIRE(rec.requests.size() == 1);
+  CHECK(runner.state() == ScheduleState::Moving);
+  run(runner, ctrl, t, t + 3'000'000'000LL, rng);
+  INFO("skipped: " << (rec.skips.empty() ? "" : rec.skips.front()));
+  REQUIRE(runner.state() == ScheduleState::Identifying);
+  CHECK(rec.skips.empty());
+  CHECK(rec.requests.size() == 28);
+  CHECK(rec.captured.size() == 28);
+  CHECK(rec.identify_calls == 1);
+  CHECK(runner.capturedCalibration() == 24);
+  CHECK(rec.identify_with.back().validation);
+  // Each sample: legs at the request, pose averaged from 10 frames with a covariance.
+  for (const auto& c : rec.identify_with) {
+    CHECK(c.pose.used >= 8);
+    CHECK((c.q - rec.requests[c.index].q_expected).cwiseAbs().maxCoeff() < 0.01);
+    CHECK(c.pose.covariance(0, 0) > 0);
+  }
+  // The captured samples identify the truth down to the measurement noise.
+  std::vector<Sample> samples;
+  for (const auto& c : rec.identify_with)
+    if (!c.validation) {
+      Sample x;
+      x.q = c.q;
+      x.measured = c.pose.mean;
+      x.covariance = c.pose.covariance;
+      x.has_covariance = true;
+      samples.push_back(x);
+    }
+  IdentificationOptions io;
+  io.weight_by_covariance = true;
+  const IdentificationSummary sum = identify(g, samples, io);
+  CHECK(sum.converged);
+  CHECK(sum.history.back().mean_position_mm < 0.05 * sum.history.front().mean_position_mm);
+  runner.identificationFinished(t, true, "published");
+  CHECK(runner.state() == ScheduleState::Done);
+}
+
+TEST_CASE("unreachable and unmeasurable poses are skipped with their reason; too few poses is a fault") {
+  const Geometry g = reference();
+  sim::Truth truth;
+  truth.geometry = g;
+  sim::SimulatedController ctrl(g, truth);
+  Recorder rec;
+  rec.ctrl = &ctrl;
+  Schedule s;
+  s.calibration = {Pose{g.home.t + Vec3(0, 0, 400), Vec3::Zero()},  // the controller refuses it
+                   Pose{g.home.t + Vec3(10, 0, 0), Vec3::Zero()}};
+  ScheduleOptions o;
+  o.move_timeout_us = 5'000'000;
+  o.capture_timeout_us = 2'000'000;
+  o.settle_timeout_us = 2'000'000;
+  ScheduleRunner runner(g, s, rec, o);
+  std::mt19937_64 rng(1);
+  std::int64_t t = 0;
+  runner.start(t);
+  run(runner, ctrl, t, 10'000'000, rng);
+  REQUIRE(rec.skips.size() >= 1);
+  CHECK(rec.skips[0].find("not reached") != std::string::npos);
+  CHECK(rec.skips[0].find("leg") != std::string::npos);
+  // Second pose: reached and settled only if poses are measured; blind cameras → skipped.
+  run(runner, ctrl, t, 40'000'000, rng, true);
+  REQUIRE(rec.skips.size() == 2);
+  CHECK(rec.skips[1].find("settle") != std::string::npos);
+  CHECK(runner.state() == ScheduleState::Fault);
+  CHECK(rec.messages.back().find("at least 7") != std::string::npos);
+  CHECK(rec.identify_calls == 0);
+  runner.reset(t);
+  CHECK(runner.state() == ScheduleState::Idle);
+}
+
+TEST_CASE("abort, skip and identify-now commands") {
+  const Geometry g = reference();
+  sim::Truth truth;
+  truth.geometry = g;
+  sim::SimulatedController ctrl(g, truth);
+  Recorder rec;
+  rec.ctrl = &ctrl;
+  Schedule s;
+  s.calibration = gridPoseSet(g, PoseSetSpec{}).poses;
+  ScheduleRunner runner(g, s, rec);
+  std::mt19937_64 rng(2);
+  std::int64_t t = 0;
+  runner.start(t);
+  runner.skip(t);
+  CHECK(rec.skips.size() == 1);
+  CHECK(runner.index() == 1);
+  runner.identifyNow(t);  // nothing captured yet: refused with a message
+  CHECK(runner.state() == ScheduleState::Moving);
+  CHECK(rec.messages.back().find("refused") != std::string::npos);
+  run(runner, ctrl, t, 120'000'000, rng);  // capture a few poses (no identification yet)
+  REQUIRE(runner.capturedCalibration() >= 7);
+  runner.identifyNow(t);
+  CHECK(runner.state() == ScheduleState::Identifying);
+  runner.identificationFinished(t, false, "held-out error did not improve");
+  CHECK(runner.state() == ScheduleState::Fault);
+  runner.reset(t);
+  runner.start(t);
+  runner.abort(t);
+  CHECK(runner.state() == ScheduleState::Aborted);
+}
