@@ -1,0 +1,151 @@
+#include "daemon/calibration/calibration_job.hpp"
+
+#include "kinematics/forward_kinematics.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <iomanip>
+#include <sstream>
+
+namespace stewart::daemon {
+
+namespace {
+
+Sample toSample(const CapturedSample& c) {
+  Sample s;
+  s.q = c.q;
+  s.measured = c.pose.mean;
+  s.covariance = c.pose.covariance;
+  s.has_covariance = c.pose.covariance.allFinite() && c.pose.covariance.trace() > 0;
+  return s;
+}
+
+nlohmann::json params(const Vec42& z) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int k = 0; k < kParams; ++k) j[parameterName(k)] = z[k];
+  return j;
+}
+
+}  // namespace
+
+CalibrationResult runCalibration(const Geometry& nominal, const std::vector<CapturedSample>& captured,
+                                 const CalibrationOptions& opt) {
+  CalibrationResult r;
+  std::vector<Sample> cal, val;
+  bool schedule_has_validation = false;
+  for (const auto& c : captured) schedule_has_validation = schedule_has_validation || c.validation;
+  int k = 0;
+  for (const auto& c : captured) {
+    const bool held_out = schedule_has_validation ? c.validation
+                                                  : (opt.holdout_every > 0 && (k++ % opt.holdout_every) == opt.holdout_every - 1);
+    (held_out ? val : cal).push_back(toSample(c));
+  }
+  r.n_calibration = static_cast<int>(cal.size());
+  r.n_validation = static_cast<int>(val.size());
+  r.summary = identify(nominal, cal, opt.identification);
+  if (!r.summary.converged) {
+    r.reason = "identification did not converge: " + r.summary.termination;
+    return r;
+  }
+  if (val.empty()) {
+    // No held-out poses: judge on the calibration residuals (weaker; said so).
+    const auto& h = r.summary.history;
+    r.validation.before.mean_mm = h.front().mean_position_mm;
+    r.validation.before.max_mm = h.front().max_position_mm;
+    r.validation.before.mean_deg = h.front().mean_orientation_deg;
+    r.validation.before.max_deg = h.front().max_orientation_deg;
+    r.validation.after.mean_mm = h.back().mean_position_mm;
+    r.validation.after.max_mm = h.back().max_position_mm;
+    r.validation.after.mean_deg = h.back().mean_orientation_deg;
+    r.validation.after.max_deg = h.back().max_orientation_deg;
+    r.validation.before.n = r.validation.after.n = r.n_calibration;
+  } else {
+    FkWorkspace ws;
+    for (const Sample& s : val) {
+      const FkResult a = forwardKinematics(nominal, s.q, s.measured, ws);
+      const FkResult b = forwardKinematics(r.summary.identified, s.q, s.measured, ws);
+      if (!a.ok() || !b.ok()) {
+        ++r.validation_fk_failures;
+        continue;
+      }
+      r.before.push_back(poseError(s.measured, a.pose));
+      r.after.push_back(poseError(s.measured, b.pose));
+    }
+    r.validation.before = errorStats(r.before);
+    r.validation.after = errorStats(r.after);
+  }
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(4) << "mean position error " << r.validation.before.mean_mm << " -> "
+     << r.validation.after.mean_mm << " mm, orientation " << r.validation.before.mean_deg << " -> "
+     << r.validation.after.mean_deg << " deg on " << (val.empty() ? "the calibration poses (no held-out poses)" : std::to_string(r.validation.after.n) + " held-out poses");
+  if (r.validation.after.n == 0) {
+    r.reason = "no held-out pose could be evaluated (forward kinematics failed on all of them)";
+  } else if (!(r.validation.after.mean_mm < r.validation.before.mean_mm)) {
+    r.reason = "held-out error did not improve (" + os.str() + "); parameters not published";
+  } else {
+    r.accepted = true;
+    r.reason = os.str();
+  }
+  return r;
+}
+
+std::string CalibrationResult::reportJson(const std::string& calibration_id) const {
+  const AccuracyTable& v = validation;
+  nlohmann::json j{{"calibration_id", calibration_id},
+                   {"accepted", accepted},
+                   {"reason", reason},
+                   {"converged", summary.converged},
+                   {"termination", summary.termination},
+                   {"before_mean_mm", v.before.mean_mm},
+                   {"before_max_mm", v.before.max_mm},
+                   {"after_mean_mm", v.after.mean_mm},
+                   {"after_max_mm", v.after.max_mm},
+                   {"before_mean_deg", v.before.mean_deg},
+                   {"before_max_deg", v.before.max_deg},
+                   {"after_mean_deg", v.after.mean_deg},
+                   {"after_max_deg", v.after.max_deg},
+                   {"improvement_position_pct", v.improvement_mean_position_pct()},
+                   {"improvement_orientation_pct", v.improvement_mean_orientation_pct()},
+                   {"improvement_max_position_pct", v.improvement_max_position_pct()},
+                   {"improvement_max_orientation_pct", v.improvement_max_orientation_pct()},
+                   {"identified_params", params(summary.delta_zeta)},
+                   {"iterations", summary.iterations},
+                   {"condition_number", summary.condition_number},
+                   {"rank", summary.rank},
+                   {"r_a_mm", summary.r_a},
+                   {"n_poses", n_calibration},
+                   {"n_validation", n_validation},
+                   {"validation_fk_failures", validation_fk_failures},
+                   {"excluded", summary.excluded}};
+  if (summary.has_std_dev) j["std_dev_mm"] = params(summary.std_dev);
+  nlohmann::json order = nlohmann::json::array();
+  for (int k = 0; k < kParams; ++k) order.push_back(parameterName(k));
+  j["parameter_order"] = order;
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& h : summary.history)
+    hist.push_back({{"iteration", h.iteration}, {"residual_norm", h.residual_norm},
+                    {"mean_position_mm", h.mean_position_mm}, {"mean_orientation_deg", h.mean_orientation_deg}});
+  j["residual_history"] = hist;
+  return j.dump(2) + "\n";
+}
+
+std::string samplesCsv(const std::vector<CapturedSample>& samples) {
+  std::ostringstream os;
+  os << std::setprecision(12);
+  os << "index,set,utime,q1_mm,q2_mm,q3_mm,q4_mm,q5_mm,q6_mm,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg,"
+        "sigma_x_mm,sigma_y_mm,sigma_z_mm,sigma_alpha_deg,sigma_beta_deg,sigma_gamma_deg,frames_used,frames_rejected\n";
+  for (const auto& s : samples) {
+    os << s.index << "," << (s.validation ? "validation" : "calibration") << "," << s.utime;
+    for (int i = 0; i < kLegs; ++i) os << "," << s.q[i];
+    for (int c = 0; c < 3; ++c) os << "," << s.pose.mean.t[c];
+    for (int c = 0; c < 3; ++c) os << "," << rad2deg(s.pose.mean.angles[c]);
+    for (int c = 0; c < 6; ++c) {
+      const double sd = std::sqrt(std::max(0.0, s.pose.covariance(c, c)));
+      os << "," << (c < 3 ? sd : rad2deg(sd));
+    }
+    os << "," << s.pose.used << "," << s.pose.rejected << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace stewart::daemon

@@ -1,0 +1,52 @@
+// The sample journal of stewart-calibd ([D2]): every captured sample is
+// appended as one JSON line and fsync'ed before the schedule moves on, so a
+// restart (crash, power loss) resumes where it stopped and never loses a
+// captured sample. The first line identifies the session (schedule and
+// platform); a journal of another session is refused, not mixed.
+//
+//   {"journal": "stewart-calib samples", "version": 1, "session": "...", "platform": "...", "poses": 102}
+//   {"index": 0, "validation": false, "utime": ..., "q_mm": [...], "t_mm": [...], "angles_rad": [...],
+//    "covariance": [36 values], "used": 10, "rejected": 0}
+//
+// A torn last line (power cut mid-write) is ignored with a warning.
+#pragma once
+
+#include "daemon/schedule/schedule_runner.hpp"
+
+#include <string>
+#include <vector>
+
+namespace stewart::daemon {
+
+struct JournalHeader {
+  std::string session;   ///< e.g. the schedule file's content hash
+  std::string platform;  ///< geometry name
+  int poses = 0;         ///< schedule length
+};
+
+class Journal {
+ public:
+  /// Opens (creating when missing) the journal at `path` for `header`.
+  /// Existing samples of the same session are loaded into `loaded`.
+  /// Returns an empty string, or what went wrong (another session's journal,
+  /// unreadable file) — the caller refuses to start then.
+  std::string open(const std::string& path, const JournalHeader& header, std::vector<CapturedSample>& loaded,
+                   std::vector<std::string>& warnings);
+  /// Appends one sample and fsyncs; "" or the error (the sample is then kept
+  /// in memory by the caller and the error reported).
+  std::string append(const CapturedSample& s);
+  void close();
+  ~Journal() { close(); }
+
+  const std::string& path() const { return path_; }
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+};
+
+/// One journal line ⇄ sample (exposed for tests and replay tools).
+std::string sampleToJsonLine(const CapturedSample& s);
+bool sampleFromJsonLine(const std::string& line, CapturedSample& s, std::string& why);
+
+}  // namespace stewart::daemon

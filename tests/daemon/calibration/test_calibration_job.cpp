@@ -1,0 +1,101 @@
+#include "daemon/calibration/calibration_job.hpp"
+
+#include "kinematics/dataset.hpp"
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/pose_set.hpp"
+#include "sim/truth.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+using namespace stewart;
+using namespace stewart::daemon;
+
+namespace {
+
+Geometry reference() { return loadGeometry(std::string(STEWART_SOURCE_DIR) + "/config/platforms/reference.yaml"); }
+
+std::vector<CapturedSample> capture(const Geometry& g, const Geometry& truth, const std::vector<Pose>& poses,
+                                    bool validation, std::mt19937_64& rng, double sp = 0.01, double so = 5e-5) {
+  std::normal_distribution<double> n(0, 1);
+  std::vector<CapturedSample> out;
+  for (const Pose& X : poses) {
+    CapturedSample c;
+    c.index = static_cast<int>(out.size());
+    c.validation = validation;
+    c.q = inverseKinematics(g, X).q;
+    c.pose.mean = forwardKinematics(truth, c.q, X).pose;
+    for (int k = 0; k < 3; ++k) c.pose.mean.t[k] += sp * n(rng);
+    for (int k = 0; k < 3; ++k) c.pose.mean.angles[k] += so * n(rng);
+    Vec6 v;
+    v << Vec3::Constant(sp * sp), Vec3::Constant(so * so);
+    c.pose.covariance = v.asDiagonal();
+    c.pose.ok = true;
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("calibration job: identifies, validates on held-out poses, accepts, reports") {
+  const Geometry g = reference();
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  std::mt19937_64 rng(4);
+  auto samples = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  const auto val = capture(g, truth.geometry, randomWorkspacePoses(g, PoseSetSpec{}, 30, rng), true, rng);
+  samples.insert(samples.end(), val.begin(), val.end());
+  const CalibrationResult r = runCalibration(g, samples);
+  INFO(r.reason);
+  REQUIRE(r.accepted);
+  CHECK(r.n_calibration == 72);
+  CHECK(r.n_validation == 30);
+  CHECK(r.validation.before.mean_mm > 2.0);
+  CHECK(r.validation.after.mean_mm < 0.05);
+  const auto j = nlohmann::json::parse(r.reportJson("cal-1"));
+  for (const char* k : {"before_mean_mm", "before_max_mm", "after_mean_mm", "after_max_mm", "before_mean_deg",
+                        "before_max_deg", "after_mean_deg", "after_max_deg", "improvement_position_pct",
+                        "improvement_orientation_pct", "identified_params", "iterations", "condition_number",
+                        "n_poses"})
+    CHECK(j.contains(k));
+  CHECK(j["improvement_position_pct"].get<double>() > 90);
+  // samples.csv is a dataset `stewart identify` reads.
+  const Dataset d = parseDataset(samplesCsv(samples), "samples.csv");
+  CHECK(d.calibration.size() == 72);
+  CHECK(d.validation.size() == 30);
+  CHECK((d.validation[3].measured.t - samples[75].pose.mean.t).norm() < 1e-8);
+}
+
+TEST_CASE("calibration job gate: nothing accepted when the held-out error does not improve") {
+  const Geometry g = reference();
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  std::mt19937_64 rng(5);
+  auto samples = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  // Held-out poses from a *different* platform state (e.g. the rig was bumped): the
+  // identified model predicts them worse than the nominal one.
+  const Geometry other = g.perturbed(-truth.delta_zeta);
+  const auto val = capture(g, other, randomWorkspacePoses(g, PoseSetSpec{}, 20, rng), true, rng);
+  samples.insert(samples.end(), val.begin(), val.end());
+  const CalibrationResult r = runCalibration(g, samples);
+  CHECK_FALSE(r.accepted);
+  CHECK(r.reason.find("did not improve") != std::string::npos);
+}
+
+TEST_CASE("calibration job: too few poses is refused with the reason, and a hold-out share without validation poses") {
+  const Geometry g = reference();
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  std::mt19937_64 rng(6);
+  auto few = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  few.resize(5);
+  CalibrationResult r = runCalibration(g, few);
+  CHECK_FALSE(r.accepted);
+  CHECK(r.reason.find("at least 7") != std::string::npos);
+
+  auto all = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  CalibrationOptions o;
+  o.holdout_every = 6;
+  r = runCalibration(g, all, o);
+  CHECK(r.accepted);
+  CHECK(r.n_validation == 12);
+  CHECK(r.n_calibration == 60);
+}
