@@ -31,42 +31,6 @@ const char* toString(ScheduleState s) {
   return "?";
 }
 
-// --- Window ------------------------------------------------------------------
-
-void ScheduleRunner::Window::push(std::int64_t t, const Vec6& v) {
-  buf_[head_] = {t, v};
-  head_ = (head_ + 1) % buf_.size();
-  n_ = std::min(n_ + 1, buf_.size());
-}
-
-int ScheduleRunner::Window::spread(std::int64_t since, Vec6& out) const {
-  // Standard deviation per component over the samples with t ≥ since.
-  Vec6 sum = Vec6::Zero(), sq = Vec6::Zero();
-  int count = 0;
-  const Vec6 ref = n_ ? buf_[(head_ + buf_.size() - 1) % buf_.size()].v : Vec6::Zero();
-  for (std::size_t k = 0; k < n_; ++k) {
-    const Timed& s = buf_[(head_ + buf_.size() - 1 - k) % buf_.size()];
-    if (s.t < since) break;
-    const Vec6 d = s.v - ref;  // about the newest sample, for precision
-    sum += d;
-    sq += d.cwiseAbs2();
-    ++count;
-  }
-  if (count < 2) {
-    out.setZero();
-    return count;
-  }
-  const Vec6 mean = sum / count;
-  out = ((sq / count - mean.cwiseAbs2()).cwiseMax(0.0) * (double(count) / (count - 1))).cwiseSqrt();
-  return count;
-}
-
-bool ScheduleRunner::Window::coversSince(std::int64_t since) const {
-  if (n_ == 0) return false;
-  const Timed& oldest = buf_[(head_ + buf_.size() - n_) % buf_.size()];
-  return oldest.t <= since;
-}
-
 // --- Runner --------------------------------------------------------------------
 
 ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,

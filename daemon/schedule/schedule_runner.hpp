@@ -14,6 +14,7 @@
 
 #include "kinematics/geometry.hpp"
 #include "kinematics/pose_average.hpp"
+#include "daemon/schedule/steady_window.hpp"
 #include "kinematics/schedule_io.hpp"
 
 #include <cstdint>
@@ -94,24 +95,6 @@ class ScheduleRunner {
   const std::vector<std::string>& skipped() const { return skipped_; }
 
  private:
-  struct Timed {
-    std::int64_t t;
-    Vec6 v;
-  };
-  /// Fixed-capacity ring of timed 6-vectors (legs or poses).
-  class Window {
-   public:
-    explicit Window(std::size_t cap) : buf_(cap) {}
-    void push(std::int64_t t, const Vec6& v);
-    void clear() { n_ = 0; }
-    /// Standard deviation per component over samples with t ≥ since; count returned.
-    int spread(std::int64_t since, Vec6& out) const;
-    bool coversSince(std::int64_t since) const;  ///< has a sample at or before `since`
-   private:
-    std::vector<Timed> buf_;
-    std::size_t head_ = 0, n_ = 0;
-  };
-
   void enter(ScheduleState s, std::int64_t now, const std::string& msg);
   void requestCurrent(std::int64_t now);
   void skipCurrent(std::int64_t now, const std::string& reason);
@@ -128,7 +111,7 @@ class ScheduleRunner {
   std::int64_t entered_ = 0;
   LegVector last_q_ = LegVector::Zero();
   bool have_legs_ = false;
-  Window legs_, poses_;
+  SteadyWindow legs_, poses_;
   std::vector<Pose> capture_poses_;
   std::vector<Mat6> capture_covs_;
   LegVector capture_q_sum_ = LegVector::Zero();

@@ -1,5 +1,6 @@
 // The schedule state machine driven by the simulated controller of sim/ and a
 // measured pose = true pose + noise at 20 Hz, in simulated time.
+#include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
 
 #include "kinematics/geometry_yaml.hpp"
@@ -180,4 +181,45 @@ TEST_CASE("abort, skip and identify-now commands") {
   runner.start(t);
   runner.abort(t);
   CHECK(runner.state() == ScheduleState::Aborted);
+}
+
+
+TEST_CASE("passive mode: dwells of a controller moving on its own are captured and matched to the schedule") {
+  const Geometry g = reference();
+  sim::TruthOptions to;
+  to.error_mm = 1.0;
+  const sim::Truth truth = sim::drawTruth(g, to);
+  sim::SimulatedController ctrl(g, truth);
+  Recorder rec;  // no ctrl: the daemon does not command anything in passive mode
+  Schedule s;
+  s.calibration = gridPoseSet(g, PoseSetSpec{}).poses;
+  s.calibration.resize(10);
+  PassiveCapture passive(g, s, rec);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n(0, 1);
+  std::int64_t t = 0;
+  // The controller visits: an off-schedule pose, then every schedule pose (one twice), dwelling 3 s each.
+  std::vector<Pose> visits{Pose{g.home.t + Vec3(21, -13, 7), Vec3(0.02, 0, 0)}};
+  for (const Pose& p : s.calibration) visits.push_back(p);
+  visits.push_back(s.calibration[4]);
+  for (const Pose& p : visits) {
+    REQUIRE(ctrl.requestPose(p));
+    for (std::int64_t end = t + 8'000'000; t < end; t += 2000) {
+      ctrl.step(0.002);
+      passive.onLegs(t, ctrl.readings());
+      if (t % 50000 == 0) {
+        Pose m = ctrl.truePose().pose;
+        for (int k = 0; k < 3; ++k) m.t[k] += 0.01 * n(rng);
+        Vec6 v;
+        v << Vec3::Constant(1e-4), Vec3::Constant(2.5e-9);
+        passive.onPose(t, m, v.asDiagonal(), true);
+      }
+    }
+  }
+  CHECK(passive.samples().size() == 10);
+  CHECK(passive.unmatchedDwells() == 1);
+  CHECK(passive.duplicateDwells() == 1);
+  CHECK(passive.complete());
+  CHECK(rec.identify_calls == 1);
+  for (const auto& c : passive.samples()) CHECK((c.q - inverseKinematics(g, s.calibration[c.index]).q).cwiseAbs().maxCoeff() < 0.01);
 }

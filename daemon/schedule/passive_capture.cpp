@@ -1,0 +1,127 @@
+#include "daemon/schedule/passive_capture.hpp"
+
+#include "kinematics/inverse_kinematics.hpp"
+
+#include <sstream>
+
+namespace stewart::daemon {
+
+PassiveCapture::PassiveCapture(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
+                               PassiveOptions opt)
+    : geometry_(current), sink_(sink), opt_(opt), legs_(8192) {
+  const int total = static_cast<int>(schedule.calibration.size() + schedule.validation.size());
+  auto add = [&](const Pose& p, bool validation) {
+    PoseTarget t;
+    t.index = static_cast<int>(targets_.size());
+    t.total = total;
+    t.validation = validation;
+    t.pose = p;
+    t.q_expected = inverseKinematics(current, p).q;
+    targets_.push_back(t);
+  };
+  for (const Pose& p : schedule.calibration) add(p, false);
+  for (const Pose& p : schedule.validation) add(p, true);
+  have_.assign(targets_.size(), 0);
+  poses_.reserve(opt_.capture_frames);
+  covs_.reserve(opt_.capture_frames);
+}
+
+bool PassiveCapture::complete() const {
+  for (std::size_t k = 0; k < targets_.size(); ++k)
+    if (!targets_[k].validation && !have_[k]) return false;
+  return !targets_.empty();
+}
+
+void PassiveCapture::onLegs(std::int64_t t, const LegVector& q) {
+  if (!q.allFinite()) return;
+  legs_.push(t, q);
+  switch (phase_) {
+    case Phase::Watching: {
+      Vec6 sd;
+      if (!legs_.coversSince(t - opt_.steady_us) || legs_.spread(t - opt_.steady_us, sd) < 2) return;
+      if (sd.maxCoeff() > opt_.leg_steady_mm) return;
+      dwell_q_ = q;
+      q_sum_.setZero();
+      q_n_ = 0;
+      poses_.clear();
+      covs_.clear();
+      phase_ = Phase::Capturing;
+      sink_.stateChanged(ScheduleState::Capturing, nullptr, "passive: dwell detected, capturing");
+      break;
+    }
+    case Phase::Capturing:
+      if ((q - dwell_q_).cwiseAbs().maxCoeff() > opt_.motion_mm) {
+        phase_ = Phase::Watching;  // moved away before K frames: not a dwell after all
+        legs_.clear();
+        sink_.stateChanged(ScheduleState::Moving, nullptr, "passive: platform moved during the capture; dropped");
+        return;
+      }
+      q_sum_ += q;
+      ++q_n_;
+      break;
+    case Phase::Waiting:
+      if ((q - dwell_q_).cwiseAbs().maxCoeff() > opt_.motion_mm) {
+        phase_ = Phase::Watching;
+        legs_.clear();
+        sink_.stateChanged(ScheduleState::Moving, nullptr, "passive: platform moving");
+      }
+      break;
+  }
+}
+
+void PassiveCapture::onPose(std::int64_t t, const Pose& pose, const Mat6& cov, bool valid) {
+  if (phase_ != Phase::Capturing || !valid || !pose.allFinite()) return;
+  poses_.push_back(pose);
+  covs_.push_back(cov);
+  if (static_cast<int>(poses_.size()) >= opt_.capture_frames) finish(t);
+}
+
+void PassiveCapture::finish(std::int64_t now) {
+  phase_ = Phase::Waiting;
+  CapturedSample s;
+  s.utime = now;
+  s.q = q_n_ ? LegVector(q_sum_ / q_n_) : dwell_q_;
+  s.pose = averagePoses(poses_, &covs_, opt_.averaging);
+  if (!s.pose.ok) {
+    sink_.stateChanged(ScheduleState::Capturing, nullptr, "passive: capture rejected: " + s.pose.reason);
+    return;
+  }
+  // Where the legs say the platform is, by the current parameters; nearest schedule pose.
+  const FkResult fk = forwardKinematics(geometry_, s.q, s.pose.mean, fk_);
+  const Pose where = fk.ok() ? fk.pose : s.pose.mean;
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < targets_.size(); ++k) {
+    const Vec6 d = poseDifference(where, targets_[k].pose);
+    const double dp = d.head<3>().norm(), da = d.tail<3>().norm();
+    if (dp > opt_.match_position_mm || da > opt_.match_orientation_rad) continue;
+    const double score = dp / opt_.match_position_mm + da / opt_.match_orientation_rad;
+    if (score < best_d) {
+      best_d = score;
+      best = static_cast<int>(k);
+    }
+  }
+  if (best < 0) {
+    ++unmatched_;
+    sink_.stateChanged(ScheduleState::Capturing, nullptr, "passive: dwell matches no schedule pose; not used");
+    return;
+  }
+  if (have_[best]) {
+    ++duplicates_;
+    sink_.stateChanged(ScheduleState::Capturing, &targets_[best],
+                       "passive: pose " + std::to_string(best + 1) + " already captured; dwell not used");
+    return;
+  }
+  have_[best] = 1;
+  s.index = best;
+  s.validation = targets_[best].validation;
+  samples_.push_back(s);
+  sink_.sampleCaptured(samples_.back());
+  if (complete() && !identification_started_) {
+    identification_started_ = true;
+    sink_.stateChanged(ScheduleState::Identifying, nullptr, "passive: every calibration pose captured");
+    sink_.startIdentification(samples_);
+  }
+}
+
+}  // namespace stewart::daemon
