@@ -1,4 +1,6 @@
 #include "daemon/calibration/calibration_job.hpp"
+#include "daemon/calibration/session_files.hpp"
+#include "kinematics/yaml_util.hpp"
 
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"
@@ -6,10 +8,12 @@
 #include "sim/truth.hpp"
 
 #include <catch2/catch.hpp>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 using namespace stewart;
 using namespace stewart::daemon;
+using stewart::yaml::readTextFile;
 
 namespace {
 
@@ -98,4 +102,35 @@ TEST_CASE("calibration job: too few poses is refused with the reason, and a hold
   CHECK(r.accepted);
   CHECK(r.n_validation == 12);
   CHECK(r.n_calibration == 60);
+}
+
+TEST_CASE("session files: written atomically, geometry only when accepted") {
+  const Geometry g = reference();
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  std::mt19937_64 rng(7);
+  auto samples = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  const auto val = capture(g, truth.geometry, randomWorkspacePoses(g, PoseSetSpec{}, 10, rng), true, rng);
+  samples.insert(samples.end(), val.begin(), val.end());
+  char d[] = "/tmp/stewart-session-XXXXXX";
+  REQUIRE(::mkdtemp(d));
+  const std::string dir = std::string(d) + "/nested/session";
+  SessionFiles w;
+  const CalibrationResult ok = runCalibration(g, samples);
+  REQUIRE(ok.accepted);
+  REQUIRE(writeSessionFiles(dir, "cal-7", g, ok, samples, &w).empty());
+  const Geometry id = loadGeometry(w.geometry);
+  CHECK((id.parameters() - truth.geometry.parameters()).cwiseAbs().maxCoeff() < 1.0);
+  CHECK(parseDataset(readTextFile(w.samples_csv), "samples.csv").calibration.size() == 72);
+  CHECK(readTextFile(w.report_txt).find("ACCEPTED") != std::string::npos);
+
+  // A rejected result leaves the accepted geometry of an earlier run in place.
+  CalibrationResult bad = ok;
+  bad.accepted = false;
+  bad.reason = "held-out error did not improve";
+  bad.summary.identified = g.perturbed(Vec42::Constant(5.0));
+  SessionFiles w2;
+  REQUIRE(writeSessionFiles(dir, "cal-8", g, bad, samples, &w2).empty());
+  CHECK(w2.geometry.empty());
+  CHECK((loadGeometry(dir + "/geometry.yaml").parameters() - id.parameters()).norm() == 0.0);
+  CHECK(readTextFile(dir + "/report.txt").find("NOT ACCEPTED") != std::string::npos);
 }
