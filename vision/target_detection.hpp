@@ -14,6 +14,7 @@ enum class TargetFamily : std::uint8_t {
   RingCodeSchneider = 0,  ///< circular coded target, DE19733466A1 bit order
   RingCodeCctDecode = 1,  ///< circular coded target, CCTDecode bit order
   AprilTag36h11 = 2,
+  PlainDot = 3,           ///< uncoded circular dot (id −1 unless assigned by a tracker)
 };
 
 struct TargetDetection {

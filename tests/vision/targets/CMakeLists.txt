@@ -1,0 +1,3 @@
+# Tests of vision/targets/ ([V1]).
+stewart_add_test(test_targets_code LABELS unit SOURCES test_ring_code.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_accuracy LABELS slow SOURCES test_detector_accuracy.cpp LIBS stewart_vision)

@@ -1,0 +1,478 @@
+#include "vision/targets/detector.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace stewart::vision::targets {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+Eigen::Vector2d unit(double phi) { return {std::cos(phi), std::sin(phi)}; }
+
+// Mean grey level on a circle of normalised radius rho (n samples).
+double ringMean(const cv::Mat& g, const Ellipse& e, double rho, int n) {
+  const Eigen::Matrix2d A = e.A();
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = e.centre + rho * (A * unit(kTwoPi * (i + 0.5) / n));
+    s += sampleBilinear(g, p.x(), p.y());
+  }
+  return s / n;
+}
+
+// Half extents of the ellipse scaled by s.
+void halfExtent(const Ellipse& e, double s, double& hx, double& hy) {
+  const double c = std::cos(e.theta), sn = std::sin(e.theta);
+  hx = s * std::sqrt(e.a * e.a * c * c + e.b * e.b * sn * sn);
+  hy = s * std::sqrt(e.a * e.a * sn * sn + e.b * e.b * c * c);
+}
+
+// Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1], from the side
+// where sign·(v − level) > 0 (ρ below the crossing) to the other; the crossing
+// nearest to rho_expect. d is the image vector of the normalised unit direction.
+bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double rho0, double rho1,
+              double level, double sign, double rho_expect, double step_px, double& rho_out) {
+  const double len = d.norm();
+  if (!(len > 1e-9)) return false;
+  const double dr = step_px / len;
+  double prev_r = rho0;
+  double prev_s = sign * (sampleBilinear(g, c.x() + rho0 * d.x(), c.y() + rho0 * d.y()) - level);
+  bool found = false;
+  double best = 0;
+  for (double r = rho0 + dr; r <= rho1 + 1e-12; r += dr) {
+    const double s = sign * (sampleBilinear(g, c.x() + r * d.x(), c.y() + r * d.y()) - level);
+    if (prev_s > 0 && s <= 0) {
+      const double x = prev_r + (r - prev_r) * prev_s / (prev_s - s);
+      if (!found || std::abs(x - rho_expect) < std::abs(best - rho_expect)) best = x;
+      found = true;
+    }
+    prev_r = r;
+    prev_s = s;
+  }
+  rho_out = best;
+  return found;
+}
+
+// Centre (and scale) of edge points on a circle of the fixed ellipse shape A:
+// minimise Σ (|A⁻¹(p − e)| − s)² by Gauss–Newton. Returns false when ill-posed.
+bool fitFixedShape(const std::vector<Eigen::Vector2d>& pts, const Eigen::Matrix2d& A, Eigen::Vector2d& e, double& s,
+                   double& rms) {
+  if (pts.size() < 6) return false;
+  const Eigen::Matrix2d Ai = A.inverse();
+  for (int it = 0; it < 5; ++it) {
+    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+    for (const auto& p : pts) {
+      const Eigen::Vector2d q = Ai * (p - e);
+      const double nq = q.norm();
+      if (nq < 1e-9) return false;
+      const double r = nq - s;
+      Eigen::Vector3d J;
+      J.head<2>() = -(q / nq).transpose() * Ai;
+      J(2) = -1;
+      JtJ += J * J.transpose();
+      Jtr += J * r;
+    }
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(JtJ);
+    if (!lu.isInvertible()) return false;
+    // Reject nearly degenerate geometry (arcs of too small an angular extent).
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
+    if (es.eigenvalues()(0) < 1e-3 * es.eigenvalues()(2)) return false;
+    const Eigen::Vector3d dx = -lu.solve(Jtr);
+    e += dx.head<2>();
+    s += dx(2);
+  }
+  double ss = 0;
+  for (const auto& p : pts) {
+    const double r = (Ai * (p - e)).norm() - s;
+    ss += r * r;
+  }
+  // Residuals are in normalised units; convert with the mean axis length.
+  rms = std::sqrt(ss / static_cast<double>(pts.size())) * std::sqrt(std::abs(A.determinant()));
+  return true;
+}
+
+}  // namespace
+
+const char* toString(Polarity p) {
+  switch (p) {
+    case Polarity::Auto: return "auto";
+    case Polarity::Light: return "light";
+    case Polarity::Dark: return "dark";
+  }
+  return "?";
+}
+
+std::optional<Polarity> parsePolarity(const std::string& s) {
+  if (s == "auto") return Polarity::Auto;
+  if (s == "light") return Polarity::Light;
+  if (s == "dark") return Polarity::Dark;
+  return std::nullopt;
+}
+
+RingTargetDetector::RingTargetDetector(const DetectorOptions& options)
+    : options_(options), book_(options.bits, options.scheme) {
+  pts_.reserve(256);
+  profile_.reserve(512);
+  found_.reserve(256);
+  out_.reserve(256);
+}
+
+void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) {
+  const int dec = options_.decimation > 0
+                      ? std::min(options_.decimation, 2)
+                      : (grey.total() >= 1000000 && options_.min_dot_diameter_px >= 14 ? 2 : 1);
+  const cv::Mat* src = &grey;
+  if (dec == 2) {
+    cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
+    src = &small_;
+  }
+  const double dmin = options_.min_dot_diameter_px / dec, dmax = options_.max_dot_diameter_px / dec;
+  int win = static_cast<int>(std::lround(2.5 * dmax)) | 1;
+  win = std::clamp(win, 7, 255);
+  cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
+  if (polarity == Polarity::Light) {
+    cv::add(mean_, cv::Scalar(off), thresh_);
+    cv::compare(*src, thresh_, mask_, cv::CMP_GT);
+  } else {
+    cv::subtract(mean_, cv::Scalar(off), thresh_);
+    cv::compare(*src, thresh_, mask_, cv::CMP_LT);
+  }
+  const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
+  addComponents(*src, labels_, stats_, n, dec, dmin, dmax, polarity, true, cv::Point(0, 0));
+}
+
+// Filters the connected components of a threshold mask into dot candidates.
+// A ragged component small enough to be a dot merged with its code ring (blur
+// closes the gap) is also split once by Otsu's threshold within its bounding box.
+void RingTargetDetector::addComponents(const cv::Mat& src, const cv::Mat& labels, const cv::Mat& stats, int n, int dec,
+                                       double dmin, double dmax, Polarity polarity, bool allow_split,
+                                       cv::Point offset) {
+  for (int i = 1; i < n; ++i) {
+    const int* st = stats.ptr<int>(i);
+    const int x = st[cv::CC_STAT_LEFT], y = st[cv::CC_STAT_TOP], w = st[cv::CC_STAT_WIDTH],
+              h = st[cv::CC_STAT_HEIGHT], area = st[cv::CC_STAT_AREA];
+    const int big = std::max(w, h), lit = std::min(w, h);
+    if (big < 0.7 * dmin || lit < 2) continue;
+    const double fill = static_cast<double>(area) / (static_cast<double>(w) * h);
+    const bool dot_like = big <= 1.3 * dmax + 2 && big <= (options_.max_axis_ratio * 1.3) * lit + 2 &&
+                          fill >= 0.35 && fill <= 0.97;
+    if (allow_split && big <= 3.3 * (1.3 * dmax + 2) && big >= 2 * dmin && fill < 0.7) {
+      {
+        const cv::Rect box(offset.x + x, offset.y + y, w, h);
+        const cv::Mat roi = src(box);
+        cv::threshold(roi, split_mask_, 0, 255,
+                      (polarity == Polarity::Light ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) | cv::THRESH_OTSU);
+        const int m = cv::connectedComponentsWithStats(split_mask_, split_labels_, split_stats_, split_centroids_, 8,
+                                                       CV_32S);
+        addComponents(src, split_labels_, split_stats_, m, dec, dmin, dmax, polarity, false, box.tl());
+      }
+    }
+    if (!dot_like) continue;
+    // Second moments of the component → ellipse of a uniform disc.
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    for (int v = y; v < y + h; ++v) {
+      const int* lab = labels.ptr<int>(v);
+      for (int u = x; u < x + w; ++u) {
+        if (lab[u] != i) continue;
+        sx += u; sy += v; sxx += double(u) * u; sxy += double(u) * v; syy += double(v) * v;
+      }
+    }
+    const double mx = sx / area, my = sy / area;
+    Eigen::Matrix2d C;
+    C << sxx / area - mx * mx + 1.0 / 12, sxy / area - mx * my, sxy / area - mx * my, syy / area - my * my + 1.0 / 12;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+    if (!(es.eigenvalues()(0) > 0)) continue;
+    Ellipse e;
+    e.centre = Eigen::Vector2d((mx + offset.x) * dec + 0.5 * (dec - 1), (my + offset.y) * dec + 0.5 * (dec - 1));
+    e.a = 2 * std::sqrt(es.eigenvalues()(1)) * dec;
+    e.b = 2 * std::sqrt(es.eigenvalues()(0)) * dec;
+    const Eigen::Vector2d major = es.eigenvectors().col(1);
+    e.theta = std::atan2(major.y(), major.x());
+    cand_.push_back(e);
+    cand_pol_.push_back(polarity);
+  }
+}
+
+bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int iterations,
+                                double& rms, int& n) {
+  const int rays = std::max(16, options_.edge_rays);
+  for (int it = 0; it < iterations; ++it) {
+    pts_.clear();
+    const Eigen::Matrix2d A = e.A();
+    for (int i = 0; i < rays; ++i) {
+      const Eigen::Vector2d d = A * unit(kTwoPi * (i + 0.5) / rays);
+      double rho;
+      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, 0.35, rho)) pts_.push_back(e.centre + rho * d);
+    }
+    if (pts_.size() < static_cast<std::size_t>(0.8 * rays)) return false;
+    const EllipseFit f = fitEllipse(pts_);
+    if (!f.ok) return false;
+    const Ellipse& ne = f.ellipse;
+    if (ne.a > 1.6 * e.a || ne.b < 0.6 * e.b || (ne.centre - e.centre).norm() > 0.5 * e.b + 1.0) return false;
+    if (ne.a > options_.max_axis_ratio * ne.b) return false;
+    e = ne;
+    rms = f.rms_residual;
+    n = static_cast<int>(pts_.size());
+  }
+  return true;
+}
+
+bool RingTargetDetector::decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast,
+                                    double sign, std::uint32_t& segments_out, double& phase_out,
+                                    double& margin_out, const char*& reason) {
+  const int N = options_.bits, S = 8, M = N * S;
+  const Eigen::Matrix2d A = e.A();
+  profile_.resize(static_cast<std::size_t>(M));
+  static constexpr double kRadii[3] = {2.3, 2.5, 2.7};
+  for (int j = 0; j < M; ++j) {
+    const Eigen::Vector2d d = A * unit(kTwoPi * j / M);
+    double s = 0;
+    for (const double r : kRadii) s += sampleBilinear(grey, e.centre.x() + r * d.x(), e.centre.y() + r * d.y());
+    profile_[static_cast<std::size_t>(j)] = static_cast<float>(sign * (s / 3 - ground) / contrast);
+  }
+  double best_score = -1e9, best_thr = 0, best_lo = 0, best_hi = 0;
+  int best_p = 0;
+  double m[16], sorted[16];
+  for (int p = 0; p < S; ++p) {
+    for (int k = 0; k < N; ++k) {
+      double s = 0;
+      for (int i = 2; i < S - 2; ++i) s += profile_[static_cast<std::size_t>((p + k * S + i) % M)];
+      m[k] = s / (S - 4);
+      sorted[k] = m[k];
+    }
+    std::sort(sorted, sorted + N);
+    for (int i = 0; i + 1 < N; ++i) {
+      const double gap = sorted[i + 1] - sorted[i];
+      const double spread = std::max(sorted[i] - sorted[0], sorted[N - 1] - sorted[i + 1]);
+      const double score = gap - spread;
+      if (score > best_score) {
+        best_score = score;
+        best_p = p;
+        best_thr = 0.5 * (sorted[i] + sorted[i + 1]);
+        double lo = 0, hi = 0;
+        for (int q = 0; q <= i; ++q) lo += sorted[q];
+        for (int q = i + 1; q < N; ++q) hi += sorted[q];
+        best_lo = lo / (i + 1);
+        best_hi = hi / (N - 1 - i);
+      }
+    }
+  }
+  margin_out = best_score;
+  if (best_score < options_.min_code_margin) {
+    reason = "ambiguous ring: the segment levels do not split into two clear groups";
+    return false;
+  }
+  if (std::abs(best_lo) > 0.3 || best_hi < 0.4) {
+    reason = "not a code ring: segment levels are not ground and ink";
+    return false;
+  }
+  std::uint32_t seg = 0;
+  for (int k = 0; k < N; ++k) {
+    double s = 0;
+    for (int i = 2; i < S - 2; ++i) s += profile_[static_cast<std::size_t>((best_p + k * S + i) % M)];
+    if (s / (S - 4) > best_thr) seg |= 1u << k;
+  }
+  segments_out = seg;
+  phase_out = kTwoPi * best_p / M;
+  // Outside the ring (3.5 r) the ground must come back on most of the circle.
+  int ok = 0;
+  const int nout = 48;
+  for (int i = 0; i < nout; ++i) {
+    const Eigen::Vector2d p = e.centre + 3.55 * (A * unit(kTwoPi * (i + 0.5) / nout));
+    if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) < 0.3) ++ok;
+  }
+  if (ok < 0.8 * nout) {
+    reason = "no ground outside the code ring";
+    return false;
+  }
+  return true;
+}
+
+Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level,
+                                                      double sign, std::uint32_t segments, double phase,
+                                                      double dot_var, Eigen::Matrix2d& cov) {
+  const int N = options_.bits;
+  const Eigen::Matrix2d A = e.A();
+  static constexpr double kFrac[3] = {0.3, 0.5, 0.7};
+  // t = ρ² in units of r²: dot (1), inner ring edge (4), outer ring edge (9).
+  double t[3] = {1, 4, 9}, w[3] = {0, 0, 0}, var[3] = {dot_var, 0, 0};
+  Eigen::Vector2d c[3] = {e.centre, e.centre, e.centre};
+  w[0] = 1.0 / dot_var;
+  for (int edge = 1; edge <= 2; ++edge) {
+    pts_.clear();
+    for (int k = 0; k < N; ++k) {
+      if (!((segments >> k) & 1u)) continue;
+      for (const double f : kFrac) {
+        const Eigen::Vector2d d = A * unit(phase + kTwoPi * (k + f) / N);
+        double rho;
+        const bool found = edge == 1 ? findEdge(grey, e.centre, d, 1.55, 2.5, level, -sign, 2.0, 0.35, rho)
+                                     : findEdge(grey, e.centre, d, 2.5, 3.45, level, sign, 3.0, 0.35, rho);
+        if (found) pts_.push_back(e.centre + rho * d);
+      }
+    }
+    double s = edge == 1 ? 2.0 : 3.0, rms = 0;
+    Eigen::Vector2d ce = e.centre;
+    if (!fitFixedShape(pts_, A, ce, s, rms)) continue;
+    if ((ce - e.centre).norm() > 0.1 * e.a + 0.5) continue;  // implausible: leave this edge out
+    c[edge] = ce;
+    var[edge] = 2.0 * std::max(rms * rms, 1e-6) / static_cast<double>(pts_.size()) *
+                (2.0 * N / static_cast<double>(pts_.size() / 3 + 1));  // partial arcs: weaker geometry
+    w[edge] = 1.0 / var[edge];
+  }
+  // Weighted least squares e(t) = c0 + t·g; c0 = Σ α_i e_i.
+  double S0 = 0, S1 = 0, S2 = 0;
+  for (int i = 0; i < 3; ++i) { S0 += w[i]; S1 += w[i] * t[i]; S2 += w[i] * t[i] * t[i]; }
+  const double det = S0 * S2 - S1 * S1;
+  if (w[1] == 0 && w[2] == 0) {
+    cov = dot_var * Eigen::Matrix2d::Identity();
+    return e.centre;
+  }
+  Eigen::Vector2d c0 = Eigen::Vector2d::Zero();
+  double v0 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double alpha = w[i] * (S2 - S1 * t[i]) / det;
+    c0 += alpha * c[i];
+    v0 += alpha * alpha * var[i];
+  }
+  cov = v0 * Eigen::Matrix2d::Identity();
+  return c0;
+}
+
+RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast) {
+  RefineResult r;
+  r.polarity = polarity;
+  const bool coded = options_.decode;
+  const double sign = polarity == Polarity::Dark ? -1.0 : 1.0;
+  Ellipse e = guess;
+  auto inside = [&](const Ellipse& el) {
+    double hx, hy;
+    halfExtent(el, coded ? 3.65 : 1.8, hx, hy);
+    return el.centre.x() - hx >= 1 && el.centre.y() - hy >= 1 && el.centre.x() + hx <= grey.cols - 2 &&
+           el.centre.y() + hy <= grey.rows - 2;
+  };
+  if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
+  double dot = ringMean(grey, e, 0.0, 1) * 0.25 + ringMean(grey, e, 0.3, 8) * 0.75;
+  double ground = ringMean(grey, e, 1.5, 32);
+  double contrast = sign * (dot - ground);
+  if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
+  double rms = 0;
+  int n = 0;
+  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, 1, rms, n)) {
+    ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
+  }
+  if (!fast) {
+    dot = ringMean(grey, e, 0.0, 1) * 0.25 + ringMean(grey, e, 0.3, 8) * 0.75;
+    ground = ringMean(grey, e, 1.5, 32);
+    contrast = sign * (dot - ground);
+    if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
+    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, 1, rms, n)) {
+      ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
+    }
+  }
+  if (rms > options_.max_edge_rms_px + 0.03 * e.b) { ++rejects_.edge_fit; r.reason = "dot edge is not an ellipse"; return r; }
+  if (2 * e.a < 0.8 * options_.min_dot_diameter_px || 2 * e.a > 1.2 * options_.max_dot_diameter_px) {
+    ++rejects_.edge_fit; r.reason = "dot size out of range"; return r;
+  }
+  if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
+  // Concentric test: the gap annulus (r … 2r) is uniform ground.
+  {
+    const Eigen::Matrix2d A = e.A();
+    const int ng = 48;
+    for (int i = 0; i < ng; ++i) {
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / ng));
+      if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) > 0.3) {
+        ++rejects_.gap; r.reason = "gap around the dot is not uniform"; return r;
+      }
+    }
+  }
+  const double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
+  TargetDetection& d = r.detection;
+  d.centre = e.centre;
+  d.covariance = dot_var * Eigen::Matrix2d::Identity();
+  d.semi_major = e.a;
+  d.semi_minor = e.b;
+  d.angle = e.theta;
+  double margin = 1.0;
+  if (coded) {
+    std::uint32_t seg = 0;
+    double phase = 0;
+    const char* why = "";
+    if (!decodeRing(grey, e, ground, contrast, sign, seg, phase, margin, why)) {
+      if (margin < options_.min_code_margin) ++rejects_.ambiguous; else ++rejects_.ring;
+      r.reason = why;
+      return r;
+    }
+    const std::uint32_t code = smallestRotation(book_.wordOf(seg), options_.bits);
+    const auto id = book_.idOf(code);
+    if (!id) { ++rejects_.invalid_code; r.reason = "ring reads as an invalid code"; return r; }
+    d.id = *id;
+    d.code = code;
+    d.family = familyOf(options_.scheme);
+    if (options_.correct_perspective) {
+      Eigen::Matrix2d cov;
+      d.centre = perspectiveCentre(grey, e, 0.5 * (dot + ground), sign, seg, phase, dot_var, cov);
+      d.covariance = cov;
+    }
+  } else {
+    d.id = -1;
+    d.code = 0;
+    d.family = TargetFamily::PlainDot;
+  }
+  const double fit_q = std::clamp(1.0 - rms / (options_.max_edge_rms_px + 0.03 * e.b), 0.0, 1.0);
+  d.quality = fit_q * std::clamp(margin, 0.0, 1.0);
+  r.dot = e;
+  r.dot_level = dot;
+  r.ground_level = ground;
+  r.ok = true;
+  return r;
+}
+
+const Detections& RingTargetDetector::detect(const cv::Mat& grey) {
+  return detect(grey, cv::Rect(0, 0, grey.cols, grey.rows));
+}
+
+const Detections& RingTargetDetector::detect(const cv::Mat& grey_full, const cv::Rect& roi_in) {
+  rejects_ = RejectCounts{};
+  out_.clear();
+  if (grey_full.empty() || grey_full.type() != CV_8UC1 || !book_.size()) return out_;
+  const cv::Rect roi = roi_in & cv::Rect(0, 0, grey_full.cols, grey_full.rows);
+  if (roi.width < 8 || roi.height < 8) return out_;
+  const cv::Mat grey = grey_full(roi);
+  cand_.clear();
+  cand_pol_.clear();
+  if (options_.polarity != Polarity::Dark) findCandidates(grey, Polarity::Light);
+  if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
+  rejects_.candidates = static_cast<int>(cand_.size());
+  found_.clear();
+  for (std::size_t i = 0; i < cand_.size(); ++i) {
+    RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
+    if (r.ok) found_.push_back(r.detection);
+  }
+  // Duplicates (one target found from several candidates): keep the best.
+  std::sort(found_.begin(), found_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+    return a.quality > b.quality;
+  });
+  for (const TargetDetection& d : found_) {
+    bool dup = false;
+    for (const TargetDetection& o : out_)
+      if ((o.centre - d.centre).norm() < 0.5 * std::max(o.semi_minor, d.semi_minor)) dup = true;
+    if (dup) { ++rejects_.duplicate; continue; }
+    out_.push_back(d);
+  }
+  for (TargetDetection& d : out_) d.centre += Eigen::Vector2d(roi.x, roi.y);
+  std::sort(out_.begin(), out_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+    return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
+  });
+  return out_;
+}
+
+}  // namespace stewart::vision::targets

@@ -1,0 +1,112 @@
+// Detection of ring-coded targets over a whole grey image, with decoding and a
+// sub-pixel, perspective-corrected centre of the dot. See README.md.
+//
+// Pipeline (one pass per polarity):
+//  1. candidates: adaptive threshold (box mean ± offset) on the image, reduced
+//     by `decimation`, connected components filtered by size and fill;
+//  2. per candidate, at full resolution: dot and ground grey levels, sub-pixel
+//     edge points of the dot along rays of the ellipse-normalised frame (mid-level
+//     crossings), direct least-squares ellipse fit, twice;
+//  3. concentric test: the gap annulus (r … 2r) must be uniform ground;
+//  4. decoding: the ring (2r … 3r) sampled in the ellipse-normalised frame,
+//     segment phase and two-level split of the N segment means; invalid codes and
+//     ambiguous splits are rejected, never rounded to a neighbour;
+//  5. perspective: the imaged ellipse centre of a circle of radius ρ is the image
+//     of the plane point −ρ²·v (v fixed by the homography), so the centres of the
+//     dot (ρ = r) and of the ring's inner (2r) and outer (3r) edges lie on a line,
+//     linear in ρ²; the projected circle centre is its intercept at ρ = 0.
+#pragma once
+
+#include "vision/target_detection.hpp"
+#include "vision/targets/ellipse.hpp"
+#include "vision/targets/ring_code.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stewart::vision::targets {
+
+/// Light: light target on a dark ground (retro-reflective); Dark: printed dark on light.
+enum class Polarity : std::uint8_t { Auto = 0, Light = 1, Dark = 2 };
+const char* toString(Polarity p);
+std::optional<Polarity> parsePolarity(const std::string& s);  ///< "auto" / "light" / "dark"
+
+struct DetectorOptions {
+  int bits = 14;                                ///< N; see isSupportedBits()
+  RingScheme scheme = RingScheme::Schneider;
+  Polarity polarity = Polarity::Auto;
+  bool decode = true;                           ///< false: plain dots (family PlainDot, id −1)
+  double min_dot_diameter_px = 8;               ///< imaged dot, major axis
+  double max_dot_diameter_px = 120;
+  double max_axis_ratio = 3.0;                  ///< a/b; 60° tilt gives 2
+  double min_contrast = 30;                     ///< dot vs ground, grey levels
+  double threshold_offset = 0;                  ///< adaptive threshold offset; 0 = min_contrast/3
+  int decimation = 0;                           ///< candidate search on an image reduced 1× or 2×; 0 = auto
+  double min_code_margin = 0.25;                ///< separation of the two segment levels / contrast
+  double max_edge_rms_px = 0.25;                ///< ellipse-fit residual limit (plus 3 % of b)
+  bool correct_perspective = true;              ///< step 5 above
+  int edge_rays = 64;
+};
+
+/// Why candidates were rejected in the last call (counters, for diagnostics).
+struct RejectCounts {
+  int candidates = 0, border = 0, contrast = 0, edge_fit = 0, gap = 0, ring = 0, ambiguous = 0, invalid_code = 0,
+      duplicate = 0;
+};
+
+/// One verified target near a guess (the tracker's entry point).
+struct RefineResult {
+  bool ok = false;
+  const char* reason = "";        ///< why not, when !ok
+  TargetDetection detection;
+  Ellipse dot;                    ///< fitted dot ellipse (uncorrected centre)
+  Polarity polarity = Polarity::Light;
+  double dot_level = 0, ground_level = 0;
+};
+
+class RingTargetDetector {
+ public:
+  explicit RingTargetDetector(const DetectorOptions& options = {});
+  const DetectorOptions& options() const { return options_; }
+  const RingCodebook& codebook() const { return book_; }
+
+  /// All targets of an 8-bit grey image (CV_8UC1), sorted by ID. The returned
+  /// reference stays valid until the next call. Buffers are reused between calls.
+  const Detections& detect(const cv::Mat& grey);
+  /// Same within a region of interest; centres in full-image coordinates.
+  const Detections& detect(const cv::Mat& grey, const cv::Rect& roi);
+
+  /// Verifies and refines one target whose dot is roughly `guess` (polarity
+  /// Light or Dark). `fast` uses one fitting iteration instead of two.
+  RefineResult refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast = false);
+
+  const RejectCounts& rejects() const { return rejects_; }
+
+ private:
+  void findCandidates(const cv::Mat& grey, Polarity polarity);
+  void addComponents(const cv::Mat& src, const cv::Mat& labels, const cv::Mat& stats, int n, int dec, double dmin,
+                     double dmax, Polarity polarity, bool allow_split, cv::Point offset);
+  bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int iterations, double& rms, int& n);
+  bool decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast, double sign,
+                  std::uint32_t& segments_out, double& phase_out, double& margin_out, const char*& reason);
+  Eigen::Vector2d perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level, double sign,
+                                    std::uint32_t segments, double phase, double dot_var, Eigen::Matrix2d& cov);
+
+  DetectorOptions options_;
+  RingCodebook book_;
+  RejectCounts rejects_;
+  // Workspace, reused between calls.
+  cv::Mat small_, mean_, thresh_, mask_, labels_, stats_, centroids_;
+  cv::Mat split_mask_, split_labels_, split_stats_, split_centroids_;
+  std::vector<Ellipse> cand_;
+  std::vector<Polarity> cand_pol_;
+  std::vector<Eigen::Vector2d> pts_;
+  std::vector<float> profile_;
+  Detections found_, out_;
+  std::vector<double> quality_;
+};
+
+}  // namespace stewart::vision::targets

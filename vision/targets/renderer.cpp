@@ -1,0 +1,148 @@
+#include "vision/targets/renderer.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart::vision::targets {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// Coverage model of a target in its plane: inside(p) and the distance from p
+// to the nearest boundary (exact for circles, a lower bound elsewhere).
+struct RingShape {
+  double r;
+  int bits;
+  std::uint32_t segments;
+  bool ring;  // false: plain disc
+
+  bool inside(double x, double y) const {
+    const double rho2 = x * x + y * y;
+    if (rho2 <= r * r) return true;
+    if (!ring || rho2 < 4 * r * r || rho2 >= 9 * r * r) return false;
+    double phi = std::atan2(y, x);
+    if (phi < 0) phi += kTwoPi;
+    int k = static_cast<int>(phi / (kTwoPi / bits));
+    if (k >= bits) k = bits - 1;
+    return (segments >> k) & 1u;
+  }
+
+  double boundaryDistance(double x, double y) const {
+    const double rho = std::hypot(x, y);
+    double d = std::abs(rho - r);
+    if (!ring) return d;
+    d = std::min({d, std::abs(rho - 2 * r), std::abs(rho - 3 * r)});
+    if (rho > 2 * r - d && rho < 3 * r + d) {
+      double phi = std::atan2(y, x);
+      if (phi < 0) phi += kTwoPi;
+      const double seg = kTwoPi / bits;
+      const double f = phi / seg - std::floor(phi / seg);
+      const double dphi = std::min(f, 1.0 - f) * seg;
+      d = std::min(d, rho * std::sin(std::min(dphi, kTwoPi / 4)));
+    }
+    return d;
+  }
+};
+
+void paintShape(cv::Mat& canvas, const RingShape& shape, const Eigen::Matrix3d& H, double ink, int ss) {
+  CV_Assert(canvas.type() == CV_32FC1);
+  ss = std::max(1, ss);
+  const Eigen::Matrix3d Hi = H.inverse();
+  const double outer = (shape.ring ? 3.0 : 1.0) * shape.r * 1.02;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int i = 0; i < 128; ++i) {
+    const double a = kTwoPi * i / 128;
+    const Eigen::Vector2d p = applyHomography(H, {outer * std::cos(a), outer * std::sin(a)});
+    x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
+  }
+  const int c0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
+  const int c1 = std::min(canvas.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
+  const int r0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);
+  const int r1 = std::min(canvas.rows - 1, static_cast<int>(std::ceil(y1)) + 2);
+  const float inkf = static_cast<float>(ink);
+  for (int v = r0; v <= r1; ++v) {
+    float* row = canvas.ptr<float>(v);
+    for (int u = c0; u <= c1; ++u) {
+      const Eigen::Vector3d q = Hi * Eigen::Vector3d(u, v, 1.0);
+      const double x = q.x() / q.z(), y = q.y() / q.z();
+      // Jacobian of the image→plane map: the pixel's footprint in the plane.
+      const double w2 = q.z() * q.z();
+      const double jxu = (Hi(0, 0) * q.z() - q.x() * Hi(2, 0)) / w2, jyu = (Hi(1, 0) * q.z() - q.y() * Hi(2, 0)) / w2;
+      const double jxv = (Hi(0, 1) * q.z() - q.x() * Hi(2, 1)) / w2, jyv = (Hi(1, 1) * q.z() - q.y() * Hi(2, 1)) / w2;
+      const double footprint = 0.75 * (std::hypot(jxu, jyu) + std::hypot(jxv, jyv));
+      double cover;
+      if (shape.boundaryDistance(x, y) > footprint) {
+        cover = shape.inside(x, y) ? 1.0 : 0.0;
+      } else {
+        int hits = 0;
+        for (int i = 0; i < ss; ++i) {
+          const double dv = (i + 0.5) / ss - 0.5;
+          for (int j = 0; j < ss; ++j) {
+            const double du = (j + 0.5) / ss - 0.5;
+            const Eigen::Vector3d s = Hi * Eigen::Vector3d(u + du, v + dv, 1.0);
+            hits += shape.inside(s.x() / s.z(), s.y() / s.z());
+          }
+        }
+        cover = static_cast<double>(hits) / (ss * ss);
+      }
+      if (cover > 0) row[u] = static_cast<float>(row[u] * (1.0 - cover) + inkf * cover);
+    }
+  }
+}
+
+}  // namespace
+
+RingTarget ringTarget(const RingCodebook& book, int id, double dot_radius) {
+  RingTarget t;
+  t.bits = book.bits();
+  t.segments = book.segmentsOf(book.codeOf(id).value());
+  t.dot_radius = dot_radius;
+  return t;
+}
+
+Eigen::Matrix3d homographyFromPose(const Eigen::Matrix3d& K, const Eigen::Isometry3d& camera_T_target) {
+  Eigen::Matrix3d M;
+  M.col(0) = camera_T_target.linear().col(0);
+  M.col(1) = camera_T_target.linear().col(1);
+  M.col(2) = camera_T_target.translation();
+  return K * M;
+}
+
+Eigen::Vector2d applyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = H * Eigen::Vector3d(p.x(), p.y(), 1.0);
+  return q.head<2>() / q.z();
+}
+
+cv::Mat makeCanvas(cv::Size size, double ground) { return cv::Mat(size, CV_32FC1, cv::Scalar(ground)); }
+
+void paintRingTarget(cv::Mat& canvas, const RingTarget& target, const Eigen::Matrix3d& H, double ink,
+                     int supersample) {
+  paintShape(canvas, RingShape{target.dot_radius, target.bits, target.segments, true}, H, ink, supersample);
+}
+
+void paintDisc(cv::Mat& canvas, double radius, const Eigen::Matrix3d& H, double ink, int supersample) {
+  paintShape(canvas, RingShape{radius, 8, 0, false}, H, ink, supersample);
+}
+
+cv::Mat finishImage(const cv::Mat& canvas, const FinishOptions& o) {
+  CV_Assert(canvas.type() == CV_32FC1);
+  cv::Mat f;
+  if (o.blur_sigma_px > 0)
+    cv::GaussianBlur(canvas, f, cv::Size(0, 0), o.blur_sigma_px, o.blur_sigma_px, cv::BORDER_REPLICATE);
+  else
+    f = canvas.clone();
+  if (o.noise_sigma > 0) {
+    cv::Mat n(f.size(), CV_32FC1);
+    cv::RNG rng(o.seed);
+    rng.fill(n, cv::RNG::NORMAL, 0.0, o.noise_sigma);
+    f += n;
+  }
+  cv::Mat out;
+  f.convertTo(out, CV_8U);  // rounds to nearest and saturates
+  return out;
+}
+
+}  // namespace stewart::vision::targets
