@@ -271,7 +271,7 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const Ellipse& e, doubl
     reason = "ambiguous ring: the segment levels do not split into two clear groups";
     return false;
   }
-  if (std::abs(best_lo) > 0.3 || best_hi < 0.4) {
+  if (std::abs(best_lo) > 0.2 || best_hi < 0.6) {
     reason = "not a code ring: segment levels are not ground and ink";
     return false;
   }
@@ -379,7 +379,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     }
   }
   if (rms > options_.max_edge_rms_px + 0.03 * e.b) { ++rejects_.edge_fit; r.reason = "dot edge is not an ellipse"; return r; }
-  if (2 * e.a < 0.8 * options_.min_dot_diameter_px || 2 * e.a > 1.2 * options_.max_dot_diameter_px) {
+  if (2 * e.a < 0.9 * options_.min_dot_diameter_px || 2 * e.a > 1.2 * options_.max_dot_diameter_px) {
     ++rejects_.edge_fit; r.reason = "dot size out of range"; return r;
   }
   if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
@@ -429,6 +429,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   }
   const double fit_q = std::clamp(1.0 - rms / (options_.max_edge_rms_px + 0.03 * e.b), 0.0, 1.0);
   d.quality = fit_q * std::clamp(margin, 0.0, 1.0);
+  if (coded && d.quality < options_.min_quality) { ++rejects_.ambiguous; r.reason = "weak fit and code split"; return r; }
   r.dot = e;
   r.dot_level = dot;
   r.ground_level = ground;

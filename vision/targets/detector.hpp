@@ -39,7 +39,7 @@ struct DetectorOptions {
   RingScheme scheme = RingScheme::Schneider;
   Polarity polarity = Polarity::Auto;
   bool decode = true;                           ///< false: plain dots (family PlainDot, id −1)
-  double min_dot_diameter_px = 8;               ///< imaged dot, major axis
+  double min_dot_diameter_px = 9;               ///< imaged dot, major axis
   double max_dot_diameter_px = 120;
   double max_axis_ratio = 3.0;                  ///< a/b; 60° tilt gives 2
   double min_contrast = 30;                     ///< dot vs ground, grey levels
@@ -47,6 +47,7 @@ struct DetectorOptions {
   int decimation = 0;                           ///< candidate search on an image reduced 1× or 2×; 0 = auto
   double min_code_margin = 0.25;                ///< separation of the two segment levels / contrast
   double max_edge_rms_px = 0.25;                ///< ellipse-fit residual limit (plus 3 % of b)
+  double min_quality = 0.1;                     ///< detections below are rejected (weak fit and split)
   bool correct_perspective = true;              ///< step 5 above
   int edge_rays = 64;
 };
