@@ -49,5 +49,6 @@ void registerFk(CLI::App& app);
 void registerSchedule(CLI::App& app);
 void registerIdentify(CLI::App& app);
 void registerSimulate(CLI::App& app);
+void registerTargets(CLI::App& app);
 
 }  // namespace stewart::cli

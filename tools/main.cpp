@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   stewart::cli::registerSchedule(app);
   stewart::cli::registerIdentify(app);
   stewart::cli::registerSimulate(app);
+  stewart::cli::registerTargets(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

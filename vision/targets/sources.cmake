@@ -5,4 +5,5 @@ target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/ellipse.cpp
   ${CMAKE_CURRENT_LIST_DIR}/detector.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tracker.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/sheet.cpp
 )
