@@ -6,4 +6,6 @@ target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/detector.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tracker.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sheet.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/apriltag.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/target_config.cpp
 )
