@@ -5,6 +5,7 @@
 #include "vision/grey_image.hpp"
 #include "vision/targets/detector.hpp"
 #include "vision/targets/sheet.hpp"
+#include "vision/targets/target_config.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -112,7 +113,7 @@ void registerTargets(CLI::App& app) {
   struct Det {
     std::vector<std::string> images;
     int bits = 14;
-    std::string scheme = "schneider", polarity = "auto";
+    std::string scheme = "schneider", polarity = "auto", family = "ring";
     double min_dot = 9, max_dot = 120;
     bool json = false;
   };
@@ -122,6 +123,7 @@ void registerTargets(CLI::App& app) {
   det->add_option("--bits", d->bits, "N code segments: 8, 10, 12, 14 or 16")->capture_default_str();
   det->add_option("--scheme", d->scheme, "schneider or cctdecode")->capture_default_str();
   det->add_option("--polarity", d->polarity, "auto, light or dark")->capture_default_str();
+  det->add_option("--family", d->family, "ring (coded targets) or apriltag36h11")->capture_default_str();
   det->add_option("--min-dot-px", d->min_dot, "smallest imaged dot diameter (px)")->capture_default_str();
   det->add_option("--max-dot-px", d->max_dot, "largest imaged dot diameter (px)")->capture_default_str();
   det->add_flag("--json", d->json, "Print JSON");
@@ -133,7 +135,12 @@ void registerTargets(CLI::App& app) {
     o.polarity = polarityFrom(d->polarity);
     o.min_dot_diameter_px = d->min_dot;
     o.max_dot_diameter_px = d->max_dot;
-    RingTargetDetector detector(o);
+    TargetConfig config;
+    config.ring = o;
+    if (d->family == "ring") config.family = familyOf(o.scheme);
+    else if (d->family == "apriltag36h11") config.family = stewart::vision::TargetFamily::AprilTag36h11;
+    else throw Exit{2, "--family " + d->family + ": use ring or apriltag36h11"};
+    FamilyDetector detector(config);
     nlohmann::json all = nlohmann::json::array();
     int failed = 0;
     for (const std::string& path : d->images) {

@@ -6,3 +6,6 @@ stewart_add_test(test_targets_robustness LABELS unit SOURCES test_detector_robus
 stewart_add_test(test_targets_sheet LABELS integration SOURCES test_sheet_roundtrip.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_apriltag LABELS unit SOURCES test_apriltag.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_config LABELS unit SOURCES test_target_config.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_cli LABELS integration SOURCES test_cli_roundtrip.cpp
+                 LIBS stewart_vision nlohmann_json::nlohmann_json)
+add_dependencies(test_targets_cli stewart)
