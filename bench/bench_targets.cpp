@@ -5,6 +5,8 @@
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/tracker.hpp"
 
+#include <opencv2/core/utility.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -50,6 +52,7 @@ double medianMs(int reps, F&& f) {
 }  // namespace
 
 int main() {
+  cv::setNumThreads(1);  // one core: no OpenCV worker threads
   std::vector<cv::Mat> frames;
   for (int i = 0; i < 10; ++i) frames.push_back(frame(0.3 * i, static_cast<std::uint64_t>(i) + 1));
   const double mp = frames[0].total() / 1e6;
@@ -64,10 +67,13 @@ int main() {
     o.max_dot_diameter_px = 60;
     RingTargetDetector det(o);
     std::size_t found = det.detect(frames[0]).size();
+    const int candidates = det.rejects().candidates;
+    cv::Mat empty = finishImage(makeCanvas(frames[0].size(), 35.0), {0.8, 2.0, 99});
+    const double ms_empty = medianMs(10, [&](int) { det.detect(empty); });
     const double ms = medianMs(30, [&](int i) { found = std::min(found, det.detect(frames[i % 10]).size()); });
     std::printf("  full-frame detection, polarity %-5s, min dot %2.0f px (candidates at 1/%d): %7.2f ms  %7.1f MP/s  "
-                "found (min over runs) %zu\n",
-                toString(run.pol), min_dot, min_dot >= 14 ? 2 : 1, ms, mp / (ms / 1e3), found);
+                "found (min over runs) %zu of %d candidates; empty frame %.2f ms\n",
+                toString(run.pol), min_dot, min_dot >= 14 ? 2 : 1, ms, mp / (ms / 1e3), found, candidates, ms_empty);
   }
   TrackerOptions to;
   to.detector.min_dot_diameter_px = 16;

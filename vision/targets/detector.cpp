@@ -146,55 +146,56 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
     cv::subtract(mean_, cv::Scalar(off), thresh_);
     cv::compare(*src, thresh_, mask_, cv::CMP_LT);
   }
-  const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
-  addComponents(*src, labels_, stats_, n, dec, dmin, dmax, polarity, true, cv::Point(0, 0));
+  // Outer boundaries of every component, also of those inside another's hole
+  // (RETR_CCOMP puts them at the top level; hole boundaries have a parent).
+  cv::findContours(mask_, contours_, hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  addComponents(*src, contours_, dec, dmin, dmax, polarity, true, cv::Point(0, 0));
 }
 
-// Filters the connected components of a threshold mask into dot candidates.
-// A ragged component small enough to be a dot merged with its code ring (blur
-// closes the gap) is also split once by Otsu's threshold within its bounding box.
-void RingTargetDetector::addComponents(const cv::Mat& src, const cv::Mat& labels, const cv::Mat& stats, int n, int dec,
-                                       double dmin, double dmax, Polarity polarity, bool allow_split,
+// Filters the outer contours of a threshold mask into dot candidates. A
+// component large enough to be a dot merged with its code ring (blur closes the
+// gap) is also split once by Otsu's threshold within its bounding box.
+void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours,
+                                       int dec, double dmin, double dmax, Polarity polarity, bool allow_split,
                                        cv::Point offset) {
-  for (int i = 1; i < n; ++i) {
-    const int* st = stats.ptr<int>(i);
-    const int x = st[cv::CC_STAT_LEFT], y = st[cv::CC_STAT_TOP], w = st[cv::CC_STAT_WIDTH],
-              h = st[cv::CC_STAT_HEIGHT], area = st[cv::CC_STAT_AREA];
+  for (std::size_t ci = 0; ci < contours.size(); ++ci) {
+    if (allow_split && hierarchy_[ci][3] >= 0) continue;  // a hole's boundary
+    const auto& c = contours[ci];
+    const cv::Rect box = cv::boundingRect(c);
+    const int w = box.width, h = box.height;
+    if (!allow_split && offset != cv::Point(0, 0) && w >= split_parent_.width - 2 && h >= split_parent_.height - 2)
+      continue;  // the split did not split: the parent was already considered
     const int big = std::max(w, h), lit = std::min(w, h);
     if (big < 0.7 * dmin || lit < 2) continue;
-    const double fill = static_cast<double>(area) / (static_cast<double>(w) * h);
+    // Green's-theorem moments of the boundary polygon (through the boundary
+    // pixels' centres); by Pick's theorem the pixel count is A + B/2 + 1.
+    const cv::Moments mo = cv::moments(c);
+    const double area = mo.m00 + 0.5 * static_cast<double>(c.size()) + 1.0;
+    const double fill = area / (static_cast<double>(w) * h);
     const bool dot_like = big <= 1.3 * dmax + 2 && big <= (options_.max_axis_ratio * 1.3) * lit + 2 &&
-                          fill >= 0.35 && fill <= 0.97;
-    if (allow_split && big <= 3.3 * (1.3 * dmax + 2) && big >= 2 * dmin && fill < 0.7) {
-      {
-        const cv::Rect box(offset.x + x, offset.y + y, w, h);
-        const cv::Mat roi = src(box);
-        cv::threshold(roi, split_mask_, 0, 255,
-                      (polarity == Polarity::Light ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) | cv::THRESH_OTSU);
-        const int m = cv::connectedComponentsWithStats(split_mask_, split_labels_, split_stats_, split_centroids_, 8,
-                                                       CV_32S);
-        addComponents(src, split_labels_, split_stats_, m, dec, dmin, dmax, polarity, false, box.tl());
-      }
+                          fill >= 0.35 && fill <= 1.0;
+    if (allow_split && big <= 3.3 * (1.3 * dmax + 2) && big >= 2 * dmin) {
+      const cv::Rect roi(offset.x + box.x, offset.y + box.y, w, h);
+      split_parent_ = roi;
+      cv::threshold(src(roi), split_mask_, 0, 255,
+                    (polarity == Polarity::Light ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) | cv::THRESH_OTSU);
+      cv::findContours(split_mask_, split_contours_, split_hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+      split_parts_.clear();
+      for (std::size_t k = 0; k < split_contours_.size(); ++k)
+        if (split_hierarchy_[k][3] < 0) split_parts_.push_back(std::move(split_contours_[k]));
+      addComponents(src, split_parts_, dec, dmin, dmax, polarity, false, roi.tl());
     }
-    if (!dot_like) continue;
-    // Second moments of the component → ellipse of a uniform disc.
-    double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
-    for (int v = y; v < y + h; ++v) {
-      const int* lab = labels.ptr<int>(v);
-      for (int u = x; u < x + w; ++u) {
-        if (lab[u] != i) continue;
-        sx += u; sy += v; sxx += double(u) * u; sxy += double(u) * v; syy += double(v) * v;
-      }
-    }
-    const double mx = sx / area, my = sy / area;
+    if (!dot_like || !(mo.m00 > 0)) continue;
+    const double mx = mo.m10 / mo.m00, my = mo.m01 / mo.m00;
     Eigen::Matrix2d C;
-    C << sxx / area - mx * mx + 1.0 / 12, sxy / area - mx * my, sxy / area - mx * my, syy / area - my * my + 1.0 / 12;
+    C << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
     if (!(es.eigenvalues()(0) > 0)) continue;
     Ellipse e;
     e.centre = Eigen::Vector2d((mx + offset.x) * dec + 0.5 * (dec - 1), (my + offset.y) * dec + 0.5 * (dec - 1));
-    e.a = 2 * std::sqrt(es.eigenvalues()(1)) * dec;
-    e.b = 2 * std::sqrt(es.eigenvalues()(0)) * dec;
+    // The polygon runs through boundary pixel centres: add half a pixel.
+    e.a = (2 * std::sqrt(es.eigenvalues()(1)) + 0.5) * dec;
+    e.b = (2 * std::sqrt(es.eigenvalues()(0)) + 0.5) * dec;
     const Eigen::Vector2d major = es.eigenvectors().col(1);
     e.theta = std::atan2(major.y(), major.x());
     cand_.push_back(e);

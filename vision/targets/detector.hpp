@@ -3,7 +3,7 @@
 //
 // Pipeline (one pass per polarity):
 //  1. candidates: adaptive threshold (box mean ± offset) on the image, reduced
-//     by `decimation`, connected components filtered by size and fill;
+//     by `decimation`, outer contours filtered by size and fill;
 //  2. per candidate, at full resolution: dot and ground grey levels, sub-pixel
 //     edge points of the dot along rays of the ellipse-normalised frame (mid-level
 //     crossings), direct least-squares ellipse fit, twice;
@@ -47,7 +47,7 @@ struct DetectorOptions {
   int decimation = 0;                           ///< candidate search on an image reduced 1× or 2×; 0 = auto
   double min_code_margin = 0.25;                ///< separation of the two segment levels / contrast
   double max_edge_rms_px = 0.25;                ///< ellipse-fit residual limit (plus 3 % of b)
-  double min_quality = 0.1;                     ///< detections below are rejected (weak fit and split)
+  double min_quality = 0.25;                    ///< detections below are rejected (weak fit and split)
   bool correct_perspective = true;              ///< step 5 above
   int edge_rays = 64;
 };
@@ -88,7 +88,7 @@ class RingTargetDetector {
 
  private:
   void findCandidates(const cv::Mat& grey, Polarity polarity);
-  void addComponents(const cv::Mat& src, const cv::Mat& labels, const cv::Mat& stats, int n, int dec, double dmin,
+  void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);
   bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int iterations, double& rms, int& n);
   bool decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast, double sign,
@@ -100,8 +100,10 @@ class RingTargetDetector {
   RingCodebook book_;
   RejectCounts rejects_;
   // Workspace, reused between calls.
-  cv::Mat small_, mean_, thresh_, mask_, labels_, stats_, centroids_;
-  cv::Mat split_mask_, split_labels_, split_stats_, split_centroids_;
+  cv::Mat small_, mean_, thresh_, mask_, split_mask_;
+  std::vector<std::vector<cv::Point>> contours_, split_contours_, split_parts_;
+  std::vector<cv::Vec4i> hierarchy_, split_hierarchy_;
+  cv::Rect split_parent_;
   std::vector<Ellipse> cand_;
   std::vector<Polarity> cand_pol_;
   std::vector<Eigen::Vector2d> pts_;
