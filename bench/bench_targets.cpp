@@ -1,6 +1,6 @@
 // [V1] benchmark: full-frame detection of 16 ring-coded targets in a 2048×1536
 // grey image, and tracking mode (vpDot2 + sub-pixel refinement) per frame.
-// Single thread. Prints median milliseconds and megapixels per second.
+// Single thread. Prints median (and fastest) milliseconds and megapixels per second.
 #include "vision/targets/detector.hpp"
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/tracker.hpp"
@@ -37,6 +37,8 @@ cv::Mat frame(double shift, std::uint64_t seed) {
   return finishImage(canvas, {0.8, 2.0, seed});
 }
 
+double g_min_ms = 0;  // fastest run of the last medianMs() call
+
 template <class F>
 double medianMs(int reps, F&& f) {
   std::vector<double> t;
@@ -46,6 +48,7 @@ double medianMs(int reps, F&& f) {
     t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
   std::sort(t.begin(), t.end());
+  g_min_ms = t.front();
   return t[t.size() / 2];
 }
 
@@ -71,9 +74,10 @@ int main() {
     cv::Mat empty = finishImage(makeCanvas(frames[0].size(), 35.0), {0.8, 2.0, 99});
     const double ms_empty = medianMs(10, [&](int) { det.detect(empty); });
     const double ms = medianMs(30, [&](int i) { found = std::min(found, det.detect(frames[i % 10]).size()); });
-    std::printf("  full-frame detection, polarity %-5s, min dot %2.0f px (candidates at 1/%d): %7.2f ms  %7.1f MP/s  "
+    const double ms_min = g_min_ms;
+    std::printf("  full-frame detection, polarity %-5s, min dot %2.0f px (candidates at 1/%d): median %6.2f ms (min %6.2f)  %6.1f MP/s  "
                 "found (min over runs) %zu of %d candidates; empty frame %.2f ms\n",
-                toString(run.pol), min_dot, min_dot >= 14 ? 2 : 1, ms, mp / (ms / 1e3), found, candidates, ms_empty);
+                toString(run.pol), min_dot, min_dot >= 14 ? 2 : 1, ms, ms_min, mp / (ms / 1e3), found, candidates, ms_empty);
   }
   TrackerOptions to;
   to.detector.min_dot_diameter_px = 16;
@@ -84,8 +88,8 @@ int main() {
   tracker.update(frames[0]);
   std::size_t tracked = 16;
   const double ms = medianMs(200, [&](int i) { tracked = std::min(tracked, tracker.update(frames[(i + 1) % 10]).size()); });
-  std::printf("  tracking mode (vpDot2 + sub-pixel refinement + ID re-read, per frame):               %7.3f ms  %7.1f MP/s  "
-              "targets tracked (min) %zu\n",
-              ms, mp / (ms / 1e3), tracked);
+  std::printf("  tracking mode (vpDot2 + sub-pixel refinement + ID re-read), per frame: median %6.3f ms (min %6.3f)  "
+              "%6.1f MP/s  targets tracked (min) %zu\n",
+              ms, g_min_ms, mp / (ms / 1e3), tracked);
   return 0;
 }

@@ -203,9 +203,10 @@ void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std
   }
 }
 
-bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int iterations,
+bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays_wanted,
                                 double& rms, int& n) {
-  const int rays = std::max(16, options_.edge_rays);
+  const int rays = std::max(16, rays_wanted);
+  const int iterations = 1;
   for (int it = 0; it < iterations; ++it) {
     pts_.clear();
     const Eigen::Matrix2d A = e.A();
@@ -365,9 +366,20 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   double ground = ringMean(grey, e, 1.5, 32);
   double contrast = sign * (dot - ground);
   if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
+  if (!fast) {  // cheap pre-check: most of the gap circle must be on the ground side of the mid level
+    const Eigen::Matrix2d A = e.A();
+    int ink = 0;
+    for (int i = 0; i < 16; ++i) {
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / 16));
+      ink += sign * (sampleBilinear(grey, p.x(), p.y()) - 0.5 * (dot + ground)) > 0;
+    }
+    if (ink > 6) { ++rejects_.gap; r.reason = "no gap around the dot"; return r; }
+  }
   double rms = 0;
   int n = 0;
-  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, 1, rms, n)) {
+  // Without a good guess, a coarse fit (24 rays) first: it also rejects most
+  // non-dots (e.g. code-ring segments) at a third of the cost.
+  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, fast ? options_.edge_rays : 24, rms, n)) {
     ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
   }
   if (!fast) {
@@ -375,7 +387,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     ground = ringMean(grey, e, 1.5, 32);
     contrast = sign * (dot - ground);
     if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
-    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, 1, rms, n)) {
+    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, options_.edge_rays, rms, n)) {
       ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
     }
   }
