@@ -378,8 +378,9 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   double rms = 0;
   int n = 0;
   // Without a good guess, a coarse fit (24 rays) first: it also rejects most
-  // non-dots (e.g. code-ring segments) at a third of the cost.
-  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, fast ? options_.edge_rays : 24, rms, n)) {
+  // non-dots (e.g. code-ring segments) at a third of the cost. Tracking (fast,
+  // good guess): one fit with 5/8 of the rays.
+  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, fast ? std::max(16, options_.edge_rays * 5 / 8) : 24, rms, n)) {
     ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
   }
   if (!fast) {
