@@ -60,45 +60,6 @@ bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d&
   return found;
 }
 
-// Centre (and scale) of edge points on a circle of the fixed ellipse shape A:
-// minimise Σ (|A⁻¹(p − e)| − s)² by Gauss–Newton. Returns false when ill-posed.
-bool fitFixedShape(const std::vector<Eigen::Vector2d>& pts, const Eigen::Matrix2d& A, Eigen::Vector2d& e, double& s,
-                   double& rms) {
-  if (pts.size() < 6) return false;
-  const Eigen::Matrix2d Ai = A.inverse();
-  for (int it = 0; it < 5; ++it) {
-    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
-    for (const auto& p : pts) {
-      const Eigen::Vector2d q = Ai * (p - e);
-      const double nq = q.norm();
-      if (nq < 1e-9) return false;
-      const double r = nq - s;
-      Eigen::Vector3d J;
-      J.head<2>() = -(q / nq).transpose() * Ai;
-      J(2) = -1;
-      JtJ += J * J.transpose();
-      Jtr += J * r;
-    }
-    Eigen::FullPivLU<Eigen::Matrix3d> lu(JtJ);
-    if (!lu.isInvertible()) return false;
-    // Reject nearly degenerate geometry (arcs of too small an angular extent).
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
-    if (es.eigenvalues()(0) < 1e-3 * es.eigenvalues()(2)) return false;
-    const Eigen::Vector3d dx = -lu.solve(Jtr);
-    e += dx.head<2>();
-    s += dx(2);
-  }
-  double ss = 0;
-  for (const auto& p : pts) {
-    const double r = (Ai * (p - e)).norm() - s;
-    ss += r * r;
-  }
-  // Residuals are in normalised units; convert with the mean axis length.
-  rms = std::sqrt(ss / static_cast<double>(pts.size())) * std::sqrt(std::abs(A.determinant()));
-  return true;
-}
-
 }  // namespace
 
 const char* toString(Polarity p) {
@@ -302,15 +263,20 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const Ellipse& e, doubl
 Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level,
                                                       double sign, std::uint32_t segments, double phase,
                                                       double dot_var, Eigen::Matrix2d& cov) {
+  // In the ellipse-normalised frame q = A⁻¹(p − c) the dot is the unit circle,
+  // conic C₁ = diag(1, 1, −1). Concentric plane circles of radius ρ (units of r)
+  // image to the pencil C(ρ) = C₁ − (ρ² − 1)·m·mᵀ, m ∝ the vanishing line of
+  // the target plane (C(ρ) = H⁻ᵀ·diag(1, 1, −ρ²)·H⁻¹). Fit m to the ring's inner
+  // (ρ = 2) and outer (ρ = 3) edge points; the image of the circles' centre is
+  // the pole of the vanishing line, C₁⁻¹·m, i.e. q = −(m₁, m₂)/m₃.
   const int N = options_.bits;
   const Eigen::Matrix2d A = e.A();
+  const Eigen::Matrix2d Ai = A.inverse();
   static constexpr double kFrac[3] = {0.3, 0.5, 0.7};
-  // t = ρ² in units of r²: dot (1), inner ring edge (4), outer ring edge (9).
-  double t[3] = {1, 4, 9}, w[3] = {0, 0, 0}, var[3] = {dot_var, 0, 0};
-  Eigen::Vector2d c[3] = {e.centre, e.centre, e.centre};
-  w[0] = 1.0 / dot_var;
+  cov = dot_var * Eigen::Matrix2d::Identity();
+  pts_.clear();
+  pencil_k_.clear();
   for (int edge = 1; edge <= 2; ++edge) {
-    pts_.clear();
     for (int k = 0; k < N; ++k) {
       if (!((segments >> k) & 1u)) continue;
       for (const double f : kFrac) {
@@ -318,35 +284,43 @@ Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const
         double rho;
         const bool found = edge == 1 ? findEdge(grey, e.centre, d, 1.55, 2.5, level, -sign, 2.0, 0.35, rho)
                                      : findEdge(grey, e.centre, d, 2.5, 3.45, level, sign, 3.0, 0.35, rho);
-        if (found) pts_.push_back(e.centre + rho * d);
+        if (!found) continue;
+        pts_.push_back(Ai * (rho * d));  // normalised coordinates
+        pencil_k_.push_back(edge == 1 ? 2.0 : 3.0);
       }
     }
-    double s = edge == 1 ? 2.0 : 3.0, rms = 0;
-    Eigen::Vector2d ce = e.centre;
-    if (!fitFixedShape(pts_, A, ce, s, rms)) continue;
-    if ((ce - e.centre).norm() > 0.1 * e.a + 0.5) continue;  // implausible: leave this edge out
-    c[edge] = ce;
-    var[edge] = 2.0 * std::max(rms * rms, 1e-6) / static_cast<double>(pts_.size()) *
-                (2.0 * N / static_cast<double>(pts_.size() / 3 + 1));  // partial arcs: weaker geometry
-    w[edge] = 1.0 / var[edge];
   }
-  // Weighted least squares e(t) = c0 + t·g; c0 = Σ α_i e_i.
-  double S0 = 0, S1 = 0, S2 = 0;
-  for (int i = 0; i < 3; ++i) { S0 += w[i]; S1 += w[i] * t[i]; S2 += w[i] * t[i] * t[i]; }
-  const double det = S0 * S2 - S1 * S1;
-  if (w[1] == 0 && w[2] == 0) {
-    cov = dot_var * Eigen::Matrix2d::Identity();
-    return e.centre;
+  const std::size_t n = pts_.size();
+  if (n < 8) return e.centre;
+  Eigen::Vector3d m(0, 0, 1);
+  Eigen::Matrix3d JtJ;
+  double ss = 0;
+  for (int it = 0; it < 6; ++it) {
+    JtJ.setZero();
+    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+    ss = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d q(pts_[i].x(), pts_[i].y(), 1.0);
+      const double rho = pencil_k_[i], k = rho * rho - 1.0, mq = m.dot(q);
+      const double res = (q.x() * q.x() + q.y() * q.y() - 1.0 - k * mq * mq) / (2.0 * rho);
+      const Eigen::Vector3d J = (-2.0 * k * mq / (2.0 * rho)) * q;
+      JtJ += J * J.transpose();
+      Jtr += J * res;
+      ss += res * res;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
+    if (!(es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(2))) return e.centre;  // arcs too short to tell
+    m -= es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose() * Jtr;
   }
-  Eigen::Vector2d c0 = Eigen::Vector2d::Zero();
-  double v0 = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double alpha = w[i] * (S2 - S1 * t[i]) / det;
-    c0 += alpha * c[i];
-    v0 += alpha * alpha * var[i];
-  }
-  cov = v0 * Eigen::Matrix2d::Identity();
-  return c0;
+  if (!(std::abs(m.z()) > 0.5)) return e.centre;
+  const Eigen::Vector2d qc(-m.x() / m.z(), -m.y() / m.z());
+  if (!(qc.norm() < 0.1)) return e.centre;  // implausible for a target seen in front of the camera
+  // Covariance: residual variance through (JᵀJ)⁻¹ and ∂q_c/∂m, mapped by A; plus the dot's.
+  const double sigma2 = ss / std::max<double>(1.0, static_cast<double>(n) - 3.0);
+  Eigen::Matrix<double, 2, 3> Jq;
+  Jq << -1.0 / m.z(), 0.0, m.x() / (m.z() * m.z()), 0.0, -1.0 / m.z(), m.y() / (m.z() * m.z());
+  cov += A * (Jq * (sigma2 * JtJ.inverse()) * Jq.transpose()) * A.transpose();
+  return e.centre + A * qc;
 }
 
 RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast) {

@@ -108,6 +108,7 @@ class RingTargetDetector {
   std::vector<Polarity> cand_pol_;
   std::vector<Eigen::Vector2d> pts_;
   std::vector<float> profile_;
+  std::vector<double> pencil_k_;
   Detections found_, out_;
   std::vector<double> quality_;
 };
