@@ -1,0 +1,467 @@
+#include "vision/targets/detector.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace stewart::vision::targets {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+Eigen::Vector2d unit(double phi) { return {std::cos(phi), std::sin(phi)}; }
+
+// Mean grey level on a circle of normalised radius rho (n samples).
+double ringMean(const cv::Mat& g, const Ellipse& e, double rho, int n) {
+  const Eigen::Matrix2d A = e.A();
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = e.centre + rho * (A * unit(kTwoPi * (i + 0.5) / n));
+    s += sampleBilinear(g, p.x(), p.y());
+  }
+  return s / n;
+}
+
+// Half extents of the ellipse scaled by s.
+void halfExtent(const Ellipse& e, double s, double& hx, double& hy) {
+  const double c = std::cos(e.theta), sn = std::sin(e.theta);
+  hx = s * std::sqrt(e.a * e.a * c * c + e.b * e.b * sn * sn);
+  hy = s * std::sqrt(e.a * e.a * sn * sn + e.b * e.b * c * c);
+}
+
+// Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1], from the side
+// where sign·(v − level) > 0 (ρ below the crossing) to the other; the crossing
+// nearest to rho_expect. d is the image vector of the normalised unit direction.
+bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double rho0, double rho1,
+              double level, double sign, double rho_expect, double step_px, double& rho_out) {
+  const double len = d.norm();
+  if (!(len > 1e-9)) return false;
+  const double dr = step_px / len;
+  double prev_r = rho0;
+  double prev_s = sign * (sampleBilinear(g, c.x() + rho0 * d.x(), c.y() + rho0 * d.y()) - level);
+  bool found = false;
+  double best = 0;
+  for (double r = rho0 + dr; r <= rho1 + 1e-12; r += dr) {
+    const double s = sign * (sampleBilinear(g, c.x() + r * d.x(), c.y() + r * d.y()) - level);
+    if (prev_s > 0 && s <= 0) {
+      const double x = prev_r + (r - prev_r) * prev_s / (prev_s - s);
+      if (!found || std::abs(x - rho_expect) < std::abs(best - rho_expect)) best = x;
+      found = true;
+    }
+    prev_r = r;
+    prev_s = s;
+  }
+  rho_out = best;
+  return found;
+}
+
+}  // namespace
+
+const char* toString(Polarity p) {
+  switch (p) {
+    case Polarity::Auto: return "auto";
+    case Polarity::Light: return "light";
+    case Polarity::Dark: return "dark";
+  }
+  return "?";
+}
+
+std::optional<Polarity> parsePolarity(const std::string& s) {
+  if (s == "auto") return Polarity::Auto;
+  if (s == "light") return Polarity::Light;
+  if (s == "dark") return Polarity::Dark;
+  return std::nullopt;
+}
+
+RingTargetDetector::RingTargetDetector(const DetectorOptions& options)
+    : options_(options), book_(options.bits, options.scheme) {
+  pts_.reserve(256);
+  profile_.reserve(512);
+  found_.reserve(256);
+  out_.reserve(256);
+}
+
+void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) {
+  const int dec = options_.decimation > 0
+                      ? std::min(options_.decimation, 2)
+                      : (grey.total() >= 1000000 && options_.min_dot_diameter_px >= 14 ? 2 : 1);
+  const cv::Mat* src = &grey;
+  if (dec == 2) {
+    cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
+    src = &small_;
+  }
+  const double dmin = options_.min_dot_diameter_px / dec, dmax = options_.max_dot_diameter_px / dec;
+  int win = static_cast<int>(std::lround(2.5 * dmax)) | 1;
+  win = std::clamp(win, 7, 255);
+  cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
+  if (polarity == Polarity::Light) {
+    cv::add(mean_, cv::Scalar(off), thresh_);
+    cv::compare(*src, thresh_, mask_, cv::CMP_GT);
+  } else {
+    cv::subtract(mean_, cv::Scalar(off), thresh_);
+    cv::compare(*src, thresh_, mask_, cv::CMP_LT);
+  }
+  // Outer boundaries of every component, also of those inside another's hole
+  // (RETR_CCOMP puts them at the top level; hole boundaries have a parent).
+  cv::findContours(mask_, contours_, hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  addComponents(*src, contours_, dec, dmin, dmax, polarity, true, cv::Point(0, 0));
+}
+
+// Filters the outer contours of a threshold mask into dot candidates. A
+// component large enough to be a dot merged with its code ring (blur closes the
+// gap) is also split once by Otsu's threshold within its bounding box.
+void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours,
+                                       int dec, double dmin, double dmax, Polarity polarity, bool allow_split,
+                                       cv::Point offset) {
+  for (std::size_t ci = 0; ci < contours.size(); ++ci) {
+    if (allow_split && hierarchy_[ci][3] >= 0) continue;  // a hole's boundary
+    const auto& c = contours[ci];
+    const cv::Rect box = cv::boundingRect(c);
+    const int w = box.width, h = box.height;
+    if (!allow_split && offset != cv::Point(0, 0) && w >= split_parent_.width - 2 && h >= split_parent_.height - 2)
+      continue;  // the split did not split: the parent was already considered
+    const int big = std::max(w, h), lit = std::min(w, h);
+    if (big < 0.7 * dmin || lit < 2) continue;
+    // Green's-theorem moments of the boundary polygon (through the boundary
+    // pixels' centres); by Pick's theorem the pixel count is A + B/2 + 1.
+    const cv::Moments mo = cv::moments(c);
+    const double area = mo.m00 + 0.5 * static_cast<double>(c.size()) + 1.0;
+    const double fill = area / (static_cast<double>(w) * h);
+    const bool dot_like = big <= 1.3 * dmax + 2 && big <= (options_.max_axis_ratio * 1.3) * lit + 2 &&
+                          fill >= 0.35 && fill <= 1.0;
+    if (allow_split && big <= 3.3 * (1.3 * dmax + 2) && big >= 2 * dmin) {
+      const cv::Rect roi(offset.x + box.x, offset.y + box.y, w, h);
+      split_parent_ = roi;
+      cv::threshold(src(roi), split_mask_, 0, 255,
+                    (polarity == Polarity::Light ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) | cv::THRESH_OTSU);
+      cv::findContours(split_mask_, split_contours_, split_hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+      split_parts_.clear();
+      for (std::size_t k = 0; k < split_contours_.size(); ++k)
+        if (split_hierarchy_[k][3] < 0) split_parts_.push_back(std::move(split_contours_[k]));
+      addComponents(src, split_parts_, dec, dmin, dmax, polarity, false, roi.tl());
+    }
+    if (!dot_like || !(mo.m00 > 0)) continue;
+    const double mx = mo.m10 / mo.m00, my = mo.m01 / mo.m00;
+    Eigen::Matrix2d C;
+    C << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+    if (!(es.eigenvalues()(0) > 0)) continue;
+    Ellipse e;
+    e.centre = Eigen::Vector2d((mx + offset.x) * dec + 0.5 * (dec - 1), (my + offset.y) * dec + 0.5 * (dec - 1));
+    // The polygon runs through boundary pixel centres: add half a pixel.
+    e.a = (2 * std::sqrt(es.eigenvalues()(1)) + 0.5) * dec;
+    e.b = (2 * std::sqrt(es.eigenvalues()(0)) + 0.5) * dec;
+    const Eigen::Vector2d major = es.eigenvectors().col(1);
+    e.theta = std::atan2(major.y(), major.x());
+    cand_.push_back(e);
+    cand_pol_.push_back(polarity);
+  }
+}
+
+bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays_wanted,
+                                double& rms, int& n) {
+  const int rays = std::max(16, rays_wanted);
+  const int iterations = 1;
+  for (int it = 0; it < iterations; ++it) {
+    pts_.clear();
+    const Eigen::Matrix2d A = e.A();
+    for (int i = 0; i < rays; ++i) {
+      const Eigen::Vector2d d = A * unit(kTwoPi * (i + 0.5) / rays);
+      double rho;
+      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, 0.35, rho)) pts_.push_back(e.centre + rho * d);
+    }
+    if (pts_.size() < static_cast<std::size_t>(0.8 * rays)) return false;
+    const EllipseFit f = fitEllipse(pts_);
+    if (!f.ok) return false;
+    const Ellipse& ne = f.ellipse;
+    if (ne.a > 1.6 * e.a || ne.b < 0.6 * e.b || (ne.centre - e.centre).norm() > 0.5 * e.b + 1.0) return false;
+    if (ne.a > options_.max_axis_ratio * ne.b) return false;
+    e = ne;
+    rms = f.rms_residual;
+    n = static_cast<int>(pts_.size());
+  }
+  return true;
+}
+
+bool RingTargetDetector::decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast,
+                                    double sign, std::uint32_t& segments_out, double& phase_out,
+                                    double& margin_out, const char*& reason) {
+  const int N = options_.bits, S = 8, M = N * S;
+  const Eigen::Matrix2d A = e.A();
+  profile_.resize(static_cast<std::size_t>(M));
+  static constexpr double kRadii[3] = {2.3, 2.5, 2.7};
+  for (int j = 0; j < M; ++j) {
+    const Eigen::Vector2d d = A * unit(kTwoPi * j / M);
+    double s = 0;
+    for (const double r : kRadii) s += sampleBilinear(grey, e.centre.x() + r * d.x(), e.centre.y() + r * d.y());
+    profile_[static_cast<std::size_t>(j)] = static_cast<float>(sign * (s / 3 - ground) / contrast);
+  }
+  double best_score = -1e9, best_thr = 0, best_lo = 0, best_hi = 0;
+  int best_p = 0;
+  double m[16], sorted[16];
+  for (int p = 0; p < S; ++p) {
+    for (int k = 0; k < N; ++k) {
+      double s = 0;
+      for (int i = 2; i < S - 2; ++i) s += profile_[static_cast<std::size_t>((p + k * S + i) % M)];
+      m[k] = s / (S - 4);
+      sorted[k] = m[k];
+    }
+    std::sort(sorted, sorted + N);
+    for (int i = 0; i + 1 < N; ++i) {
+      const double gap = sorted[i + 1] - sorted[i];
+      const double spread = std::max(sorted[i] - sorted[0], sorted[N - 1] - sorted[i + 1]);
+      const double score = gap - spread;
+      if (score > best_score) {
+        best_score = score;
+        best_p = p;
+        best_thr = 0.5 * (sorted[i] + sorted[i + 1]);
+        double lo = 0, hi = 0;
+        for (int q = 0; q <= i; ++q) lo += sorted[q];
+        for (int q = i + 1; q < N; ++q) hi += sorted[q];
+        best_lo = lo / (i + 1);
+        best_hi = hi / (N - 1 - i);
+      }
+    }
+  }
+  margin_out = best_score;
+  if (best_score < options_.min_code_margin) {
+    reason = "ambiguous ring: the segment levels do not split into two clear groups";
+    return false;
+  }
+  if (std::abs(best_lo) > 0.2 || best_hi < 0.6) {
+    reason = "not a code ring: segment levels are not ground and ink";
+    return false;
+  }
+  std::uint32_t seg = 0;
+  for (int k = 0; k < N; ++k) {
+    double s = 0;
+    for (int i = 2; i < S - 2; ++i) s += profile_[static_cast<std::size_t>((best_p + k * S + i) % M)];
+    if (s / (S - 4) > best_thr) seg |= 1u << k;
+  }
+  segments_out = seg;
+  phase_out = kTwoPi * best_p / M;
+  // Outside the ring (3.5 r) the ground must come back on most of the circle.
+  int ok = 0;
+  const int nout = 48;
+  for (int i = 0; i < nout; ++i) {
+    const Eigen::Vector2d p = e.centre + 3.55 * (A * unit(kTwoPi * (i + 0.5) / nout));
+    if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) < 0.3) ++ok;
+  }
+  if (ok < 0.8 * nout) {
+    reason = "no ground outside the code ring";
+    return false;
+  }
+  return true;
+}
+
+Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level,
+                                                      double sign, std::uint32_t segments, double phase,
+                                                      double dot_var, Eigen::Matrix2d& cov) {
+  // In the ellipse-normalised frame q = A⁻¹(p − c) the dot is the unit circle,
+  // conic C₁ = diag(1, 1, −1). Concentric plane circles of radius ρ (units of r)
+  // image to the pencil C(ρ) = C₁ − (ρ² − 1)·m·mᵀ, m ∝ the vanishing line of
+  // the target plane (C(ρ) = H⁻ᵀ·diag(1, 1, −ρ²)·H⁻¹). Fit m to the ring's inner
+  // (ρ = 2) and outer (ρ = 3) edge points; the image of the circles' centre is
+  // the pole of the vanishing line, C₁⁻¹·m, i.e. q = −(m₁, m₂)/m₃.
+  const int N = options_.bits;
+  const Eigen::Matrix2d A = e.A();
+  const Eigen::Matrix2d Ai = A.inverse();
+  static constexpr double kFrac[3] = {0.3, 0.5, 0.7};
+  cov = dot_var * Eigen::Matrix2d::Identity();
+  pts_.clear();
+  pencil_k_.clear();
+  for (int edge = 1; edge <= 2; ++edge) {
+    for (int k = 0; k < N; ++k) {
+      if (!((segments >> k) & 1u)) continue;
+      for (const double f : kFrac) {
+        const Eigen::Vector2d d = A * unit(phase + kTwoPi * (k + f) / N);
+        double rho;
+        const bool found = edge == 1 ? findEdge(grey, e.centre, d, 1.55, 2.5, level, -sign, 2.0, 0.35, rho)
+                                     : findEdge(grey, e.centre, d, 2.5, 3.45, level, sign, 3.0, 0.35, rho);
+        if (!found) continue;
+        pts_.push_back(Ai * (rho * d));  // normalised coordinates
+        pencil_k_.push_back(edge == 1 ? 2.0 : 3.0);
+      }
+    }
+  }
+  const std::size_t n = pts_.size();
+  if (n < 8) return e.centre;
+  Eigen::Vector3d m(0, 0, 1);
+  Eigen::Matrix3d JtJ;
+  double ss = 0;
+  for (int it = 0; it < 6; ++it) {
+    JtJ.setZero();
+    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+    ss = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d q(pts_[i].x(), pts_[i].y(), 1.0);
+      const double rho = pencil_k_[i], k = rho * rho - 1.0, mq = m.dot(q);
+      const double res = (q.x() * q.x() + q.y() * q.y() - 1.0 - k * mq * mq) / (2.0 * rho);
+      const Eigen::Vector3d J = (-2.0 * k * mq / (2.0 * rho)) * q;
+      JtJ += J * J.transpose();
+      Jtr += J * res;
+      ss += res * res;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
+    if (!(es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(2))) return e.centre;  // arcs too short to tell
+    m -= es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose() * Jtr;
+  }
+  if (!(std::abs(m.z()) > 0.5)) return e.centre;
+  const Eigen::Vector2d qc(-m.x() / m.z(), -m.y() / m.z());
+  if (!(qc.norm() < 0.1)) return e.centre;  // implausible for a target seen in front of the camera
+  // Covariance: residual variance through (JᵀJ)⁻¹ and ∂q_c/∂m, mapped by A; plus the dot's.
+  const double sigma2 = ss / std::max<double>(1.0, static_cast<double>(n) - 3.0);
+  Eigen::Matrix<double, 2, 3> Jq;
+  Jq << -1.0 / m.z(), 0.0, m.x() / (m.z() * m.z()), 0.0, -1.0 / m.z(), m.y() / (m.z() * m.z());
+  cov += A * (Jq * (sigma2 * JtJ.inverse()) * Jq.transpose()) * A.transpose();
+  return e.centre + A * qc;
+}
+
+RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast) {
+  RefineResult r;
+  r.polarity = polarity;
+  const bool coded = options_.decode;
+  const double sign = polarity == Polarity::Dark ? -1.0 : 1.0;
+  Ellipse e = guess;
+  auto inside = [&](const Ellipse& el) {
+    double hx, hy;
+    halfExtent(el, coded ? 3.65 : 1.8, hx, hy);
+    return el.centre.x() - hx >= 1 && el.centre.y() - hy >= 1 && el.centre.x() + hx <= grey.cols - 2 &&
+           el.centre.y() + hy <= grey.rows - 2;
+  };
+  if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
+  double dot = ringMean(grey, e, 0.0, 1) * 0.25 + ringMean(grey, e, 0.3, 8) * 0.75;
+  double ground = ringMean(grey, e, 1.5, 32);
+  double contrast = sign * (dot - ground);
+  if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
+  if (!fast) {  // cheap pre-check: most of the gap circle must be on the ground side of the mid level
+    const Eigen::Matrix2d A = e.A();
+    int ink = 0;
+    for (int i = 0; i < 16; ++i) {
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / 16));
+      ink += sign * (sampleBilinear(grey, p.x(), p.y()) - 0.5 * (dot + ground)) > 0;
+    }
+    if (ink > 6) { ++rejects_.gap; r.reason = "no gap around the dot"; return r; }
+  }
+  double rms = 0;
+  int n = 0;
+  // Without a good guess, a coarse fit (24 rays) first: it also rejects most
+  // non-dots (e.g. code-ring segments) at a third of the cost. Tracking (fast,
+  // good guess): one fit with 5/8 of the rays.
+  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, fast ? std::max(16, options_.edge_rays * 5 / 8) : 24, rms, n)) {
+    ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
+  }
+  if (!fast) {
+    dot = ringMean(grey, e, 0.0, 1) * 0.25 + ringMean(grey, e, 0.3, 8) * 0.75;
+    ground = ringMean(grey, e, 1.5, 32);
+    contrast = sign * (dot - ground);
+    if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
+    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, options_.edge_rays, rms, n)) {
+      ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
+    }
+  }
+  if (rms > options_.max_edge_rms_px + 0.03 * e.b) { ++rejects_.edge_fit; r.reason = "dot edge is not an ellipse"; return r; }
+  if (2 * e.a < 0.9 * options_.min_dot_diameter_px || 2 * e.a > 1.2 * options_.max_dot_diameter_px) {
+    ++rejects_.edge_fit; r.reason = "dot size out of range"; return r;
+  }
+  if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
+  // Concentric test: the gap annulus (r … 2r) is uniform ground.
+  {
+    const Eigen::Matrix2d A = e.A();
+    const int ng = 48;
+    for (int i = 0; i < ng; ++i) {
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / ng));
+      if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) > 0.3) {
+        ++rejects_.gap; r.reason = "gap around the dot is not uniform"; return r;
+      }
+    }
+  }
+  const double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
+  TargetDetection& d = r.detection;
+  d.centre = e.centre;
+  d.covariance = dot_var * Eigen::Matrix2d::Identity();
+  d.semi_major = e.a;
+  d.semi_minor = e.b;
+  d.angle = e.theta;
+  double margin = 1.0;
+  if (coded) {
+    std::uint32_t seg = 0;
+    double phase = 0;
+    const char* why = "";
+    if (!decodeRing(grey, e, ground, contrast, sign, seg, phase, margin, why)) {
+      if (margin < options_.min_code_margin) ++rejects_.ambiguous; else ++rejects_.ring;
+      r.reason = why;
+      return r;
+    }
+    const std::uint32_t code = smallestRotation(book_.wordOf(seg), options_.bits);
+    const auto id = book_.idOf(code);
+    if (!id) { ++rejects_.invalid_code; r.reason = "ring reads as an invalid code"; return r; }
+    d.id = *id;
+    d.code = code;
+    d.family = familyOf(options_.scheme);
+    if (options_.correct_perspective) {
+      Eigen::Matrix2d cov;
+      d.centre = perspectiveCentre(grey, e, 0.5 * (dot + ground), sign, seg, phase, dot_var, cov);
+      d.covariance = cov;
+    }
+  } else {
+    d.id = -1;
+    d.code = 0;
+    d.family = TargetFamily::PlainDot;
+  }
+  const double fit_q = std::clamp(1.0 - rms / (options_.max_edge_rms_px + 0.03 * e.b), 0.0, 1.0);
+  d.quality = fit_q * std::clamp(margin, 0.0, 1.0);
+  if (coded && d.quality < options_.min_quality) { ++rejects_.ambiguous; r.reason = "weak fit and code split"; return r; }
+  r.dot = e;
+  r.dot_level = dot;
+  r.ground_level = ground;
+  r.ok = true;
+  return r;
+}
+
+const Detections& RingTargetDetector::detect(const cv::Mat& grey) {
+  return detect(grey, cv::Rect(0, 0, grey.cols, grey.rows));
+}
+
+const Detections& RingTargetDetector::detect(const cv::Mat& grey_full, const cv::Rect& roi_in) {
+  rejects_ = RejectCounts{};
+  out_.clear();
+  if (grey_full.empty() || grey_full.type() != CV_8UC1 || !book_.size()) return out_;
+  const cv::Rect roi = roi_in & cv::Rect(0, 0, grey_full.cols, grey_full.rows);
+  if (roi.width < 8 || roi.height < 8) return out_;
+  const cv::Mat grey = grey_full(roi);
+  cand_.clear();
+  cand_pol_.clear();
+  if (options_.polarity != Polarity::Dark) findCandidates(grey, Polarity::Light);
+  if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
+  rejects_.candidates = static_cast<int>(cand_.size());
+  found_.clear();
+  for (std::size_t i = 0; i < cand_.size(); ++i) {
+    RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
+    if (r.ok) found_.push_back(r.detection);
+  }
+  // Duplicates (one target found from several candidates): keep the best.
+  std::sort(found_.begin(), found_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+    return a.quality > b.quality;
+  });
+  for (const TargetDetection& d : found_) {
+    bool dup = false;
+    for (const TargetDetection& o : out_)
+      if ((o.centre - d.centre).norm() < 0.5 * std::max(o.semi_minor, d.semi_minor)) dup = true;
+    if (dup) { ++rejects_.duplicate; continue; }
+    out_.push_back(d);
+  }
+  for (TargetDetection& d : out_) d.centre += Eigen::Vector2d(roi.x, roi.y);
+  std::sort(out_.begin(), out_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+    return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
+  });
+  return out_;
+}
+
+}  // namespace stewart::vision::targets
