@@ -1,0 +1,3 @@
+# Tests of vision/stereo/ ([V2]).
+stewart_add_test(test_stereo_calibration LABELS integration SOURCES test_stereo_calibration.cpp LIBS stewart_vision)
+stewart_add_test(test_stereo_camera LABELS unit SOURCES test_camera_model.cpp LIBS stewart_vision)

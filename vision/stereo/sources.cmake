@@ -1,0 +1,6 @@
+# [V2] stereo: camera model and files, stereo calibration, triangulation, target clusters and
+# frames, pose measurement (§4, Eq. 15-19), metrology procedures (ASME B89.4.22, Eq. 20).
+target_sources(stewart_vision PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/camera_model.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/stereo_calibration.cpp
+)
