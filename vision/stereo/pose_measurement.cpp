@@ -1,0 +1,179 @@
+#include "vision/stereo/pose_measurement.hpp"
+
+#include "kinematics/yaml_util.hpp"
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
+#include <sstream>
+
+namespace stewart::vision {
+
+namespace {
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+// ξ = (ρ, φ) with T = exp(ξ)·T̄ (first order: φ from the rotation vector of R·R̄ᵀ).
+Vec6 leftLog(const Eigen::Isometry3d& T, const Eigen::Isometry3d& Tbar) {
+  const Eigen::Matrix3d dR = T.linear() * Tbar.linear().transpose();
+  const Eigen::AngleAxisd aa(dR);
+  Vec6 xi;
+  xi.tail<3>() = aa.axis() * aa.angle();
+  xi.head<3>() = T.translation() - dR * Tbar.translation();
+  return xi;
+}
+
+}  // namespace
+
+Mat6 adjoint(const Eigen::Isometry3d& T) {
+  Mat6 A = Mat6::Zero();
+  const Eigen::Matrix3d R = T.linear();
+  A.topLeftCorner<3, 3>() = R;
+  A.topRightCorner<3, 3>() = skew(T.translation()) * R;
+  A.bottomRightCorner<3, 3>() = R;
+  return A;
+}
+
+Mat6 poseCovariance(const Eigen::Isometry3d& T, const Mat6& cov_xi) {
+  const EulerResult e = eulerFromRotation(T.linear(), 1e-9);
+  Mat6 G = Mat6::Zero();
+  G.topLeftCorner<3, 3>().setIdentity();
+  G.topRightCorner<3, 3>() = -skew(T.translation());
+  G.bottomRightCorner<3, 3>() = eulerRateToOmega(e.angles).inverse();
+  return G * cov_xi * G.transpose();
+}
+
+const char* toString(PoseStatus s) {
+  switch (s) {
+    case PoseStatus::Ok: return "ok";
+    case PoseStatus::NoPlatform: return "platform cluster {aa} not measured";
+    case PoseStatus::NoReference: return "reference cluster ({ee}, or {bb} in the direct chain) not measured";
+    case PoseStatus::NoBbTee: return "bb_T_ee not measured yet (run the bb_T_ee step first)";
+    case PoseStatus::GimbalLock: return "beta within the gimbal-lock limit of Eq. 19";
+  }
+  return "unknown";
+}
+
+BbTee measureBbTee(const ClusterSurvey& bb, const ClusterSurvey& ee,
+                   const std::vector<std::vector<TriangulatedPoint>>& frames, const RegistrationOptions& o) {
+  BbTee r;
+  std::vector<Eigen::Isometry3d> Ts;
+  for (const auto& f : frames) {
+    const ClusterPose b = registerCluster(bb, f, o), e = registerCluster(ee, f, o);
+    if (b.ok() && e.ok()) Ts.push_back(b.T.inverse() * e.T);
+  }
+  r.frames = static_cast<int>(Ts.size());
+  if (Ts.empty()) {
+    r.reason = "no frame where both {bb} and {ee} registered (" + std::to_string(frames.size()) + " frames)";
+    return r;
+  }
+  Eigen::Matrix3d Rs = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d ts = Eigen::Vector3d::Zero();
+  for (const auto& T : Ts) Rs += T.linear(), ts += T.translation();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rs, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  r.T.linear() = svd.matrixU() * D * svd.matrixV().transpose();
+  r.T.translation() = ts / static_cast<double>(Ts.size());
+  Mat6 S = Mat6::Zero();
+  for (const auto& T : Ts) {
+    const Vec6 xi = leftLog(T, r.T);
+    S += xi * xi.transpose();
+  }
+  const double n = static_cast<double>(Ts.size());
+  r.covariance = n > 1 ? Mat6(S / (n - 1) / n) : Mat6::Zero();
+  r.ok = true;
+  return r;
+}
+
+std::string bbTeeToYaml(const BbTee& b) {
+  std::ostringstream os;
+  os.precision(12);
+  os << "# bb_T_ee (Eq. 15): pose of {ee} in {bb}, averaged over " << b.frames << " frames.\n";
+  os << "# covariance: 6x6 of the mean, left perturbation (rho mm, phi rad), row-major.\n";
+  os << "frames: " << b.frames << "\nrotation: [";
+  for (int i = 0; i < 9; ++i) os << (i ? ", " : "") << b.T.linear()(i / 3, i % 3);
+  os << "]\nt_mm: [" << b.T.translation().x() << ", " << b.T.translation().y() << ", " << b.T.translation().z()
+     << "]\ncovariance: [";
+  for (int i = 0; i < 36; ++i) os << (i ? ", " : "") << b.covariance(i / 6, i % 6);
+  os << "]\n";
+  return os.str();
+}
+
+BbTee loadBbTee(const std::string& path) {
+  const yaml::Ctx top = yaml::loadFile(path);
+  BbTee b;
+  const auto R = top.child("rotation").numbers(9);
+  for (int i = 0; i < 9; ++i) b.T.linear()(i / 3, i % 3) = R[static_cast<std::size_t>(i)];
+  if ((b.T.linear().transpose() * b.T.linear() - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      b.T.linear().determinant() < 0)
+    top.child("rotation").fail("not a rotation matrix — measure bb_T_ee again");
+  b.T.translation() = top.child("t_mm").vec3();
+  if (top.has("covariance")) {
+    const auto C = top.child("covariance").numbers(36);
+    for (int i = 0; i < 36; ++i) b.covariance(i / 6, i % 6) = C[static_cast<std::size_t>(i)];
+  }
+  b.frames = static_cast<int>(top.numberOr("frames", 0));
+  b.ok = true;
+  return b;
+}
+
+PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& data, const Detections& left,
+                            const Detections& right) {
+  PoseMeasurement r;
+  triangulate(m.rig, left, right, m.triangulation, data.points);
+  r.aa = registerCluster(m.aa, data.points, m.registration);
+  if (!r.aa.ok()) {
+    r.status = PoseStatus::NoPlatform;
+    return r;
+  }
+  Mat6 cov_bb_aa;
+  if (m.chain == PoseMeasurementModel::Chain::ViaEe) {
+    if (!m.bb_T_ee.ok) {
+      r.status = PoseStatus::NoBbTee;
+      return r;
+    }
+    r.ee = registerCluster(m.ee, data.points, m.registration);
+    if (!r.ee.ok()) {
+      r.status = PoseStatus::NoReference;
+      return r;
+    }
+    // ee_T_aa = (cam_T_ee)⁻¹·cam_T_aa: ξ = Ad(ee_T_cam)·(ξ_aa − ξ_ee).
+    const Eigen::Isometry3d ee_T_cam = r.ee.T.inverse();
+    r.ee_T_aa = ee_T_cam * r.aa.T;
+    const Mat6 A = adjoint(ee_T_cam);
+    const Mat6 cov_ee_aa = A * (r.aa.covariance + r.ee.covariance) * A.transpose();
+    // Eq. 16: bb_T_aa = bb_T_ee · ee_T_aa: ξ = ξ_bbee + Ad(bb_T_ee)·ξ_eeaa.
+    r.bb_T_aa = m.bb_T_ee.T * r.ee_T_aa;
+    const Mat6 B = adjoint(m.bb_T_ee.T);
+    cov_bb_aa = m.bb_T_ee.covariance + B * cov_ee_aa * B.transpose();
+  } else {
+    r.bb = registerCluster(m.bb, data.points, m.registration);
+    if (!r.bb.ok()) {
+      r.status = PoseStatus::NoReference;
+      return r;
+    }
+    const Eigen::Isometry3d bb_T_cam = r.bb.T.inverse();
+    r.bb_T_aa = bb_T_cam * r.aa.T;
+    const Mat6 A = adjoint(bb_T_cam);
+    cov_bb_aa = A * (r.aa.covariance + r.bb.covariance) * A.transpose();
+  }
+  // Kinematic frames: B_T_A = B_T_bb · bb_T_aa · (A_T_aa)⁻¹, ξ = Ad(B_T_bb)·ξ_bbaa.
+  r.B_T_A = m.layout.B_T_bb * r.bb_T_aa * m.layout.A_T_aa.inverse();
+  const Mat6 C = adjoint(m.layout.B_T_bb);
+  const Mat6 cov_xi = C * cov_bb_aa * C.transpose();
+  const EulerResult e = poseFromIsometry(r.B_T_A, r.pose);
+  if (!e.ok) {
+    r.status = PoseStatus::GimbalLock;
+    return r;
+  }
+  r.covariance = poseCovariance(r.B_T_A, cov_xi);
+  r.status = PoseStatus::Ok;
+  return r;
+}
+
+}  // namespace stewart::vision

@@ -1,0 +1,80 @@
+// 6-DOF pose of the moving platform from one stereo pair (§4, Eq. 15–19):
+// triangulate → register {ee}, {aa} (and {bb}) → ee_T_aa = (cam_T_ee)⁻¹·cam_T_aa
+// → bb_T_aa = bb_T_ee · ee_T_aa (Eq. 16, bb_T_ee measured once, Eq. 15)
+// → B_T_A = B_T_bb · bb_T_aa · (A_T_aa)⁻¹ → t_m (Eq. 18) and (α_m, β_m, γ_m) (Eq. 19),
+// with a 6×6 covariance. Model (constant) and Data (per-call buffers) are kept
+// apart; after the first call with a given number of targets nothing is allocated.
+#pragma once
+
+#include "kinematics/pose.hpp"
+#include "vision/stereo/cluster_registration.hpp"
+
+#include <string>
+#include <vector>
+
+namespace stewart::vision {
+
+/// Adjoint of T for left perturbations ξ = (ρ, φ): T·exp(ξ)·T⁻¹ = exp(Ad_T ξ).
+Mat6 adjoint(const Eigen::Isometry3d& T);
+/// Covariance of (t, α, β, γ) of T (Eq. 18–19) from the covariance of its left
+/// perturbation ξ = (ρ, φ): dt = ρ − [t]×φ, d(α, β, γ) = T_ω⁻¹ φ (Eq. 5).
+Mat6 poseCovariance(const Eigen::Isometry3d& T, const Mat6& cov_xi);
+
+/// bb_T_ee (Eq. 15), measured once with the platform out of the way.
+struct BbTee {
+  bool ok = false;
+  std::string reason;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Mat6 covariance = Mat6::Zero();  ///< of the mean, left perturbation ξ = (ρ, φ) in {bb}
+  int frames = 0;
+};
+/// Averages bb_T_ee = (cam_T_bb)⁻¹·cam_T_ee over the frames where both clusters
+/// register: chordal mean of the rotations, mean of the translations; the
+/// covariance is the scatter of the frames divided by their number.
+BbTee measureBbTee(const ClusterSurvey& bb, const ClusterSurvey& ee,
+                   const std::vector<std::vector<TriangulatedPoint>>& frames, const RegistrationOptions& o = {});
+std::string bbTeeToYaml(const BbTee& b);
+BbTee loadBbTee(const std::string& path);  ///< ConfigError on malformed files
+
+enum class PoseStatus : unsigned char {
+  Ok = 0,
+  NoPlatform,    ///< {aa} did not register (see aa.status)
+  NoReference,   ///< {ee} (or {bb} in the direct chain) did not register
+  NoBbTee,       ///< the chain via {ee} needs bb_T_ee, which was not measured
+  GimbalLock,    ///< Eq. 19 undefined: |cos β| too small
+};
+const char* toString(PoseStatus s);
+
+struct PoseMeasurementModel {
+  StereoRig rig;
+  TargetLayout layout;
+  ClusterSurvey bb, aa, ee;
+  BbTee bb_T_ee;
+  TriangulationOptions triangulation;
+  RegistrationOptions registration;
+  /// The paper's chain through the auxiliary frame {ee} (Eq. 16), or {bb}
+  /// directly when it is visible together with {aa}.
+  enum class Chain { ViaEe, Direct } chain = Chain::ViaEe;
+};
+
+struct PoseMeasurementData {
+  std::vector<TriangulatedPoint> points;
+  PoseMeasurementData() { points.reserve(64); }
+};
+
+struct PoseMeasurement {
+  PoseStatus status = PoseStatus::NoPlatform;
+  ClusterPose aa, ee, bb;  ///< cam_T_aa, cam_T_ee, cam_T_bb (bb only in the direct chain)
+  Eigen::Isometry3d ee_T_aa = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d bb_T_aa = Eigen::Isometry3d::Identity();  ///< Eq. 16
+  Eigen::Isometry3d B_T_A = Eigen::Isometry3d::Identity();
+  Pose pose;                       ///< B_T_A as t_m, (α_m, β_m, γ_m) (Eq. 18–19)
+  Mat6 covariance = Mat6::Zero();  ///< of (x, y, z, α, β, γ): mm², rad²
+  bool ok() const { return status == PoseStatus::Ok; }
+};
+
+/// One stereo pair's detections → pose. `data.points` holds the triangulated targets afterwards.
+PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& data, const Detections& left,
+                            const Detections& right);
+
+}  // namespace stewart::vision
