@@ -1,5 +1,7 @@
 #include "vision/stereo/cluster_registration.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -157,12 +159,11 @@ ClusterPose registerCluster(const ClusterSurvey& s, const std::vector<Triangulat
     const Eigen::Vector3d t = cd - R * cs;
     // Residuals; drop the worst one above the threshold while more than 3 remain.
     int worst = -1;
-    double worst_r = 0, ss_res = 0;
+    double worst_r = 0;
     for (int k = 0; k < n; ++k)
       if (use[static_cast<std::size_t>(k)]) {
         const auto i = static_cast<std::size_t>(k);
         const double rr = (R * src[i] + t - dst[i]).norm();
-        ss_res += rr * rr;
         if (rr > worst_r) worst_r = rr, worst = k;
       }
     if (worst_r > o.max_residual_mm) {
@@ -175,19 +176,45 @@ ClusterPose registerCluster(const ClusterSurvey& s, const std::vector<Triangulat
       --used;
       continue;
     }
-    cp.T.linear() = R;
-    cp.T.translation() = t;
-    cp.used = used;
-    cp.rms_mm = std::sqrt(ss_res / used);
-    // Covariance of ξ = (ρ, φ): q' = q + ρ − [q]× φ, information Σ Jᵀ C⁻¹ J.
+    // Kabsch weights each point by a scalar; the triangulated points' errors are
+    // anisotropic (depth ≈ 3–4× lateral), so refine with the full covariances:
+    // Gauss–Newton on Σ rᵢᵀ Cᵢ⁻¹ rᵢ over the left perturbation ξ = (ρ, φ),
+    // rᵢ = mᵢ − qᵢ, qᵢ = R sᵢ + t, ∂qᵢ/∂ξ = [I, −[qᵢ]×].
+    Eigen::Matrix3d Rg = R;
+    Eigen::Vector3d tg = t;
     Mat6 info = Mat6::Zero();
+    for (int it = 0; it < o.refine_iterations + 1; ++it) {
+      info.setZero();
+      Vec6 g = Vec6::Zero();
+      for (int k = 0; k < n; ++k)
+        if (use[static_cast<std::size_t>(k)]) {
+          const auto i = static_cast<std::size_t>(k);
+          const Eigen::Vector3d q = Rg * src[i] + tg;
+          Eigen::Matrix<double, 3, 6> J;
+          J << Eigen::Matrix3d::Identity(), -skew(q);
+          const Eigen::Matrix3d Ci = tp[i]->covariance.inverse();
+          info += J.transpose() * Ci * J;
+          g += J.transpose() * Ci * (dst[i] - q);
+        }
+      if (it == o.refine_iterations) break;  // last pass: information at the solution
+      const Vec6 d = info.ldlt().solve(g);
+      if (!d.allFinite()) break;
+      const double ang = d.tail<3>().norm();
+      const Eigen::Matrix3d dR =
+          ang > 0 ? Eigen::AngleAxisd(ang, d.tail<3>() / ang).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      Rg = dR * Rg;
+      tg = dR * tg + d.head<3>();
+    }
+    double ss_g = 0;
     for (int k = 0; k < n; ++k)
       if (use[static_cast<std::size_t>(k)]) {
         const auto i = static_cast<std::size_t>(k);
-        Eigen::Matrix<double, 3, 6> J;
-        J << Eigen::Matrix3d::Identity(), -skew(R * src[i] + t);
-        info += J.transpose() * tp[i]->covariance.inverse() * J;
+        ss_g += (Rg * src[i] + tg - dst[i]).squaredNorm();
       }
+    cp.T.linear() = Rg;
+    cp.T.translation() = tg;
+    cp.used = used;
+    cp.rms_mm = std::sqrt(ss_g / used);
     cp.covariance = info.inverse();
     cp.status = RegistrationStatus::Ok;
     return cp;

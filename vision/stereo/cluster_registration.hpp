@@ -1,7 +1,8 @@
 // Beyond the paper: each cluster's geometry is surveyed once (its targets'
 // coordinates in its own frame, averaged over many frames); every frame then
 // registers the visible targets to that survey by weighted least squares
-// (Kabsch / Umeyama without scale) with outlier rejection, so one hidden or
+// (Kabsch / Umeyama without scale, then Gauss–Newton with the points' full
+// covariances) with outlier rejection, so one hidden or
 // bad target degrades the pose a little instead of destroying it.
 #pragma once
 
@@ -56,6 +57,9 @@ struct RegistrationOptions {
   /// Smallest ratio of the second to the first singular value of the visible
   /// survey points (0: collinear).
   double min_planarity = 0.05;
+  /// Gauss–Newton iterations with the points' full covariances after Kabsch
+  /// (0: Kabsch with scalar weights only).
+  int refine_iterations = 2;
 };
 
 struct ClusterPose {
