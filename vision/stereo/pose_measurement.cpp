@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <sstream>
 
 namespace stewart::vision {
@@ -25,6 +26,55 @@ Vec6 leftLog(const Eigen::Isometry3d& T, const Eigen::Isometry3d& Tbar) {
   xi.tail<3>() = aa.axis() * aa.angle();
   xi.head<3>() = T.translation() - dR * Tbar.translation();
   return xi;
+}
+
+Eigen::Matrix3d projectToRotation(const Eigen::Matrix3d& M) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+// Adds this frame's reference pose to the running window (or restarts it when
+// the pose left the gate) and returns the averaged pose and its covariance.
+void averageReference(const PoseMeasurementModel& m, PoseMeasurementData& d, const ClusterPose& ref,
+                      Eigen::Isometry3d& T, Mat6& cov, int& frames) {
+  const int W = std::clamp(m.reference_window, 1, kMaxReferenceWindow);
+  if (W == 1) {
+    T = ref.T;
+    cov = ref.covariance;
+    frames = 1;
+    d.window_count = 0;
+    return;
+  }
+  if (d.window_count > 0) {
+    Eigen::Isometry3d mean = Eigen::Isometry3d::Identity();
+    mean.linear() = projectToRotation(d.window_R_sum);
+    mean.translation() = d.window_t_sum / d.window_count;
+    const Vec6 xi = leftLog(ref.T, mean);
+    const double m2 = xi.dot(ref.covariance.ldlt().solve(xi));
+    if (!(m2 <= m.reference_gate)) {
+      d.window_count = 0;
+      d.window_R_sum.setZero();
+      d.window_t_sum.setZero();
+      ++d.reference_resets;
+    }
+  }
+  if (d.window_count == W) {  // drop the oldest
+    const Eigen::Isometry3d& old = d.window[static_cast<std::size_t>((d.window_head + kMaxReferenceWindow - W) % kMaxReferenceWindow)];
+    d.window_R_sum -= old.linear();
+    d.window_t_sum -= old.translation();
+    --d.window_count;
+  }
+  d.window[static_cast<std::size_t>(d.window_head)] = ref.T;
+  d.window_head = (d.window_head + 1) % kMaxReferenceWindow;
+  d.window_R_sum += ref.T.linear();
+  d.window_t_sum += ref.T.translation();
+  ++d.window_count;
+  T.linear() = projectToRotation(d.window_R_sum);
+  T.translation() = d.window_t_sum / d.window_count;
+  cov = ref.covariance / d.window_count;
+  frames = d.window_count;
 }
 
 }  // namespace
@@ -143,10 +193,12 @@ PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& 
       return r;
     }
     // ee_T_aa = (cam_T_ee)⁻¹·cam_T_aa: ξ = Ad(ee_T_cam)·(ξ_aa − ξ_ee).
-    const Eigen::Isometry3d ee_T_cam = r.ee.T.inverse();
+    Mat6 cov_ref;
+    averageReference(m, data, r.ee, r.cam_T_ref, cov_ref, r.reference_frames);
+    const Eigen::Isometry3d ee_T_cam = r.cam_T_ref.inverse();
     r.ee_T_aa = ee_T_cam * r.aa.T;
     const Mat6 A = adjoint(ee_T_cam);
-    const Mat6 cov_ee_aa = A * (r.aa.covariance + r.ee.covariance) * A.transpose();
+    const Mat6 cov_ee_aa = A * (r.aa.covariance + cov_ref) * A.transpose();
     // Eq. 16: bb_T_aa = bb_T_ee · ee_T_aa: ξ = ξ_bbee + Ad(bb_T_ee)·ξ_eeaa.
     r.bb_T_aa = m.bb_T_ee.T * r.ee_T_aa;
     const Mat6 B = adjoint(m.bb_T_ee.T);
@@ -157,10 +209,12 @@ PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& 
       r.status = PoseStatus::NoReference;
       return r;
     }
-    const Eigen::Isometry3d bb_T_cam = r.bb.T.inverse();
+    Mat6 cov_ref;
+    averageReference(m, data, r.bb, r.cam_T_ref, cov_ref, r.reference_frames);
+    const Eigen::Isometry3d bb_T_cam = r.cam_T_ref.inverse();
     r.bb_T_aa = bb_T_cam * r.aa.T;
     const Mat6 A = adjoint(bb_T_cam);
-    cov_bb_aa = A * (r.aa.covariance + r.bb.covariance) * A.transpose();
+    cov_bb_aa = A * (r.aa.covariance + cov_ref) * A.transpose();
   }
   // Kinematic frames: B_T_A = B_T_bb · bb_T_aa · (A_T_aa)⁻¹, ξ = Ad(B_T_bb)·ξ_bbaa.
   r.B_T_A = m.layout.B_T_bb * r.bb_T_aa * m.layout.A_T_aa.inverse();

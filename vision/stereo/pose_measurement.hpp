@@ -9,6 +9,7 @@
 #include "kinematics/pose.hpp"
 #include "vision/stereo/cluster_registration.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -55,16 +56,35 @@ struct PoseMeasurementModel {
   /// The paper's chain through the auxiliary frame {ee} (Eq. 16), or {bb}
   /// directly when it is visible together with {aa}.
   enum class Chain { ViaEe, Direct } chain = Chain::ViaEe;
+  /// Beyond the paper: the reference cluster ({ee}, or {bb}) does not move
+  /// relative to the cameras while they stand still, so its pose may be averaged
+  /// over the last `reference_window` frames (1: per frame, as the paper). A
+  /// frame whose reference pose differs from the running mean by more than
+  /// `reference_gate` (Mahalanobis distance² of the 6-vector ξ under the frame's
+  /// covariance; 27.9 is χ²₆ at 99.999 %) restarts the window: the cameras moved.
+  int reference_window = 1;
+  double reference_gate = 27.9;
 };
+
+inline constexpr int kMaxReferenceWindow = 256;
 
 struct PoseMeasurementData {
   std::vector<TriangulatedPoint> points;
+  /// Running window of reference poses (see PoseMeasurementModel::reference_window).
+  std::array<Eigen::Isometry3d, kMaxReferenceWindow> window;
+  Eigen::Matrix3d window_R_sum = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d window_t_sum = Eigen::Vector3d::Zero();
+  int window_count = 0, window_head = 0;
+  long reference_resets = 0;  ///< how often the gate restarted the window
   PoseMeasurementData() { points.reserve(64); }
 };
 
 struct PoseMeasurement {
   PoseStatus status = PoseStatus::NoPlatform;
   ClusterPose aa, ee, bb;  ///< cam_T_aa, cam_T_ee, cam_T_bb (bb only in the direct chain)
+  /// Reference pose used (cam_T_ee or cam_T_bb; averaged over `reference_frames`).
+  Eigen::Isometry3d cam_T_ref = Eigen::Isometry3d::Identity();
+  int reference_frames = 1;
   Eigen::Isometry3d ee_T_aa = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d bb_T_aa = Eigen::Isometry3d::Identity();  ///< Eq. 16
   Eigen::Isometry3d B_T_A = Eigen::Isometry3d::Identity();

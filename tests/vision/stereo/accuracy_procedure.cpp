@@ -1,5 +1,6 @@
 #include "accuracy_procedure.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -27,20 +28,32 @@ PoseMeasurementModel surveyedModel(const ReferenceScene& scene, const DetectionS
   return m;
 }
 
-AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& source, unsigned seed, int poses) {
+AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& source, unsigned seed, int poses,
+                            int reference_window) {
   std::mt19937 rng(seed);
   AccuracyFigures f;
-  const PoseMeasurementModel m = surveyedModel(scene, source, rng);
+  PoseMeasurementModel m = surveyedModel(scene, source, rng);
+  m.reference_window = reference_window;
   PoseMeasurementData data;
   Detections l, r;
-
-  // Single point (ASME B89.4.22): 30 repeated measurements of target 15 at home.
-  std::vector<std::vector<TriangulatedPoint>> frames(kAsmeSinglePointMeasurements);
-  for (auto& fr : frames) {
+  for (int k = 1; k < reference_window; ++k) {  // warm-up of the reference window
     source(scene, scene.home, {}, rng, l, r);
-    triangulate(scene.rig, l, r, m.triangulation, fr);
+    measurePose(m, data, l, r);
   }
-  f.single_point_um = singlePointAccuracy(targetSeries(frames, scene.layout.aa.ids[0])).max_deviation_mm * 1e3;
+
+  // Single point (ASME B89.4.22): 30 repeated measurements of target 15 at home,
+  // the whole procedure repeated 20 times.
+  constexpr int procedures = 20;
+  for (int k = 0; k < procedures; ++k) {
+    std::vector<std::vector<TriangulatedPoint>> frames(kAsmeSinglePointMeasurements);
+    for (auto& fr : frames) {
+      source(scene, scene.home, {}, rng, l, r);
+      triangulate(scene.rig, l, r, m.triangulation, fr);
+    }
+    const double a = singlePointAccuracy(targetSeries(frames, scene.layout.aa.ids[0])).max_deviation_mm * 1e3;
+    f.single_point_um += a / procedures;
+    f.single_point_max_um = std::max(f.single_point_max_um, a);
+  }
 
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::uniform_int_distribution<int> pick(0, static_cast<int>(scene.layout.aa.ids.size()) - 1);

@@ -10,7 +10,9 @@
 namespace stewart::vision::test {
 
 struct AccuracyFigures {
-  double single_point_um = 0;        ///< ASME B89.4.22, 30 measurements of target 15 at home
+  /// ASME B89.4.22 (30 measurements of target 15 at home): mean and largest
+  /// figure over `procedures` repetitions of the whole procedure.
+  double single_point_um = 0, single_point_max_um = 0;
   double pos_rms_um = 0, ori_rms_deg = 0;              ///< all targets visible
   double pos_rms_hidden_um = 0, ori_rms_hidden_deg = 0;  ///< one random {aa} target hidden per pose
   double pos_pred_um = 0, ori_pred_deg = 0;  ///< RMS predicted by the pose covariances (all visible)
@@ -19,8 +21,10 @@ struct AccuracyFigures {
 
 /// Survey (50 frames at home), bb_T_ee (same frames), single-point procedure,
 /// then `poses` random poses (±30 mm, ±5° about home) measured once each.
+/// `reference_window` > 1 averages the static {ee} over that many frames
+/// (PoseMeasurementModel::reference_window); the first frames warm it up.
 AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& source, unsigned seed,
-                            int poses = 200);
+                            int poses = 200, int reference_window = 1);
 
 /// The model built by the survey and bb_T_ee steps of runAccuracy.
 PoseMeasurementModel surveyedModel(const ReferenceScene& scene, const DetectionSource& source, std::mt19937& rng,

@@ -70,15 +70,36 @@ TEST_CASE("noise-free chain reproduces the true pose", "[stereo][accuracy]") {
 }
 
 TEST_CASE("accuracy table as a function of the centre noise (report)", "[stereo][accuracy][.table]") {
-  std::printf("%-10s %8s | %10s | %10s %10s | %10s %10s | %10s %10s\n", "layout", "sigma px", "ASME um", "pos um",
-              "ori deg", "pos-1 um", "ori-1 deg", "pred um", "pred deg");
+  std::printf("%-10s %4s %8s | %10s %6s | %10s %10s | %10s %10s | %10s %10s\n", "layout", "win", "sigma px", "ASME um", "max",
+              "pos um", "ori deg", "pos-1 um", "ori-1 deg", "pred um", "pred deg");
   for (const char* layout : {"reference_layout.yaml", "paper_layout.yaml"}) {
     const ReferenceScene s = makeReferenceScene(layout);
-    for (double sigma : {0.005, 0.01, 0.02, 0.03, 0.05}) {
-      const AccuracyFigures f = runAccuracy(s, projectedCentres(sigma), 11, 500);
-      std::printf("%-10s %8.3f | %10.2f | %10.2f %10.5f | %10.2f %10.5f | %10.2f %10.5f  (failures %d)\n",
-                  s.layout.name.c_str(), sigma, f.single_point_um, f.pos_rms_um, f.ori_rms_deg, f.pos_rms_hidden_um,
-                  f.ori_rms_hidden_deg, f.pos_pred_um, f.ori_pred_deg, f.failures);
-    }
+    for (int window : {1, 25})
+      for (double sigma : {0.005, 0.01, 0.02, 0.03, 0.05}) {
+        const AccuracyFigures f = runAccuracy(s, projectedCentres(sigma), 11, 500, window);
+        std::printf("%-10s %4d %8.3f | %10.2f %6.2f | %10.2f %10.5f | %10.2f %10.5f | %10.2f %10.5f  (failures %d)\n",
+                    s.layout.name.c_str(), window, sigma, f.single_point_um, f.single_point_max_um, f.pos_rms_um, f.ori_rms_deg,
+                    f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um, f.ori_pred_deg, f.failures);
+      }
   }
+}
+
+TEST_CASE("acceptance 2 (projected centres, sigma 0.005 px): ASME <= 30 um, pose <= 15 um / 0.004 deg", "[stereo][accuracy]") {
+  // σ = 0.005 px: the measured scatter of an efficient centre estimator on the
+  // rendered reference dot (test_centre_noise.cpp: 0.0041 px), rounded up.
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const AccuracyFigures f = runAccuracy(s, projectedCentres(0.005), 23, 300);
+  std::printf("reference layout, sigma 0.005 px: ASME %.2f um (max of 20: %.2f), pose %.2f um / %.5f deg, "
+              "one {aa} target hidden %.2f um / %.5f deg\n",
+              f.single_point_um, f.single_point_max_um, f.pos_rms_um, f.ori_rms_deg, f.pos_rms_hidden_um,
+              f.ori_rms_hidden_deg);
+  CHECK(f.failures == 0);
+  CHECK(f.single_point_um <= 30.0);  // mean of 20 procedures; the largest is reported
+  CHECK(f.pos_rms_um <= 15.0);
+  CHECK(f.ori_rms_deg <= 0.004);
+  CHECK(f.pos_rms_hidden_um <= 30.0);
+  CHECK(f.ori_rms_hidden_deg <= 0.01);
+  // The pose covariances describe the errors (within 25 %).
+  CHECK(f.pos_rms_um == Approx(f.pos_pred_um).epsilon(0.25));
+  CHECK(f.ori_rms_deg == Approx(f.ori_pred_deg).epsilon(0.25));
 }
