@@ -4,3 +4,9 @@ stewart_add_test(test_stereo_camera LABELS unit SOURCES test_camera_model.cpp LI
 stewart_add_test(test_stereo_pose_accuracy LABELS integration
   SOURCES test_pose_accuracy.cpp reference_scene.cpp accuracy_procedure.cpp LIBS stewart_vision)
 stewart_add_test(test_stereo_centre_noise LABELS unit SOURCES test_centre_noise.cpp LIBS stewart_vision)
+stewart_add_test(test_stereo_frames LABELS unit SOURCES test_target_frames.cpp LIBS stewart_vision)
+stewart_add_test(test_stereo_layout LABELS unit SOURCES test_target_layout.cpp LIBS stewart_vision)
+stewart_add_test(test_stereo_triangulation LABELS unit
+  SOURCES test_triangulation.cpp reference_scene.cpp LIBS stewart_vision)
+stewart_add_test(test_stereo_pose_chain LABELS unit
+  SOURCES test_pose_chain.cpp reference_scene.cpp accuracy_procedure.cpp LIBS stewart_vision)
