@@ -1,1 +1,7 @@
 
+# [V2] triangulation + clusters + frames + pose for 12 targets (acceptance: <= 0.2 ms).
+add_executable(bench_stereo_pose bench_stereo_pose.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp)
+target_include_directories(bench_stereo_pose PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
+target_compile_definitions(bench_stereo_pose PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_stereo_pose PRIVATE stewart_vision)
+stewart_target_defaults(bench_stereo_pose)
