@@ -49,5 +49,9 @@ void registerFk(CLI::App& app);
 void registerSchedule(CLI::App& app);
 void registerIdentify(CLI::App& app);
 void registerSimulate(CLI::App& app);
+// [V2] stereo and metrology (tools/stereo_common.hpp)
+void registerStereoCalibrate(CLI::App& app);
+void registerStereoMeasure(CLI::App& app);
+void registerMetrology(CLI::App& app);
 
 }  // namespace stewart::cli

@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   stewart::cli::registerSchedule(app);
   stewart::cli::registerIdentify(app);
   stewart::cli::registerSimulate(app);
+  stewart::cli::registerStereoCalibrate(app);
+  stewart::cli::registerStereoMeasure(app);
+  stewart::cli::registerMetrology(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

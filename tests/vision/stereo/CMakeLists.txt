@@ -10,3 +10,6 @@ stewart_add_test(test_stereo_triangulation LABELS unit
   SOURCES test_triangulation.cpp reference_scene.cpp LIBS stewart_vision)
 stewart_add_test(test_stereo_pose_chain LABELS unit
   SOURCES test_pose_chain.cpp reference_scene.cpp accuracy_procedure.cpp LIBS stewart_vision)
+stewart_add_test(test_stereo_cli LABELS integration
+  SOURCES test_stereo_cli.cpp reference_scene.cpp LIBS stewart_vision nlohmann_json::nlohmann_json)
+add_dependencies(test_stereo_cli stewart)

@@ -1,0 +1,139 @@
+// The `stewart` subcommands of [V2] end to end, on detections of the reference
+// scene written as the JSON of `stewart targets detect --json`.
+#include "reference_scene.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+using namespace stewart;
+using namespace stewart::vision;
+using namespace stewart::vision::test;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int code;
+  std::string out;
+};
+
+Run run(const std::string& args) {
+  const std::string cmd = std::string(STEWART_BIN_DIR) + "/stewart " + args + " 2>/dev/null";
+  Run r{0, ""};
+  FILE* p = ::popen(cmd.c_str(), "r");
+  REQUIRE(p);
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+void writeDetections(const std::string& path, const Detections& d) {
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& x : d) t.push_back({{"id", x.id}, {"code", 0}, {"x", x.centre.x()}, {"y", x.centre.y()}, {"quality", 1.0}});
+  std::ofstream(path) << nlohmann::json::array({{{"image", path}, {"targets", t}}}).dump();
+}
+
+// n pairs of the scene at `pose`, written to dir; returns "L1 R1 L2 R2 …".
+std::string pairs(const ReferenceScene& s, const Pose& pose, int n, const std::string& dir, const std::string& tag,
+                  std::mt19937& rng, std::set<int> hidden = {}) {
+  std::string list;
+  Detections l, r;
+  for (int k = 0; k < n; ++k) {
+    projectedCentres(0.01)(s, pose, hidden, rng, l, r);
+    const std::string a = dir + "/" + tag + std::to_string(k) + "_L.json", b = dir + "/" + tag + std::to_string(k) + "_R.json";
+    writeDetections(a, l);
+    writeDetections(b, r);
+    list += " " + a + " " + b;
+  }
+  return list;
+}
+
+}  // namespace
+
+TEST_CASE("stewart survey, measure, single-point, repeatability, scale-bar-check", "[stereo][cli]") {
+  const std::string dir = (fs::temp_directory_path() / "stewart_v2_cli").string();
+  fs::create_directories(dir);
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const std::string layout = std::string(STEWART_SOURCE_DIR) + "/config/targets/reference_layout.yaml";
+  std::mt19937 rng(12);
+
+  const Run sv = run("survey --layout " + layout + " --out-layout " + dir + "/surveyed.yaml --out-bb-t-ee " + dir +
+                     "/bb_T_ee.yaml --json" + pairs(s, s.home, 20, dir, "home", rng));
+  REQUIRE(sv.code == 0);
+  const auto js = nlohmann::json::parse(sv.out);
+  CHECK(js["aa"]["frames"] == 20);
+  CHECK(fs::exists(dir + "/surveyed.yaml"));
+
+  Pose p = s.home;
+  p.t += Eigen::Vector3d(10, -8, 15);
+  p.angles = Eigen::Vector3d(deg2rad(2), deg2rad(-3), deg2rad(1));
+  const std::string one = pairs(s, p, 1, dir, "p", rng);
+  const Run m = run("measure --layout " + dir + "/surveyed.yaml --bb-t-ee " + dir + "/bb_T_ee.yaml --json" + one);
+  REQUIRE(m.code == 0);
+  const auto jm = nlohmann::json::parse(m.out);
+  CHECK(jm["ok"] == true);
+  CHECK(jm["targets"].size() == 12);
+  for (int k = 0; k < 3; ++k) CHECK(std::abs(jm["pose"]["t_mm"][k].get<double>() - p.t[k]) < 0.1);
+  CHECK(std::abs(jm["pose"]["angles_deg"][1].get<double>() - (-3.0)) < 0.01);
+
+  const Run sp = run("single-point --id 15 --json" + pairs(s, s.home, 30, dir, "sp", rng));
+  REQUIRE(sp.code == 0);
+  const auto jsp = nlohmann::json::parse(sp.out);
+  CHECK(jsp["n"] == 30);
+  CHECK(jsp["accuracy_um"].get<double>() > 0);
+  CHECK(jsp["accuracy_um"].get<double>() < 100);
+  CHECK(jsp["warning"] == "");
+
+  const Run rp = run("repeatability --layout " + dir + "/surveyed.yaml --bb-t-ee " + dir + "/bb_T_ee.yaml" +
+                     pairs(s, p, 15, dir, "rep", rng));
+  REQUIRE(rp.code == 0);
+  CHECK(rp.out.find("repeatability (Eq. 20") != std::string::npos);
+  CHECK(rp.out.find(" 15 ") != std::string::npos);
+
+  // Targets 15 and 17 of {aa} are 360 mm apart: a scale bar.
+  const Run sb = run("scale-bar-check --ids 15 17 --length-mm 360 --json" + pairs(s, p, 10, dir, "sb", rng));
+  REQUIRE(sb.code == 0);
+  const auto jsb = nlohmann::json::parse(sb.out);
+  CHECK(jsb["n"] == 10);
+  CHECK(std::abs(jsb["mean_error_mm"].get<double>()) < 0.05);
+
+  // Bad input: clear exit codes.
+  CHECK(run("measure --layout " + layout + one).code == 2);                          // --chain ee without bb_T_ee
+  CHECK(run("measure --layout " + layout + " --chain direct " + dir + "/p0_L.json").code != 0);  // RIGHT missing
+  CHECK(run("single-point --id 15 /usr/share/doc/opencv-doc/examples/data/left01.jpg x.jpg").code == 2);
+  {
+    std::ofstream(dir + "/bad.json") << "[{\"id\": 15, \"x\": \"a\"}]";
+  }
+  CHECK(run("single-point --id 15 " + dir + "/bad.json " + dir + "/bad.json").code == 2);
+  // One {ee} target hidden in every pair + a 2-target cluster: measure says why.
+  const std::string two = pairs(s, p, 1, dir, "two", rng, {15, 16});
+  const Run nm = run("measure --layout " + dir + "/surveyed.yaml --bb-t-ee " + dir + "/bb_T_ee.yaml --json" + two);
+  CHECK(nm.code == 1);
+  CHECK(nlohmann::json::parse(nm.out)["status"].get<std::string>().find("{aa}") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("stewart stereo-calibrate on the opencv-doc pairs (--json)", "[stereo][cli]") {
+  const std::string d = "/usr/share/doc/opencv-doc/examples/data";
+  const std::string out = (fs::temp_directory_path() / "stewart_v2_cli_stereo.yaml").string();
+  const Run r = run("stereo-calibrate --left '" + d + "/left[0-9]*.jpg' --right '" + d +
+                    "/right[0-9]*.jpg' --board chessboard:9x6:25 --out " + out + " --json");
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["rms_px"].get<double>() <= 0.50);
+  CHECK(j["epipolar_px"].get<double>() <= 0.33);
+  CHECK(j["views_used"].get<int>() + j["views_rejected"].get<int>() == 13);
+  CHECK(fs::exists(out));
+  CHECK(run("stereo-calibrate --left '" + d + "/left0*.jpg' --right '" + d + "/right*.jpg' --board chessboard:9x6:25 --out " +
+            out).code == 2);
+  fs::remove(out);
+}

@@ -1,0 +1,120 @@
+#include "stereo_common.hpp"
+
+#include "kinematics/config_error.hpp"
+#include "kinematics/yaml_util.hpp"
+
+#include <cmath>
+#include <fstream>
+
+namespace stewart::cli {
+
+using namespace stewart::vision;
+
+vision::StereoRig loadStereo(const std::string& spec) {
+  try {
+    const auto comma = spec.find(',');
+    if (comma != std::string::npos) return readStereoRig(spec.substr(0, comma), spec.substr(comma + 1));
+    return readStereoRig(spec);
+  } catch (const ConfigError& e) {
+    throw Exit{2, e.what()};
+  }
+}
+
+vision::TargetLayout loadLayout(const std::string& path) {
+  try {
+    return loadTargetLayout(path);
+  } catch (const ConfigError& e) {
+    throw Exit{2, e.what()};
+  }
+}
+
+void addStereoOptions(CLI::App& c, std::string& stereo, double& sigma_px) {
+  stereo = configDir() + "/cameras/reference_stereo.yaml";
+  c.add_option("--stereo", stereo,
+               "Stereo calibration (ours, or OpenCV stereo_calib's INTRINSICS.yml,EXTRINSICS.yml)")
+      ->capture_default_str();
+  sigma_px = 0.02;
+  c.add_option("--sigma-px", sigma_px, "Centre sigma (px) for detections without a covariance")->capture_default_str();
+}
+
+vision::Detections readDetectionsJson(const std::string& path, double sigma_px) {
+  std::ifstream in(path);
+  if (!in) throw Exit{2, path + ": cannot read the detections file"};
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw Exit{2, path + ": not valid JSON (" + e.what() + ")"};
+  }
+  if (j.is_array() && !j.empty() && j[0].is_object() && (j[0].contains("targets") || j[0].contains("detections")))
+    j = j[0];
+  if (j.is_object()) j = j.contains("targets") ? j["targets"] : j.contains("detections") ? j["detections"] : j;
+  if (!j.is_array())
+    throw Exit{2, path + ": expected a list of {id, x, y} (or an object with \"targets\"), as `stewart targets "
+                         "detect --json` prints"};
+  Detections d;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const auto& t = j[i];
+    const std::string where = path + ": entry " + std::to_string(i) + ": ";
+    if (!t.is_object() || !t.contains("id") || !t.contains("x") || !t.contains("y") || !t["id"].is_number_integer() ||
+        !t["x"].is_number() || !t["y"].is_number())
+      throw Exit{2, where + "needs integer \"id\" and numbers \"x\", \"y\" (px)"};
+    TargetDetection td;
+    td.id = t["id"].get<int>();
+    td.centre = Eigen::Vector2d(t["x"].get<double>(), t["y"].get<double>());
+    if (!td.centre.allFinite()) throw Exit{2, where + "x, y must be finite"};
+    td.quality = t.value("quality", 1.0);
+    td.covariance = Eigen::Matrix2d::Identity() * sigma_px * sigma_px;
+    if (t.contains("cov")) {
+      const auto& c = t["cov"];
+      if (!c.is_array() || c.size() != 3) throw Exit{2, where + "\"cov\" must be [xx, xy, yy] (px²)"};
+      td.covariance << c[0].get<double>(), c[1].get<double>(), c[1].get<double>(), c[2].get<double>();
+      if (!(td.covariance.determinant() > 0)) throw Exit{2, where + "\"cov\" is not positive definite"};
+    }
+    d.push_back(td);
+  }
+  return d;
+}
+
+std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::string>& files, double sigma_px) {
+  if (files.empty() || files.size() % 2)
+    throw Exit{2, "expected pairs of files LEFT RIGHT [LEFT RIGHT …], got " + std::to_string(files.size())};
+  std::vector<std::pair<Detections, Detections>> pairs;
+  for (std::size_t i = 0; i < files.size(); i += 2) {
+    for (std::size_t k = i; k < i + 2; ++k) {
+      const std::string& f = files[k];
+      if (f.size() < 5 || f.compare(f.size() - 5, 5, ".json") != 0)
+        throw Exit{2, f + ": images need the coded-target detector ([V1]); run `stewart targets detect --json "
+                          "IMAGE > FILE.json` and pass the JSON files"};
+    }
+    pairs.emplace_back(readDetectionsJson(files[i], sigma_px), readDetectionsJson(files[i + 1], sigma_px));
+  }
+  return pairs;
+}
+
+std::vector<std::vector<TriangulatedPoint>> triangulatePairs(
+    const StereoRig& rig, const std::vector<std::pair<Detections, Detections>>& pairs, const TriangulationOptions& o) {
+  std::vector<std::vector<TriangulatedPoint>> frames(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) triangulate(rig, pairs[i].first, pairs[i].second, o, frames[i]);
+  return frames;
+}
+
+nlohmann::json toJson(const TriangulatedPoint& p) {
+  nlohmann::json j{{"id", p.id}, {"status", toString(p.status)}, {"ok", p.ok()}};
+  if (p.status != PointStatus::RightOnly) j["left_px"] = {p.left_px.x(), p.left_px.y()};
+  if (p.status != PointStatus::LeftOnly) j["right_px"] = {p.right_px.x(), p.right_px.y()};
+  if (p.ok() || p.status == PointStatus::ResidualTooLarge) {
+    j["X_mm"] = {p.X.x(), p.X.y(), p.X.z()};
+    j["std_mm"] = {std::sqrt(p.covariance(0, 0)), std::sqrt(p.covariance(1, 1)), std::sqrt(p.covariance(2, 2))};
+    j["residual_px"] = {p.residual_left.norm(), p.residual_right.norm()};
+  }
+  return j;
+}
+
+nlohmann::json toJson(const Eigen::Isometry3d& T) {
+  nlohmann::json m = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) m.push_back({T.matrix()(r, 0), T.matrix()(r, 1), T.matrix()(r, 2), T.matrix()(r, 3)});
+  return m;
+}
+
+}  // namespace stewart::cli

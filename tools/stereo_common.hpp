@@ -1,0 +1,46 @@
+// Shared pieces of the stereo / metrology subcommands ([V2]): loading the
+// rig, layout and bb_T_ee with CLI errors, reading target detections from the
+// JSON that `stewart targets detect --json` prints, and JSON output.
+#pragma once
+
+#include "common.hpp"
+
+#include "vision/stereo/pose_measurement.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace stewart::cli {
+
+/// Stereo file (ours, or OpenCV stereo_calib's "intrinsics.yml,extrinsics.yml").
+vision::StereoRig loadStereo(const std::string& spec);
+vision::TargetLayout loadLayout(const std::string& path);
+
+/// Detections of one image from JSON: a list of {id, x, y[, quality][, cov: [xx, xy, yy]]},
+/// or an object holding such a list under "targets" or "detections" (the first
+/// element of a list of such objects, as `stewart targets detect --json` prints
+/// one per image). Without "cov" the covariance is sigma_px²·I.
+vision::Detections readDetectionsJson(const std::string& path, double sigma_px);
+
+/// LEFT RIGHT LEFT RIGHT … → pairs; image files are refused until the [V1]
+/// detector is wired in (run `stewart targets detect --json` first).
+std::vector<std::pair<vision::Detections, vision::Detections>> readPairs(const std::vector<std::string>& files,
+                                                                         double sigma_px);
+
+/// Triangulates every pair (frames of triangulated points).
+std::vector<std::vector<vision::TriangulatedPoint>> triangulatePairs(
+    const vision::StereoRig& rig, const std::vector<std::pair<vision::Detections, vision::Detections>>& pairs,
+    const vision::TriangulationOptions& o);
+
+nlohmann::json toJson(const vision::TriangulatedPoint& p);
+nlohmann::json toJson(const Eigen::Isometry3d& T);
+
+/// Adds --stereo FILE (default config/cameras/reference_stereo.yaml) and --sigma-px.
+void addStereoOptions(CLI::App& c, std::string& stereo, double& sigma_px);
+
+void registerStereoCalibrate(CLI::App& app);
+void registerStereoMeasure(CLI::App& app);    ///< measure, survey
+void registerMetrology(CLI::App& app);        ///< scale-bar-check, single-point, repeatability
+
+}  // namespace stewart::cli
