@@ -34,7 +34,7 @@ void registerMetrology(CLI::App& app) {
     c->callback([o] {
       if (!(o->length_mm > 0)) throw Exit{2, "--length-mm must be positive"};
       const StereoRig rig = loadStereo(o->stereo);
-      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px), {});
+      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {});
       const ScaleBarCheck s = scaleBarCheck(frames, o->ids[0], o->ids[1], o->length_mm);
       if (o->json) {
         std::cout << nlohmann::json{{"n", s.n},           {"missing", s.missing},
@@ -71,7 +71,7 @@ void registerMetrology(CLI::App& app) {
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       const StereoRig rig = loadStereo(o->stereo);
-      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px), {});
+      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {});
       int missing = 0;
       const auto m = targetSeries(frames, o->id, &missing);
       if (m.empty()) throw Exit{1, "target " + std::to_string(o->id) + " was not triangulated in any pair"};
@@ -127,7 +127,7 @@ void registerMetrology(CLI::App& app) {
           throw Exit{2, e.what()};
         }
       }
-      const auto pairs = readPairs(o->files, o->sigma_px);
+      const auto pairs = readPairs(o->files, o->sigma_px, &m.rig);
       PoseMeasurementData d;
       std::vector<Pose> poses;
       int failed = 0;

@@ -81,7 +81,7 @@ void registerStereoMeasure(CLI::App& app) {
     c->callback([o] {
       const StereoRig rig = loadStereo(o->stereo);
       const TargetLayout layout = loadLayout(o->layout);
-      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px), {});
+      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {});
       const SurveyResult bb = surveyCluster(layout.bb, frames), aa = surveyCluster(layout.aa, frames),
                          ee = surveyCluster(layout.ee, frames);
       for (const SurveyResult* s : {&bb, &aa, &ee})
@@ -152,7 +152,7 @@ void registerStereoMeasure(CLI::App& app) {
           throw Exit{2, e.what()};
         }
       }
-      const auto pairs = readPairs({o->left, o->right}, o->sigma_px);
+      const auto pairs = readPairs({o->left, o->right}, o->sigma_px, &m.rig);
       PoseMeasurementData d;
       const PoseMeasurement pm = measurePose(m, d, pairs[0].first, pairs[0].second);
       if (o->json) {

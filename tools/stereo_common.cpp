@@ -37,7 +37,8 @@ void addStereoOptions(CLI::App& c, std::string& stereo, double& sigma_px) {
   c.add_option("--sigma-px", sigma_px, "Centre sigma (px) for detections without a covariance")->capture_default_str();
 }
 
-vision::Detections readDetectionsJson(const std::string& path, double sigma_px) {
+vision::Detections readDetectionsJson(const std::string& path, double sigma_px, const CameraIntrinsics* camera,
+                                      const char* which) {
   std::ifstream in(path);
   if (!in) throw Exit{2, path + ": cannot read the detections file"};
   nlohmann::json j;
@@ -48,6 +49,11 @@ vision::Detections readDetectionsJson(const std::string& path, double sigma_px) 
   }
   if (j.is_array() && !j.empty() && j[0].is_object() && (j[0].contains("targets") || j[0].contains("detections")))
     j = j[0];
+  if (camera && j.is_object() && j.contains("width") && j.contains("height") && j["width"].is_number_integer() &&
+      j["height"].is_number_integer()) {
+    const std::string why = checkImageSize(*camera, j["width"].get<int>(), j["height"].get<int>(), which);
+    if (!why.empty()) throw Exit{2, path + ": " + why};
+  }
   if (j.is_object()) j = j.contains("targets") ? j["targets"] : j.contains("detections") ? j["detections"] : j;
   if (!j.is_array())
     throw Exit{2, path + ": expected a list of {id, x, y} (or an object with \"targets\"), as `stewart targets "
@@ -76,7 +82,8 @@ vision::Detections readDetectionsJson(const std::string& path, double sigma_px) 
   return d;
 }
 
-std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::string>& files, double sigma_px) {
+std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::string>& files, double sigma_px,
+                                                         const StereoRig* rig) {
   if (files.empty() || files.size() % 2)
     throw Exit{2, "expected pairs of files LEFT RIGHT [LEFT RIGHT …], got " + std::to_string(files.size())};
   std::vector<std::pair<Detections, Detections>> pairs;
@@ -87,7 +94,9 @@ std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::
         throw Exit{2, f + ": images need the coded-target detector ([V1]); run `stewart targets detect --json "
                           "IMAGE > FILE.json` and pass the JSON files"};
     }
-    pairs.emplace_back(readDetectionsJson(files[i], sigma_px), readDetectionsJson(files[i + 1], sigma_px));
+    Detections l = readDetectionsJson(files[i], sigma_px, rig ? &rig->left : nullptr, "left");
+    Detections r = readDetectionsJson(files[i + 1], sigma_px, rig ? &rig->right : nullptr, "right");
+    pairs.emplace_back(std::move(l), std::move(r));
   }
   return pairs;
 }

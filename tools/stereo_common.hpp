@@ -20,13 +20,16 @@ vision::TargetLayout loadLayout(const std::string& path);
 /// Detections of one image from JSON: a list of {id, x, y[, quality][, cov: [xx, xy, yy]]},
 /// or an object holding such a list under "targets" or "detections" (the first
 /// element of a list of such objects, as `stewart targets detect --json` prints
-/// one per image). Without "cov" the covariance is sigma_px²·I.
-vision::Detections readDetectionsJson(const std::string& path, double sigma_px);
+/// one per image). Without "cov" the covariance is sigma_px²·I. When the JSON
+/// names the image size ("width", "height") and `camera` has one, they must agree.
+vision::Detections readDetectionsJson(const std::string& path, double sigma_px,
+                                      const vision::CameraIntrinsics* camera = nullptr, const char* which = "");
 
 /// LEFT RIGHT LEFT RIGHT … → pairs; image files are refused until the [V1]
 /// detector is wired in (run `stewart targets detect --json` first).
 std::vector<std::pair<vision::Detections, vision::Detections>> readPairs(const std::vector<std::string>& files,
-                                                                         double sigma_px);
+                                                                         double sigma_px,
+                                                                         const vision::StereoRig* rig = nullptr);
 
 /// Triangulates every pair (frames of triangulated points).
 std::vector<std::vector<vision::TriangulatedPoint>> triangulatePairs(

@@ -80,6 +80,13 @@ Vec2 projectPoint(const CameraIntrinsics& c, const Eigen::Vector3d& X, Eigen::Ma
   return px;
 }
 
+std::string checkImageSize(const CameraIntrinsics& c, int width, int height, const char* which) {
+  if (c.width <= 0 || c.height <= 0 || (c.width == width && c.height == height)) return {};
+  return std::string(which) + " image is " + std::to_string(width) + "x" + std::to_string(height) +
+         " but the camera was calibrated at " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+         " — use the calibration of this camera mode, or recalibrate";
+}
+
 Eigen::Matrix3d StereoRig::essential() const {
   Eigen::Matrix3d tx;
   tx << 0, -T.z(), T.y(), T.z(), 0, -T.x(), -T.y(), T.x(), 0;

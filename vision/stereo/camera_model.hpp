@@ -40,6 +40,10 @@ bool pixelToNormalised(const CameraIntrinsics& c, const Vec2& px, Vec2& xy);
 /// Jacobian d(pixel)/d(X). Requires X.z() > 0.
 Vec2 projectPoint(const CameraIntrinsics& c, const Eigen::Vector3d& X, Eigen::Matrix<double, 2, 3>* J = nullptr);
 
+/// Empty when an image of width × height fits the calibration of `c` (or `c`
+/// has no recorded size); otherwise what differs and what to do.
+std::string checkImageSize(const CameraIntrinsics& c, int width, int height, const char* which);
+
 /// Calibrated stereo pair. The measurement frame is the left camera's:
 /// X_right = R·X_left + T (OpenCV's stereoCalibrate convention, T in mm).
 struct StereoRig {

@@ -222,9 +222,15 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
     ViewReport rep{sv.left_name, sv.right_name, false, 0, 0, ""};
     if (sv.left.empty() || sv.right.empty()) {
       rep.reason = "image missing or unreadable";
-    } else if (size_l.width == 0 && index.empty()) {
+    } else if (size_l.width == 0 && sv.left.size() == sv.right.size()) {
       size_l = sv.left.size();
       size_r = sv.right.size();
+    }
+    if (rep.reason.empty() && sv.left.size() != sv.right.size()) {
+      std::ostringstream s;
+      s << "left " << sv.left.cols << "x" << sv.left.rows << " and right " << sv.right.cols << "x" << sv.right.rows
+        << " images differ in size: both cameras must have the same resolution";
+      rep.reason = s.str();
     }
     if (rep.reason.empty() && (sv.left.size() != size_l || sv.right.size() != size_r)) {
       std::ostringstream s;

@@ -70,13 +70,18 @@ TEST_CASE("bad calibration input: board not found, mismatched sizes, too few vie
   cv::Mat small;
   cv::resize(v[0].left, small, cv::Size(320, 240));
   v.push_back({"small.png", v[0].right_name, small, v[0].right});
+  cv::Mat small_r;
+  cv::resize(v[1].right, small_r, cv::Size(320, 240));
+  v.push_back({"small.png", "small_r.png", small, small_r});  // both cameras smaller than the first pair
   const StereoCalibrationResult r = calibrateStereo(v, board());
   REQUIRE(r.ok);
   CHECK(r.views[4].reason.find("not found") != std::string::npos);
-  CHECK(r.views[5].reason.find("differs") != std::string::npos);
+  CHECK(r.views[5].reason.find("same resolution") != std::string::npos);
+  CHECK(r.views[6].reason.find("differs from the first pair") != std::string::npos);
+  CHECK_FALSE(r.views[6].used);
   CHECK_FALSE(r.views[4].used);
   CHECK_FALSE(r.views[5].used);
-  CHECK(r.views_rejected >= 2);
+  CHECK(r.views_rejected >= 3);
 
   const std::vector<StereoView> two(v.begin(), v.begin() + 2);
   const StereoCalibrationResult f = calibrateStereo(two, board());

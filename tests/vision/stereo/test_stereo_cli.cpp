@@ -114,6 +114,10 @@ TEST_CASE("stewart survey, measure, single-point, repeatability, scale-bar-check
     std::ofstream(dir + "/bad.json") << "[{\"id\": 15, \"x\": \"a\"}]";
   }
   CHECK(run("single-point --id 15 " + dir + "/bad.json " + dir + "/bad.json").code == 2);
+  {
+    std::ofstream(dir + "/size.json") << "[{\"image\": \"x.png\", \"width\": 1024, \"height\": 768, \"targets\": []}]";
+  }
+  CHECK(run("single-point --id 15 " + dir + "/size.json " + dir + "/size.json").code == 2);  // not the calibrated 2048x1536
   // One {ee} target hidden in every pair + a 2-target cluster: measure says why.
   const std::string two = pairs(s, p, 1, dir, "two", rng, {15, 16});
   const Run nm = run("measure --layout " + dir + "/surveyed.yaml --bb-t-ee " + dir + "/bb_T_ee.yaml --json" + two);
