@@ -40,7 +40,8 @@ void registerStereoCalibrate(CLI::App& app) {
   c->add_option("--left", o->left, "Left images (glob, quoted), paired with --right in sorted order")->required();
   c->add_option("--right", o->right, "Right images (glob, quoted)")->required();
   c->add_option("--board", o->board,
-                "chessboard:COLSxROWS:SQUARE_MM (inner corners) | circles:COLSxROWS:PITCH_MM | acircles:COLSxROWS:PITCH_MM")
+                "chessboard:COLSxROWS:SQUARE_MM (inner corners) | charuco:SQUARESXxSQUARESY:SQUARE_MM:MARKER_MM[:DICT] | "
+                "circles:COLSxROWS:PITCH_MM | acircles:COLSxROWS:PITCH_MM")
       ->required();
   c->add_option("--out", o->out, "Stereo file to write (OpenCV YAML; atomically)")->required();
   c->add_option("--window", o->window, "cornerSubPix half window (px), limited to 0.45 of the smallest square")

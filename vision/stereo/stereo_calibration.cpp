@@ -1,5 +1,6 @@
 #include "vision/stereo/stereo_calibration.hpp"
 
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,8 +12,14 @@
 
 namespace stewart::vision {
 
+cv::Ptr<cv::aruco::CharucoBoard> charucoBoard(const BoardSpec& board);
+
+int BoardSpec::cornerCols() const { return kind == Kind::Charuco ? cols - 1 : cols; }
+int BoardSpec::cornerRows() const { return kind == Kind::Charuco ? rows - 1 : rows; }
+
 std::vector<cv::Point3f> BoardSpec::objectPoints() const {
   std::vector<cv::Point3f> p;
+  if (kind == Kind::Charuco) return charucoBoard(*this)->chessboardCorners;  // index = ChArUco corner ID
   p.reserve(static_cast<std::size_t>(rows * cols));
   const float s = static_cast<float>(square_mm);
   for (int i = 0; i < rows; ++i)
@@ -30,14 +37,42 @@ BoardParse parseBoardSpec(const std::string& text) {
   const auto c1 = text.find(':');
   const auto c2 = c1 == std::string::npos ? c1 : text.find(':', c1 + 1);
   const std::string usage =
-      " — expected chessboard:COLSxROWS:SQUARE_MM (inner corners), circles:COLSxROWS:PITCH_MM or "
-      "acircles:COLSxROWS:PITCH_MM, e.g. chessboard:9x6:25";
+      " — expected chessboard:COLSxROWS:SQUARE_MM (inner corners), charuco:SQUARESXxSQUARESY:SQUARE_MM:MARKER_MM[:DICT], "
+      "circles:COLSxROWS:PITCH_MM or acircles:COLSxROWS:PITCH_MM, e.g. chessboard:9x6:25";
   if (c2 == std::string::npos) {
     r.reason = "board '" + text + "'" + usage;
     return r;
   }
-  const std::string kind = text.substr(0, c1), dims = text.substr(c1 + 1, c2 - c1 - 1), size = text.substr(c2 + 1);
-  if (kind == "chessboard")
+  const std::string kind = text.substr(0, c1), dims = text.substr(c1 + 1, c2 - c1 - 1);
+  std::string size = text.substr(c2 + 1);
+  if (kind == "charuco") {
+    // charuco:SQUARESXxSQUARESY:SQUARE_MM:MARKER_MM[:DICT]
+    r.board.kind = BoardSpec::Kind::Charuco;
+    const auto c3 = size.find(':');
+    if (c3 == std::string::npos) {
+      r.reason = "board '" + text + "': ChArUco needs charuco:SQUARESXxSQUARESY:SQUARE_MM:MARKER_MM[:DICT], e.g. "
+                 "charuco:11x8:30:22:DICT_5X5_100";
+      return r;
+    }
+    std::string rest = size.substr(c3 + 1);
+    size = size.substr(0, c3);
+    const auto c4 = rest.find(':');
+    if (c4 != std::string::npos) {
+      r.board.dictionary = rest.substr(c4 + 1);
+      rest = rest.substr(0, c4);
+    }
+    char* e = nullptr;
+    r.board.marker_mm = std::strtod(rest.c_str(), &e);
+    if (e == rest.c_str() || *e != '\0' || !(r.board.marker_mm > 0)) {
+      r.reason = "board '" + text + "': marker size '" + rest + "' must be a positive number of mm";
+      return r;
+    }
+    if (arucoDictionary(r.board.dictionary) < 0) {
+      r.reason = "board '" + text + "': unknown ArUco dictionary '" + r.board.dictionary +
+                 "' — use DICT_4X4_50 … DICT_7X7_1000 or DICT_ARUCO_ORIGINAL";
+      return r;
+    }
+  } else if (kind == "chessboard")
     r.board.kind = BoardSpec::Kind::Chessboard;
   else if (kind == "circles")
     r.board.kind = BoardSpec::Kind::Circles;
@@ -59,24 +94,56 @@ BoardParse parseBoardSpec(const std::string& text) {
     r.reason = "board square size '" + size + "' must be a positive number of mm" + usage;
     return r;
   }
+  if (r.board.kind == BoardSpec::Kind::Charuco && !(r.board.marker_mm < r.board.square_mm)) {
+    r.reason = "board '" + text + "': the marker must be smaller than the square";
+    return r;
+  }
+  if (r.board.kind == BoardSpec::Kind::Charuco && (r.board.cols < 3 || r.board.rows < 3)) {
+    r.reason = "board '" + text + "': a ChArUco board needs at least 3x3 squares";
+    return r;
+  }
   r.ok = true;
   return r;
 }
 
-double smallestSquarePx(const std::vector<cv::Point2f>& c, const BoardSpec& board) {
+double smallestSquarePx(const std::vector<cv::Point2f>& c, const std::vector<int>& ids, const BoardSpec& board) {
+  const int w = board.cornerCols();
   double s = 1e30;
-  for (int i = 0; i < board.rows; ++i)
-    for (int j = 0; j < board.cols; ++j) {
-      const cv::Point2f p = c[static_cast<std::size_t>(i * board.cols + j)];
-      if (j + 1 < board.cols) s = std::min(s, static_cast<double>(cv::norm(p - c[static_cast<std::size_t>(i * board.cols + j + 1)])));
-      if (i + 1 < board.rows) s = std::min(s, static_cast<double>(cv::norm(p - c[static_cast<std::size_t>((i + 1) * board.cols + j)])));
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    for (std::size_t b = 0; b < ids.size(); ++b) {
+      const int da = ids[b] - ids[a];
+      const bool right = da == 1 && ids[a] % w != w - 1, below = da == w;
+      if (right || below) s = std::min(s, static_cast<double>(cv::norm(c[a] - c[b])));
     }
   return s;
 }
 
-int autoRefineHalfWindow(const std::vector<cv::Point2f>& c, const BoardSpec& board) {
-  const double s = smallestSquarePx(c, board);
+int autoRefineHalfWindow(const std::vector<cv::Point2f>& c, const std::vector<int>& ids, const BoardSpec& board) {
+  const double s = smallestSquarePx(c, ids, board);
   return std::max(1, static_cast<int>(std::floor(kMaxWindowFraction * s)));
+}
+
+int arucoDictionary(const std::string& name) {
+  static const std::pair<const char*, int> k[] = {
+      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},   {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},     {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},   {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL}};
+  const std::string n = name.rfind("DICT_", 0) == 0 ? name : "DICT_" + name;
+  for (const auto& [key, value] : k)
+    if (n == key) return value;
+  return -1;
+}
+
+cv::Ptr<cv::aruco::CharucoBoard> charucoBoard(const BoardSpec& board) {
+  return cv::aruco::CharucoBoard::create(board.cols, board.rows, static_cast<float>(board.square_mm),
+                                         static_cast<float>(board.marker_mm),
+                                         cv::aruco::getPredefinedDictionary(arucoDictionary(board.dictionary)));
 }
 
 BoardDetection detectBoard(const cv::Mat& grey, const BoardSpec& board, const CornerOptions& o) {
@@ -86,6 +153,17 @@ BoardDetection detectBoard(const cv::Mat& grey, const BoardSpec& board, const Co
     d.reason = "image is empty or not 8-bit grey";
     return d;
   }
+  auto refine = [&] {
+    // The window must stay inside the four squares around the corner.
+    const int w = std::min(o.refine_half_window, autoRefineHalfWindow(d.corners, d.ids, board));
+    if (w > 0)
+      cv::cornerSubPix(grey, d.corners, cv::Size(w, w), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4));
+  };
+  auto allIds = [&] {
+    d.ids.resize(d.corners.size());
+    for (std::size_t i = 0; i < d.ids.size(); ++i) d.ids[i] = static_cast<int>(i);
+  };
   if (board.kind == BoardSpec::Kind::Chessboard) {
     bool found = false;
     if (o.sector_based)
@@ -99,11 +177,26 @@ BoardDetection detectBoard(const cv::Mat& grey, const BoardSpec& board, const Co
                  " inner corners not found";
       return d;
     }
-    // The window must stay inside the four squares around the corner.
-    const int w = std::min(o.refine_half_window, autoRefineHalfWindow(d.corners, board));
-    if (w > 0)
-      cv::cornerSubPix(grey, d.corners, cv::Size(w, w), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4));
+    allIds();
+    refine();
+  } else if (board.kind == BoardSpec::Kind::Charuco) {
+    const cv::Ptr<cv::aruco::CharucoBoard> cb = charucoBoard(board);
+    std::vector<std::vector<cv::Point2f>> marker_corners;
+    std::vector<int> marker_ids;
+    cv::aruco::detectMarkers(grey, cb->dictionary, marker_corners, marker_ids);
+    if (marker_ids.size() < 2) {
+      d.reason = "ChArUco board: " + std::to_string(marker_ids.size()) + " markers of " + board.dictionary + " found";
+      return d;
+    }
+    cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, grey, cb, d.corners, d.ids);
+    if (d.corners.size() < kMinCornersPerView) {
+      d.reason = "ChArUco board: only " + std::to_string(d.corners.size()) + " corners found (need " +
+                 std::to_string(kMinCornersPerView) + ")";
+      d.corners.clear();
+      d.ids.clear();
+      return d;
+    }
+    refine();
   } else {
     const int flags = board.kind == BoardSpec::Kind::Circles ? cv::CALIB_CB_SYMMETRIC_GRID : cv::CALIB_CB_ASYMMETRIC_GRID;
     if (!cv::findCirclesGrid(grey, pattern, d.corners, flags)) {
@@ -111,6 +204,7 @@ BoardDetection detectBoard(const cv::Mat& grey, const BoardSpec& board, const Co
       d.reason = "circle grid " + std::to_string(board.cols) + "x" + std::to_string(board.rows) + " not found";
       return d;
     }
+    allIds();
   }
   d.found = true;
   return d;
@@ -215,6 +309,7 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
   StereoCalibrationResult r;
   cv::Size size_l, size_r;
   Points2 pl, pr;
+  Points3 po;                      // object points of each used pair (the corners seen in both images)
   std::vector<std::size_t> index;  // view index of each used pair
   const std::vector<cv::Point3f> obj = board.objectPoints();
   for (std::size_t v = 0; v < views.size(); ++v) {
@@ -245,15 +340,30 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
       if (!dl.found || !dr.found) {
         rep.reason = !dl.found ? "left: " + dl.reason : "right: " + dr.reason;
       } else {
-        pl.push_back(dl.corners);
-        pr.push_back(dr.corners);
-        index.push_back(v);
-        rep.used = true;
+        // Corners seen in both images (all of them for full boards).
+        std::vector<cv::Point2f> a, b;
+        std::vector<cv::Point3f> o3;
+        for (std::size_t i = 0; i < dl.ids.size(); ++i)
+          for (std::size_t k = 0; k < dr.ids.size(); ++k)
+            if (dl.ids[i] == dr.ids[k]) {
+              a.push_back(dl.corners[i]);
+              b.push_back(dr.corners[k]);
+              o3.push_back(obj[static_cast<std::size_t>(dl.ids[i])]);
+            }
+        if (a.size() < kMinCornersPerView) {
+          rep.reason = "only " + std::to_string(a.size()) + " board corners seen by both cameras (need " +
+                       std::to_string(kMinCornersPerView) + ")";
+        } else {
+          pl.push_back(a);
+          pr.push_back(b);
+          po.push_back(o3);
+          index.push_back(v);
+          rep.used = true;
+        }
       }
     }
     r.views.push_back(rep);
   }
-  auto objs = [&](std::size_t n) { return Points3(n, obj); };
   if (pl.size() < 3) {
     r.reason = "the board was found in only " + std::to_string(pl.size()) +
                " stereo pair(s); at least 3 are needed — check --board (inner corners) and the images";
@@ -277,6 +387,7 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
       rep.reason = buf;
       pl.erase(pl.begin() + static_cast<long>(k));
       pr.erase(pr.begin() + static_cast<long>(k));
+      po.erase(po.begin() + static_cast<long>(k));
       index.erase(index.begin() + static_cast<long>(k));
       any = true;
     }
@@ -284,18 +395,18 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
   };
 
   // 1. Each camera alone; reject outlier views, recalibrate once.
-  Mono ml = calibrateMono(objs(pl.size()), pl, size_l, flags);
-  Mono mr = calibrateMono(objs(pr.size()), pr, size_r, flags);
+  Mono ml = calibrateMono(po, pl, size_l, flags);
+  Mono mr = calibrateMono(po, pr, size_r, flags);
   if (reject(ml.per_view, mr.per_view, "single-camera")) {
-    ml = calibrateMono(objs(pl.size()), pl, size_l, flags);
-    mr = calibrateMono(objs(pr.size()), pr, size_r, flags);
+    ml = calibrateMono(po, pl, size_l, flags);
+    mr = calibrateMono(po, pr, size_r, flags);
   }
 
   // 2. The pair.
   auto stereo = [&](cv::Mat& Kl, cv::Mat& Dl, cv::Mat& Kr, cv::Mat& Dr, cv::Mat& R, cv::Mat& T, cv::Mat& pve) {
     cv::Mat E, F;
     const int sflags = o.refine_intrinsics_in_stereo ? (flags | cv::CALIB_USE_INTRINSIC_GUESS) : cv::CALIB_FIX_INTRINSIC;
-    return cv::stereoCalibrate(objs(pl.size()), pl, pr, Kl, Dl, Kr, Dr, size_l, R, T, E, F, pve, sflags,
+    return cv::stereoCalibrate(po, pl, pr, Kl, Dl, Kr, Dr, size_l, R, T, E, F, pve, sflags,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-12));
   };
   cv::Mat Kl = ml.K.clone(), Dl = ml.D.clone(), Kr = mr.K.clone(), Dr = mr.D.clone(), R, T, pve;
@@ -312,8 +423,8 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
   split();
   if (reject(el, er, "stereo")) {
     Kl = ml.K.clone(), Dl = ml.D.clone(), Kr = mr.K.clone(), Dr = mr.D.clone();
-    ml = calibrateMono(objs(pl.size()), pl, size_l, flags);
-    mr = calibrateMono(objs(pr.size()), pr, size_r, flags);
+    ml = calibrateMono(po, pl, size_l, flags);
+    mr = calibrateMono(po, pr, size_r, flags);
     Kl = ml.K.clone(), Dl = ml.D.clone(), Kr = mr.K.clone(), Dr = mr.D.clone();
     rms = stereo(Kl, Dl, Kr, Dr, R, T, pve);
     split();

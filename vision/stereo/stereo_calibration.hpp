@@ -16,13 +16,27 @@ namespace stewart::vision {
 ///   chessboard:COLSxROWS:SQUARE_MM     inner corners, e.g. chessboard:9x6:25
 ///   circles:COLSxROWS:PITCH_MM         symmetric grid of circles
 ///   acircles:COLSxROWS:PITCH_MM        asymmetric grid (OpenCV's layout)
+///   charuco:SQUARESXxSQUARESY:SQUARE_MM:MARKER_MM[:DICT]   ChArUco (OpenCV's
+///                                      CharucoBoard; DICT default DICT_5X5_100);
+///                                      partial views are used
 struct BoardSpec {
-  enum class Kind { Chessboard, Circles, AsymmetricCircles };
+  enum class Kind { Chessboard, Circles, AsymmetricCircles, Charuco };
   Kind kind = Kind::Chessboard;
-  int cols = 0, rows = 0;
+  int cols = 0, rows = 0;  ///< inner corners / circles; squares for ChArUco
   double square_mm = 0;
-  std::vector<cv::Point3f> objectPoints() const;  ///< board frame, z = 0, mm
+  double marker_mm = 0;                    ///< ChArUco only
+  std::string dictionary = "DICT_5X5_100";  ///< ChArUco only
+  int cornerCols() const;  ///< corners per row (cols − 1 for ChArUco)
+  int cornerRows() const;
+  /// Board frame, z = 0, mm; index = corner ID (row-major).
+  std::vector<cv::Point3f> objectPoints() const;
 };
+
+/// OpenCV's predefined ArUco dictionary of a name ("DICT_5X5_100" or "5X5_100"); −1 if unknown.
+int arucoDictionary(const std::string& name);
+
+/// Fewest board corners a view must show in both images.
+inline constexpr std::size_t kMinCornersPerView = 6;
 
 struct BoardParse {
   bool ok = false;
@@ -35,16 +49,17 @@ BoardParse parseBoardSpec(const std::string& text);
 struct BoardDetection {
   bool found = false;
   std::vector<cv::Point2f> corners;
+  std::vector<int> ids;  ///< corner IDs (index into BoardSpec::objectPoints())
   std::string reason;  ///< when !found
 };
 
 /// Smallest distance (px) between grid-adjacent corners of a detected board.
-double smallestSquarePx(const std::vector<cv::Point2f>& corners, const BoardSpec& board);
+double smallestSquarePx(const std::vector<cv::Point2f>& corners, const std::vector<int>& ids, const BoardSpec& board);
 /// Largest cornerSubPix half window a board allows: kMaxWindowFraction of the
 /// smallest imaged square (the window must stay inside the four squares around
 /// the corner, with a margin for blur and perspective).
 inline constexpr double kMaxWindowFraction = 0.45;
-int autoRefineHalfWindow(const std::vector<cv::Point2f>& corners, const BoardSpec& board);
+int autoRefineHalfWindow(const std::vector<cv::Point2f>& corners, const std::vector<int>& ids, const BoardSpec& board);
 
 struct CornerOptions {
   /// cornerSubPix half window (px): the window is (2w+1)², limited per image by
