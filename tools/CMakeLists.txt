@@ -7,6 +7,10 @@ add_executable(stewart
   cmd_schedule.cpp
   cmd_simulate.cpp
   cmd_targets.cpp
+  stereo_common.cpp
+  cmd_stereo.cpp
+  cmd_stereo_measure.cpp
+  cmd_metrology.cpp
 )
 target_include_directories(stewart PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stewart PRIVATE stewart_kinematics stewart_vision CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   stewart::cli::registerIdentify(app);
   stewart::cli::registerSimulate(app);
   stewart::cli::registerTargets(app);
+  stewart::cli::registerStereoCalibrate(app);
+  stewart::cli::registerStereoMeasure(app);
+  stewart::cli::registerMetrology(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
