@@ -1,0 +1,74 @@
+# stewart-calibd configuration (documented in daemon/README.md). Units: mm, ms, µs, px as the keys say.
+# Relative paths are relative to this file.
+
+# Platform geometry (kinematics/geometry_yaml.hpp): IK of the leg readings, home pose.
+platform: platforms/reference.yaml
+# Stereo calibration and target layout of the vision measurement ([V2]). Optional until they exist:
+# the stand-in "dots" stage below does not read them; the daemon says so at start-up.
+stereo_calibration: cameras/reference_stereo.yaml
+target_layout: targets/reference_layout.yaml
+
+# LCM: receive buffer large enough for a whole stereo message (see daemon/README.md, "Rig setup").
+lcm_url: "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+
+channels:
+  stereo: STEWART_STEREO            # in:  bot_core.images_t with LEFT + RIGHT   (input.mode: images_t)
+  left: STEWART_CAM_LEFT            # in:  bot_core.image_t                       (input.mode: image_pair)
+  right: STEWART_CAM_RIGHT          # in:  bot_core.image_t                       (input.mode: image_pair)
+  legs: STEWART_LEGS                # in:  stewart.leg_readings_t
+  pose: STEWART_MEASURED_POSE       # out: stewart.measured_pose_t, one per stereo pair
+  detections: STEWART_DETECTIONS    # out: stewart.target_detections_t (publish_detections: true)
+  status: STEWART_DAEMON_STATUS     # out: stewart.daemon_status_t at 1 Hz
+
+input:
+  mode: images_t                    # images_t | image_pair
+  pair_tolerance_us: 2000           # image_pair: largest utime difference of a pair
+  width_px: 2048                    # of both cameras; every image is checked against it
+  height_px: 1536
+  max_bytes_per_pixel: 1            # largest raw pixel the cameras send (GRAY 1, BGR/RGB 3): receive-buffer check
+
+queues:
+  stereo_capacity: 4                # pairs waiting for the vision; the oldest is dropped when full
+  workers: 1                        # vision worker threads (one measurement stage each)
+  leg_capacity: 8192                # leg readings kept (41 s at 200 Hz)
+  lcm_capacity: 4                   # messages LCM itself may hold per image subscription
+
+timeouts:
+  camera_silent_ms: 1000            # no stereo pair for longer: status says the cameras are silent
+  legs_silent_ms: 500               # no leg reading for longer: the legs are silent
+  leg_hold_ms: 50                   # newest leg reading may be this much older than a pair (else LEGS_UNAVAILABLE)
+
+status_period_ms: 1000
+publish_detections: false
+
+measurement:
+  stage: dots                       # the stand-in until the coded-target stage of [V1]/[V2] is wired
+  min_targets: 4
+  min_sigma_mm: 0.005               # floor of the per-coordinate σ of the pose covariance
+  dots:                             # stand-in rig: two pinhole cameras 1.3 m above the platform, 16 dots on it
+    left:  {fx_px: 4000, fy_px: 4000, cx_px: 1023.5, cy_px: 767.5,
+            position_mm: [-200, -300, 1820], look_at_mm: [0, 0, 520], up: [0, 1, 0]}
+    right: {fx_px: 4000, fy_px: 4000, cx_px: 1023.5, cy_px: 767.5,
+            position_mm: [200, -300, 1820], look_at_mm: [0, 0, 520], up: [0, 1, 0]}
+    dot_radius_mm: 6
+    threshold: 128                  # grey level between background (≈ 40) and dots (≈ 230)
+    coarse_factor: 4
+    match_gate_px: 80
+    max_blobs: 64
+    targets_mm:                     # dot centres in {aa} (on the platform's top surface); id = index + 1
+      - [170.000, 0.000, 0]
+      - [147.224, 85.000, 0]
+      - [85.000, 147.224, 0]
+      - [0.000, 170.000, 0]
+      - [-85.000, 147.224, 0]
+      - [-147.224, 85.000, 0]
+      - [-170.000, 0.000, 0]
+      - [-147.224, -85.000, 0]
+      - [-85.000, -147.224, 0]
+      - [-0.000, -170.000, 0]
+      - [85.000, -147.224, 0]
+      - [147.224, -85.000, 0]
+      - [75.175, 27.362, 0]
+      - [-27.362, 75.175, 0]
+      - [-75.175, -27.362, 0]
+      - [27.362, -75.175, 0]

@@ -1,0 +1,33 @@
+# daemon/: stewart-calibd — config, LCM I/O, the real-time measurement path (threads,
+# queues, status heartbeat), and the measurement stages. Depends on kinematics, vision, lcmtypes.
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(stewart_daemon STATIC
+  synth_publisher.cpp
+  config.cpp
+  daemon.cpp
+  dot_rig.cpp
+  dot_stage.cpp
+  frame_queue.cpp
+  image_decode.cpp
+  latency.cpp
+  leg_buffer.cpp
+  net_check.cpp
+  reasons.cpp
+  rigid_fit.cpp
+  stage_factory.cpp
+)
+target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stewart_daemon PUBLIC stewart_vision stewart_kinematics stewart_lcmtypes spdlog::spdlog Threads::Threads)
+stewart_target_defaults(stewart_daemon)
+
+add_executable(stewart-calibd main.cpp)
+target_link_libraries(stewart-calibd PRIVATE stewart_daemon CLI11::CLI11)
+stewart_target_defaults(stewart-calibd)
+
+# Publisher of synthetic rig data (legs + rendered stereo pairs + truth) for the integration
+# test, the benchmark and demos; see daemon/README.md.
+add_executable(stewart-synth-rig synth_rig_main.cpp)
+target_link_libraries(stewart-synth-rig PRIVATE stewart_daemon CLI11::CLI11)
+stewart_target_defaults(stewart-synth-rig)

@@ -1,0 +1,180 @@
+#include "daemon/config.hpp"
+
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/yaml_util.hpp"
+
+#include <filesystem>
+
+namespace stewart::daemon {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string resolve(const std::string& base_dir, const std::string& p) {
+  const fs::path path(p);
+  return path.is_absolute() ? p : (fs::path(base_dir) / path).lexically_normal().string();
+}
+
+std::int64_t positiveInt(const yaml::Ctx& c, double lo, double hi) {
+  const double v = c.number();
+  if (!(v >= lo && v <= hi) || v != static_cast<double>(static_cast<std::int64_t>(v)))
+    c.fail("must be an integer in [" + std::to_string(static_cast<std::int64_t>(lo)) + ", " +
+           std::to_string(static_cast<std::int64_t>(hi)) + "], got " + std::to_string(v));
+  return static_cast<std::int64_t>(v);
+}
+
+std::int64_t intOr(const yaml::Ctx& c, const std::string& k, std::int64_t fallback, double lo, double hi) {
+  return c.has(k) ? positiveInt(c.child(k), lo, hi) : fallback;
+}
+
+std::string stringOr(const yaml::Ctx& c, const std::string& k, const std::string& fallback) {
+  if (!c.has(k)) return fallback;
+  const std::string s = c.child(k).string();
+  if (s.empty()) c.child(k).fail("must not be empty");
+  return s;
+}
+
+/// Optional file key: returns the resolved path when it exists; otherwise
+/// records a note saying what is missing (these files come with [V2]).
+std::optional<std::string> optionalFile(const yaml::Ctx& c, const std::string& k, const std::string& base,
+                                        std::vector<std::string>& notes) {
+  if (!c.has(k)) {
+    notes.push_back(c.file + ": " + k + ": not set — the stand-in measurement stage does not need it; set it "
+                    "when the vision measurement is used");
+    return std::nullopt;
+  }
+  const std::string p = resolve(base, c.child(k).string());
+  if (!fs::exists(p)) {
+    const yaml::Ctx f = c.child(k);
+    notes.push_back(f.file + ":" + std::to_string(f.line()) + ": " + f.key + ": " + p +
+                    " does not exist (yet) — ignored by the stand-in measurement stage; the vision measurement "
+                    "will need it");
+    return std::nullopt;
+  }
+  return p;
+}
+
+DotCamera parseCamera(const yaml::Ctx& c) {
+  DotCamera cam;
+  cam.fx = c.child("fx_px").number();
+  cam.fy = c.child("fy_px").number();
+  cam.cx = c.child("cx_px").number();
+  cam.cy = c.child("cy_px").number();
+  if (!(cam.fx > 0) || !(cam.fy > 0)) c.fail("fx_px and fy_px must be positive");
+  cam.position_mm = c.child("position_mm").vec3();
+  cam.look_at_mm = c.child("look_at_mm").vec3();
+  if (c.has("up")) cam.up = c.child("up").vec3();
+  const Vec3 z = cam.look_at_mm - cam.position_mm;
+  if (z.norm() < 1e-6) c.fail("look_at_mm must differ from position_mm");
+  if (z.normalized().cross(cam.up.normalized()).norm() < 1e-3) c.fail("up must not be parallel to the viewing direction");
+  return cam;
+}
+
+DotStageConfig parseDots(const yaml::Ctx& c) {
+  DotStageConfig d;
+  d.camera[0] = parseCamera(c.child("left"));
+  d.camera[1] = parseCamera(c.child("right"));
+  const yaml::Ctx t = c.child("targets_mm");
+  if (!t.node.IsSequence() || t.node.size() < 3) t.fail("expected a list of at least 3 [x, y, z] dot centres in {aa}");
+  for (std::size_t i = 0; i < t.node.size(); ++i) d.targets_mm.push_back(t.at(i).vec3());
+  d.dot_radius_mm = c.numberOr("dot_radius_mm", d.dot_radius_mm);
+  if (!(d.dot_radius_mm > 0)) c.child("dot_radius_mm").fail("must be positive");
+  d.threshold = static_cast<int>(intOr(c, "threshold", d.threshold, 1, 254));
+  d.coarse_factor = static_cast<int>(intOr(c, "coarse_factor", d.coarse_factor, 1, 16));
+  d.match_gate_px = c.numberOr("match_gate_px", d.match_gate_px);
+  if (!(d.match_gate_px > 0)) c.child("match_gate_px").fail("must be positive");
+  d.max_blobs = static_cast<int>(intOr(c, "max_blobs", d.max_blobs, 3, 4096));
+  return d;
+}
+
+DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
+  DaemonConfig cfg;
+  cfg.source = root.file;
+  if (!root.has("platform")) root.fail("platform: missing — name the platform geometry file (e.g. platforms/reference.yaml)");
+  cfg.platform_path = resolve(base, root.child("platform").string());
+  if (!fs::exists(cfg.platform_path)) {
+    const yaml::Ctx p = root.child("platform");
+    p.fail(cfg.platform_path + " does not exist — fix the path (relative to " + base + ")");
+  }
+  cfg.platform = loadGeometry(cfg.platform_path);
+  cfg.stereo_calibration_path = optionalFile(root, "stereo_calibration", base, cfg.notes);
+  cfg.target_layout_path = optionalFile(root, "target_layout", base, cfg.notes);
+
+  cfg.lcm_url = stringOr(root, "lcm_url", cfg.lcm_url);
+
+  if (root.has("channels")) {
+    const yaml::Ctx c = root.child("channels");
+    Channels& ch = cfg.channels;
+    ch.stereo = stringOr(c, "stereo", ch.stereo);
+    ch.left = stringOr(c, "left", ch.left);
+    ch.right = stringOr(c, "right", ch.right);
+    ch.legs = stringOr(c, "legs", ch.legs);
+    ch.pose = stringOr(c, "pose", ch.pose);
+    ch.detections = stringOr(c, "detections", ch.detections);
+    ch.status = stringOr(c, "status", ch.status);
+  }
+
+  if (root.has("input")) {
+    const yaml::Ctx c = root.child("input");
+    const std::string mode = stringOr(c, "mode", "images_t");
+    if (mode == "images_t") cfg.input_mode = InputMode::ImagesT;
+    else if (mode == "image_pair") cfg.input_mode = InputMode::ImagePair;
+    else c.child("mode").fail("must be images_t (one bot_core.images_t per pair) or image_pair (two image_t channels), got '" + mode + "'");
+    cfg.pair_tolerance_us = intOr(c, "pair_tolerance_us", cfg.pair_tolerance_us, 0, 1e7);
+    cfg.width = static_cast<int>(intOr(c, "width_px", cfg.width, 16, 65536));
+    cfg.height = static_cast<int>(intOr(c, "height_px", cfg.height, 16, 65536));
+    cfg.max_bytes_per_pixel = static_cast<int>(intOr(c, "max_bytes_per_pixel", cfg.max_bytes_per_pixel, 1, 8));
+  }
+
+  if (root.has("queues")) {
+    const yaml::Ctx c = root.child("queues");
+    cfg.stereo_queue_capacity = static_cast<int>(intOr(c, "stereo_capacity", cfg.stereo_queue_capacity, 1, 64));
+    cfg.workers = static_cast<int>(intOr(c, "workers", cfg.workers, 1, 16));
+    cfg.leg_buffer_capacity = static_cast<int>(intOr(c, "leg_capacity", cfg.leg_buffer_capacity, 16, 1 << 22));
+    cfg.lcm_queue_capacity = static_cast<int>(intOr(c, "lcm_capacity", cfg.lcm_queue_capacity, 1, 1000));
+  }
+
+  if (root.has("timeouts")) {
+    const yaml::Ctx c = root.child("timeouts");
+    cfg.camera_silent_us = intOr(c, "camera_silent_ms", cfg.camera_silent_us / 1000, 1, 3.6e6) * 1000;
+    cfg.legs_silent_us = intOr(c, "legs_silent_ms", cfg.legs_silent_us / 1000, 1, 3.6e6) * 1000;
+    cfg.leg_hold_us = intOr(c, "leg_hold_ms", cfg.leg_hold_us / 1000, 0, 3.6e6) * 1000;
+  }
+  if (root.has("status_period_ms")) cfg.status_period_us = positiveInt(root.child("status_period_ms"), 10, 6e4) * 1000;
+  if (root.has("publish_detections")) {
+    const yaml::Ctx c = root.child("publish_detections");
+    try {
+      cfg.publish_detections = c.node.as<bool>();
+    } catch (const YAML::Exception&) {
+      c.fail("must be true or false");
+    }
+  }
+
+  if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");
+  const yaml::Ctx m = root.child("measurement");
+  cfg.measurement.stage = stringOr(m, "stage", "dots");
+  if (cfg.measurement.stage != "dots")
+    m.child("stage").fail("unknown measurement stage '" + cfg.measurement.stage +
+                          "' — this build has: dots (the coded-target stage is wired after the [V1]/[V2] merge)");
+  cfg.measurement.min_targets = static_cast<int>(intOr(m, "min_targets", cfg.measurement.min_targets, 3, 1000));
+  cfg.measurement.min_sigma_mm = m.numberOr("min_sigma_mm", cfg.measurement.min_sigma_mm);
+  if (!m.has("dots")) m.fail("dots: missing — the dots stage needs its cameras and targets");
+  cfg.measurement.dots = parseDots(m.child("dots"));
+  if (static_cast<int>(cfg.measurement.dots.targets_mm.size()) < cfg.measurement.min_targets)
+    m.child("min_targets").fail("is larger than the number of targets in dots.targets_mm");
+  return cfg;
+}
+
+}  // namespace
+
+DaemonConfig loadDaemonConfig(const std::string& path) {
+  const std::string base = fs::path(path).parent_path().string();
+  return fromCtx(yaml::loadFile(path), base.empty() ? "." : base);
+}
+
+DaemonConfig parseDaemonConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
+  return fromCtx(yaml::loadString(text, name), base_dir);
+}
+
+}  // namespace stewart::daemon

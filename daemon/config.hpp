@@ -1,0 +1,97 @@
+// The configuration of stewart-calibd (config/rig.yaml, documented in
+// daemon/README.md). Loading throws ConfigError("file:line: key: what — what to do").
+#pragma once
+
+#include "kinematics/geometry.hpp"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stewart::daemon {
+
+enum class InputMode {
+  ImagesT,    ///< one bot_core.images_t with LEFT and RIGHT per pair (default)
+  ImagePair,  ///< two bot_core.image_t channels paired by utime
+};
+
+struct Channels {
+  std::string stereo = "STEWART_STEREO";        ///< bot_core.images_t (ImagesT)
+  std::string left = "STEWART_CAM_LEFT";        ///< bot_core.image_t  (ImagePair)
+  std::string right = "STEWART_CAM_RIGHT";
+  std::string legs = "STEWART_LEGS";            ///< stewart.leg_readings_t
+  std::string pose = "STEWART_MEASURED_POSE";   ///< stewart.measured_pose_t
+  std::string detections = "STEWART_DETECTIONS";///< stewart.target_detections_t
+  std::string status = "STEWART_DAEMON_STATUS"; ///< stewart.daemon_status_t
+};
+
+/// A pinhole camera of the stand-in rig: intrinsics (px) and its pose in {bb}
+/// given as a position and a point it looks at (OpenCV camera frame: x right,
+/// y down, z forward; `up` picks the roll).
+struct DotCamera {
+  double fx = 4000, fy = 4000, cx = 1023.5, cy = 767.5;
+  Vec3 position_mm = Vec3::Zero();
+  Vec3 look_at_mm = Vec3::Zero();
+  Vec3 up = Vec3(0, 1, 0);
+};
+
+/// Stand-in measurement ("dots"): round dots of known positions in {aa} seen by a
+/// calibrated pinhole pair. Used until the coded-target measurement of [V1]/[V2]
+/// is wired (daemon/README.md).
+struct DotStageConfig {
+  std::array<DotCamera, 2> camera;     ///< LEFT, RIGHT
+  std::vector<Vec3> targets_mm;        ///< dot centres in {aa} (target i has id i+1)
+  double dot_radius_mm = 6;
+  int threshold = 128;                 ///< grey level separating dots from background
+  int coarse_factor = 4;               ///< full-frame search on a 1/f downsampled copy
+  double match_gate_px = 80;           ///< largest distance to the predicted projection
+  int max_blobs = 64;                  ///< per image; more are ignored (and reported)
+};
+
+struct MeasurementConfig {
+  std::string stage = "dots";
+  int min_targets = 4;
+  /// Lower bound of the per-coordinate σ used for the pose covariance (mm).
+  double min_sigma_mm = 0.005;
+  DotStageConfig dots;
+};
+
+struct DaemonConfig {
+  std::string source;                  ///< the config file (for messages)
+  std::string platform_path;           ///< resolved path of the platform geometry
+  Geometry platform;
+  std::optional<std::string> stereo_calibration_path;  ///< [V2]; not read by the stand-in stage
+  std::optional<std::string> target_layout_path;       ///< [V2]; not read by the stand-in stage
+  std::vector<std::string> notes;      ///< start-up remarks (missing optional files, …)
+
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  Channels channels;
+
+  InputMode input_mode = InputMode::ImagesT;
+  std::int64_t pair_tolerance_us = 2000;
+  int width = 2048, height = 1536;     ///< of both cameras (validated against every image)
+  int max_bytes_per_pixel = 1;         ///< largest raw pixel the cameras send (GRAY 1, BGR 3)
+
+  int stereo_queue_capacity = 4;
+  int workers = 1;
+  int leg_buffer_capacity = 8192;
+  int lcm_queue_capacity = 4;          ///< messages LCM may hold per subscription
+
+  std::int64_t camera_silent_us = 1'000'000;
+  std::int64_t legs_silent_us = 500'000;
+  std::int64_t leg_hold_us = 50'000;   ///< newest leg reading may be this much older than a pair
+  std::int64_t status_period_us = 1'000'000;
+  bool publish_detections = false;
+
+  MeasurementConfig measurement;
+};
+
+/// Loads and validates a configuration. Relative paths inside it are relative
+/// to the file's directory.
+DaemonConfig loadDaemonConfig(const std::string& path);
+DaemonConfig parseDaemonConfig(const std::string& yaml_text, const std::string& name,
+                               const std::string& base_dir);
+
+}  // namespace stewart::daemon

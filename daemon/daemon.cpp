@@ -1,0 +1,430 @@
+#include "daemon/daemon.hpp"
+
+#include "daemon/net_check.hpp"
+
+#include <spdlog/spdlog.h>
+#include <stewart/measured_pose_t.hpp>
+#include <stewart/target_detections_t.hpp>
+
+#include <chrono>
+#include <cerrno>
+#include <cstring>
+
+namespace stewart::daemon {
+
+const char* stageName(Stage s) {
+  switch (s) {
+    case Stage::Decode: return "decode";
+    case Stage::Queue: return "queue";
+    case Stage::Measure: return "measure";
+    case Stage::Publish: return "publish";
+    case Stage::Total: return "total";
+    case Stage::kCount: break;
+  }
+  return "?";
+}
+
+std::int64_t steadyMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+std::int64_t wallMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace {
+
+/// The fingerprint (first 8 bytes, big-endian) of an LCM message.
+std::int64_t fingerprintOf(const lcm::ReceiveBuffer* rbuf) {
+  if (rbuf->data_size < 8) return 0;
+  const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return static_cast<std::int64_t>(v);
+}
+
+/// Decodes into a reused message; bad fingerprint vs truncated told apart.
+template <class Msg>
+Reason decodeInto(Msg& msg, const lcm::ReceiveBuffer* rbuf, Reason bad_fingerprint, Reason truncated) {
+  if (fingerprintOf(rbuf) != Msg::getHash()) return bad_fingerprint;
+  if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return truncated;
+  return Reason::None;
+}
+
+bool isPowerOfTwo(std::int64_t n) { return n > 0 && (n & (n - 1)) == 0; }
+
+}  // namespace
+
+Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory)
+    : cfg_(cfg), lcm_(lcm), factory_(std::move(factory)) {}
+
+Daemon::~Daemon() { shutdown(); }
+
+void Daemon::count(Reason r, const std::string& detail) {
+  const std::int64_t n = counters_.reasons.add(r);
+  // Rate-limited: the 1st, 2nd, 4th, 8th … occurrence of each reason.
+  if (isPowerOfTwo(n)) spdlog::warn("{} (#{}): {}", reasonName(r), n, detail);
+}
+
+void Daemon::start() {
+  if (started_) return;
+  started_ = true;
+  started_us_ = steadyMicros();
+  for (const std::string& n : cfg_.notes) startup_messages_.push_back(n);
+  const std::int64_t largest = static_cast<std::int64_t>(stereoMessageBytes(cfg_.width, cfg_.height, cfg_.max_bytes_per_pixel)) /
+                               (cfg_.input_mode == InputMode::ImagePair ? 2 : 1);
+  const BufferCheck bc = checkReceiveBuffer(cfg_.lcm_url, largest, readProcInt("/proc/sys/net/core/rmem_max"),
+                                            readProcInt("/proc/sys/net/core/rmem_default"));
+  if (bc.applicable)
+    spdlog::info("receive buffer: {} bytes effective for {}-byte image messages ({})", bc.effective_bytes, largest,
+                 bc.ok ? "enough" : "TOO SMALL");
+  for (const std::string& m : bc.messages) startup_messages_.push_back(m);
+  for (const std::string& m : startup_messages_) spdlog::warn("{}", m);
+
+  queue_ = std::make_unique<FrameQueue>(cfg_.stereo_queue_capacity, cfg_.workers, cfg_.width, cfg_.height);
+  legs_ = std::make_unique<LegBuffer>(cfg_.leg_buffer_capacity);
+  for (auto& h : half_) {
+    h.create(cfg_.height, cfg_.width, CV_8UC1);
+    h.setTo(0);
+  }
+  scratch_.decoded.create(cfg_.height, cfg_.width, CV_8UC1);
+
+  auto sub = [&](lcm::Subscription* s) {
+    if (s) s->setQueueCapacity(cfg_.lcm_queue_capacity);
+  };
+  if (cfg_.input_mode == InputMode::ImagesT) {
+    sub(lcm_.subscribe(cfg_.channels.stereo, &Daemon::onStereo, this));
+  } else {
+    sub(lcm_.subscribe(cfg_.channels.left, &Daemon::onLeft, this));
+    sub(lcm_.subscribe(cfg_.channels.right, &Daemon::onRight, this));
+  }
+  auto* legs_sub = lcm_.subscribe(cfg_.channels.legs, &Daemon::onLegs, this);
+  if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
+
+  for (int i = 0; i < cfg_.workers; ++i) workers_.emplace_back([this, i] { workerLoop(i); });
+  status_thread_ = std::thread([this] { statusLoop(); });
+  spdlog::info("listening: {} on {}, legs on {}; publishing {} and {} ({} worker(s), queue {})",
+               cfg_.input_mode == InputMode::ImagesT ? "bot_core.images_t" : "two bot_core.image_t",
+               cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right,
+               cfg_.channels.legs, cfg_.channels.pose, cfg_.channels.status, cfg_.workers, cfg_.stereo_queue_capacity);
+}
+
+bool Daemon::receiveLoop(const std::atomic<bool>& stop) {
+  int failures = 0;
+  while (!stop.load()) {
+    if (lcm_.handleTimeout(50) >= 0) {
+      failures = 0;
+      continue;
+    }
+    // A signal interrupts select() (EINTR): not a failure when it asked us to stop.
+    if (errno == EINTR || stop.load()) continue;
+    if (++failures >= 20) {
+      spdlog::error("LCM receive failed 20 times in a row ({}); stopping", std::strerror(errno));
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+void Daemon::shutdown() {
+  if (!started_ || shut_down_) return;
+  shut_down_ = true;
+  queue_->stop();
+  {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    stopping_ = true;
+  }
+  status_cv_.notify_all();
+  for (auto& t : workers_) t.join();
+  if (status_thread_.joinable()) status_thread_.join();
+  stewart::daemon_status_t st = makeStatus();
+  st.state = stewart::daemon_status_t::STATE_STOPPING;
+  st.message = "stopping";
+  lcm_.publish(cfg_.channels.status, &st);
+}
+
+void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us) {
+  f->utime = utime;
+  f->seq = counters_.frames_in.fetch_add(1) + 1;
+  f->received_us = received_us;
+  f->queued_us = steadyMicros();
+  latency_[static_cast<std::size_t>(Stage::Decode)].add(f->queued_us - received_us);
+  last_image_us_.store(f->queued_us);
+  if (queue_->push(f)) count(Reason::FrameDroppedQueueFull, "stereo queue full: the vision is slower than the cameras");
+}
+
+void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  const std::int64_t t0 = steadyMicros();
+  counters_.image_messages_in.fetch_add(1);
+  const Reason r = decodeInto(images_msg_, rbuf, Reason::ImageBadFingerprint, Reason::ImageTruncated);
+  if (r != Reason::None) {
+    counters_.decode_errors.fetch_add(1);
+    count(r, cfg_.channels.stereo + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid bot_core.images_t");
+    return;
+  }
+  int li = -1, ri = -1, nl = 0, nr = 0;
+  for (int i = 0; i < images_msg_.n_images; ++i) {
+    if (images_msg_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) { li = i; ++nl; }
+    if (images_msg_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) { ri = i; ++nr; }
+  }
+  if (nl != 1 || nr != 1) {
+    counters_.decode_errors.fetch_add(1);
+    count(Reason::ImageMissingLeftRight, cfg_.channels.stereo + ": images_t with " + std::to_string(nl) + " LEFT and " +
+                                             std::to_string(nr) + " RIGHT images (need one of each)");
+    return;
+  }
+  StereoFrame* f = queue_->acquire();
+  ImageDecodeResult d = decodeToGrey(images_msg_.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, f->left, scratch_);
+  if (d.ok()) d = decodeToGrey(images_msg_.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, f->right, scratch_);
+  if (!d.ok()) {
+    queue_->release(f);
+    counters_.decode_errors.fetch_add(1);
+    count(d.reason, cfg_.channels.stereo + ": " + d.detail);
+    return;
+  }
+  enqueue(f, images_msg_.utime, t0);
+}
+
+void Daemon::onLeft(const lcm::ReceiveBuffer* rbuf, const std::string&) { onHalf(0, rbuf); }
+void Daemon::onRight(const lcm::ReceiveBuffer* rbuf, const std::string&) { onHalf(1, rbuf); }
+
+void Daemon::onHalf(int cam, const lcm::ReceiveBuffer* rbuf) {
+  const std::int64_t t0 = steadyMicros();
+  const std::string& ch = cam == 0 ? cfg_.channels.left : cfg_.channels.right;
+  counters_.image_messages_in.fetch_add(1);
+  const Reason r = decodeInto(half_msg_, rbuf, Reason::ImageBadFingerprint, Reason::ImageTruncated);
+  if (r != Reason::None) {
+    counters_.decode_errors.fetch_add(1);
+    count(r, ch + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid bot_core.image_t");
+    return;
+  }
+  const auto c = static_cast<std::size_t>(cam), o = static_cast<std::size_t>(1 - cam);
+  if (half_valid_[c]) {  // the previous half of this camera never found its partner
+    half_valid_[c] = false;
+    count(Reason::ImageUnpaired, ch + ": image at utime " + std::to_string(half_utime_[c]) +
+                                     " had no partner within the pair tolerance");
+  }
+  const ImageDecodeResult d = decodeToGrey(half_msg_, cfg_.width, cfg_.height, half_[c], scratch_);
+  if (!d.ok()) {
+    counters_.decode_errors.fetch_add(1);
+    count(d.reason, ch + ": " + d.detail);
+    return;
+  }
+  half_utime_[c] = half_msg_.utime;
+  half_received_[c] = t0;
+  half_valid_[c] = true;
+  if (!half_valid_[o]) return;
+  const std::int64_t dt = half_utime_[c] - half_utime_[o];
+  if (std::abs(dt) > cfg_.pair_tolerance_us) {
+    // Keep the newer half, count the older one.
+    const std::size_t older = dt > 0 ? o : c;
+    half_valid_[older] = false;
+    count(Reason::ImageUnpaired, std::string(older == 0 ? cfg_.channels.left : cfg_.channels.right) + ": image at utime " +
+                                     std::to_string(half_utime_[older]) + " is " + std::to_string(std::abs(dt)) +
+                                     " µs from its partner (tolerance " + std::to_string(cfg_.pair_tolerance_us) + " µs)");
+    return;
+  }
+  StereoFrame* f = queue_->acquire();
+  std::swap(f->left, half_[0]);  // exchange buffers: no copy, no allocation
+  std::swap(f->right, half_[1]);
+  half_valid_ = {false, false};
+  enqueue(f, half_utime_[0], std::min(half_received_[0], half_received_[1]));
+}
+
+void Daemon::onLegs(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  counters_.leg_messages_in.fetch_add(1);
+  last_legs_us_.store(steadyMicros());
+  const Reason r = decodeInto(legs_msg_, rbuf, Reason::LegBadFingerprint, Reason::LegTruncated);
+  if (r != Reason::None) {
+    counters_.leg_messages_rejected.fetch_add(1);
+    count(r, cfg_.channels.legs + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid stewart.leg_readings_t");
+    return;
+  }
+  LegSample s;
+  s.utime = legs_msg_.utime;
+  s.seq = legs_msg_.seq;
+  for (int i = 0; i < kLegs; ++i) s.q(i) = legs_msg_.q_mm[i];
+  s.controller_state = legs_msg_.controller_state;
+  const LegPushResult p = legs_->push(s);
+  if (!p.accepted) counters_.leg_messages_rejected.fetch_add(1);
+  if (p.reason != Reason::None)
+    count(p.reason, cfg_.channels.legs + ": seq " + std::to_string(s.seq) + " at utime " + std::to_string(s.utime) +
+                        (p.accepted ? " (kept)" : " (refused)"));
+  if (p.overwrote_oldest) counters_.reasons.add(Reason::LegOverwritten);
+}
+
+void Daemon::workerLoop(int index) {
+  std::unique_ptr<MeasurementStage> stage = factory_();
+  Measurement m;
+  m.reason.reserve(256);
+  for (auto& d : m.detections) d.reserve(kMaxTargets);
+  stewart::measured_pose_t pose;
+  pose.reason.reserve(256);
+  pose.target_ids.reserve(kMaxTargets);
+  pose.stage = stage->name();
+  std::array<stewart::target_detections_t, 2> det;
+  for (auto& d : det) {
+    d.id.reserve(kMaxTargets);
+    d.x_px.reserve(kMaxTargets);
+    d.y_px.reserve(kMaxTargets);
+    d.quality.reserve(kMaxTargets);
+  }
+  std::vector<std::uint8_t> buf(16384);
+  spdlog::debug("worker {} running stage '{}'", index, stage->name());
+
+  while (StereoFrame* f = queue_->pop()) {
+    const std::int64_t t_pop = steadyMicros();
+    latency_[static_cast<std::size_t>(Stage::Queue)].add(t_pop - f->queued_us);
+    stage->measure(StereoInput{&f->left, &f->right, f->utime}, m);
+    const std::int64_t t_measured = steadyMicros();
+    latency_[static_cast<std::size_t>(Stage::Measure)].add(t_measured - t_pop);
+    const LegLookup legs = legs_->at(f->utime, cfg_.leg_hold_us);
+    const std::int64_t utime = f->utime, seq = f->seq, received = f->received_us;
+    queue_->release(f);  // the images are no longer needed
+
+    pose.utime = utime;
+    pose.seq = seq;
+    pose.status = static_cast<std::int8_t>(m.status);
+    pose.reason = m.reason;
+    for (int i = 0; i < 3; ++i) {
+      pose.t_mm[i] = m.pose.t(i);
+      pose.angles_rad[i] = m.pose.angles(i);
+    }
+    pose.quaternion[0] = m.quaternion.w();
+    pose.quaternion[1] = m.quaternion.x();
+    pose.quaternion[2] = m.quaternion.y();
+    pose.quaternion[3] = m.quaternion.z();
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) pose.covariance[r][c] = m.covariance(r, c);
+    pose.rms_residual_mm = m.rms_residual_mm;
+    pose.n_targets = m.n_targets;
+    pose.target_ids.assign(m.target_ids.begin(), m.target_ids.begin() + m.n_targets);
+    pose.legs_status = static_cast<std::int8_t>(legs.status);
+    for (int i = 0; i < kLegs; ++i) pose.q_mm[i] = legs.q(i);
+    if (m.status == MeasureStatus::Ok) {
+      counters_.frames_measured.fetch_add(1);
+    } else {
+      counters_.frames_invalid.fetch_add(1);
+      count(m.status == MeasureStatus::TooFewTargets   ? Reason::PoseTooFewTargets
+            : m.status == MeasureStatus::Triangulation ? Reason::PoseTriangulation
+                                                       : Reason::PoseFailed,
+            "pair " + std::to_string(seq) + ": " + m.reason);
+    }
+    if (legs.status == LegLookupStatus::Unavailable) counters_.reasons.add(Reason::PoseLegsUnavailable);
+
+    if (cfg_.publish_detections) {
+      for (int c = 0; c < 2; ++c) {
+        auto& d = det[static_cast<std::size_t>(c)];
+        const auto& src = m.detections[static_cast<std::size_t>(c)];
+        d.utime = utime;
+        d.seq = seq;
+        d.camera = static_cast<std::int8_t>(c);
+        d.width = cfg_.width;
+        d.height = cfg_.height;
+        d.n = static_cast<std::int32_t>(src.size());
+        d.id.clear(); d.x_px.clear(); d.y_px.clear(); d.quality.clear();
+        for (const auto& t : src) {
+          d.id.push_back(t.id);
+          d.x_px.push_back(t.centre.x());
+          d.y_px.push_back(t.centre.y());
+          d.quality.push_back(t.quality);
+        }
+        const int len = d.getEncodedSize();
+        if (static_cast<std::size_t>(len) > buf.size()) buf.resize(static_cast<std::size_t>(len));
+        d.encode(buf.data(), 0, len);
+        lcm_.publish(cfg_.channels.detections, buf.data(), static_cast<unsigned>(len));
+      }
+    }
+    const std::int64_t t_pub0 = steadyMicros();
+    pose.latency_us = t_pub0 - received;
+    const int len = pose.getEncodedSize();
+    if (static_cast<std::size_t>(len) > buf.size()) buf.resize(static_cast<std::size_t>(len));
+    pose.encode(buf.data(), 0, len);
+    lcm_.publish(cfg_.channels.pose, buf.data(), static_cast<unsigned>(len));
+    const std::int64_t t_done = steadyMicros();
+    latency_[static_cast<std::size_t>(Stage::Publish)].add(t_done - t_measured);
+    latency_[static_cast<std::size_t>(Stage::Total)].add(t_done - received);
+  }
+}
+
+stewart::daemon_status_t Daemon::makeStatus() {
+  using S = stewart::daemon_status_t;
+  S st;
+  const std::int64_t now = steadyMicros();
+  st.utime = wallMicros();
+  st.uptime_s = static_cast<double>(now - started_us_) * 1e-6;
+  const std::int64_t li = last_image_us_.load(), ll = last_legs_us_.load();
+  st.image_age_us = li < 0 ? -1 : now - li;
+  st.legs_age_us = ll < 0 ? -1 : now - ll;
+  st.cameras = li < 0 ? S::LINK_NEVER_SEEN : (now - li > cfg_.camera_silent_us ? S::LINK_SILENT : S::LINK_OK);
+  st.legs = ll < 0 ? S::LINK_NEVER_SEEN : (now - ll > cfg_.legs_silent_us ? S::LINK_SILENT : S::LINK_OK);
+  if (st.cameras == S::LINK_OK && st.legs == S::LINK_OK) st.state = S::STATE_RUNNING;
+  else if (st.cameras == S::LINK_SILENT || st.legs == S::LINK_SILENT) st.state = S::STATE_DEGRADED;
+  else st.state = S::STATE_STARTING;
+  std::string msg;
+  const auto link = [&](const char* what, std::int8_t s, std::int64_t age, std::int64_t limit, const std::string& ch) {
+    if (s == S::LINK_NEVER_SEEN) msg += std::string(what) + ": nothing received yet on " + ch + "; ";
+    if (s == S::LINK_SILENT)
+      msg += std::string(what) + ": silent for " + std::to_string(age / 1000) + " ms (> " + std::to_string(limit / 1000) +
+             " ms) on " + ch + " — check the publisher and the network; ";
+  };
+  link("cameras", st.cameras, st.image_age_us, cfg_.camera_silent_us,
+       cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right);
+  link("legs", st.legs, st.legs_age_us, cfg_.legs_silent_us, cfg_.channels.legs);
+  st.message = msg.empty() ? "ok" : msg.substr(0, msg.size() - 2);
+
+  st.frames_in = counters_.frames_in.load();
+  st.frames_dropped = queue_ ? queue_->dropped() : 0;
+  st.frames_measured = counters_.frames_measured.load();
+  st.frames_invalid = counters_.frames_invalid.load();
+  st.image_messages_in = counters_.image_messages_in.load();
+  st.decode_errors = counters_.decode_errors.load();
+  st.leg_messages_in = counters_.leg_messages_in.load();
+  st.leg_messages_rejected = counters_.leg_messages_rejected.load();
+  for (std::size_t i = 1; i < kReasonCount; ++i) {
+    st.reason.push_back(reasonName(static_cast<Reason>(i)));
+    st.reason_count.push_back(counters_.reasons.count[i].load());
+  }
+  st.n_reasons = static_cast<std::int32_t>(st.reason.size());
+  st.stereo_queue_depth = queue_ ? queue_->depth() : 0;
+  st.stereo_queue_capacity = cfg_.stereo_queue_capacity;
+  st.leg_buffer_fill = legs_ ? legs_->size() : 0;
+  st.leg_buffer_capacity = cfg_.leg_buffer_capacity;
+  for (std::size_t i = 0; i < latency_.size(); ++i) {
+    const LatencySummary s = latency_[i].takeSummary();
+    st.stage.push_back(stageName(static_cast<Stage>(i)));
+    st.stage_samples.push_back(s.samples);
+    st.latency_p50_us.push_back(s.p50_us);
+    st.latency_p99_us.push_back(s.p99_us);
+    st.latency_max_us.push_back(s.max_us);
+  }
+  st.n_stages = static_cast<std::int32_t>(st.stage.size());
+  return st;
+}
+
+void Daemon::statusLoop() {
+  using S = stewart::daemon_status_t;
+  std::unique_lock<std::mutex> lock(status_mutex_);
+  auto next = std::chrono::steady_clock::now() + std::chrono::microseconds(cfg_.status_period_us);
+  while (!stopping_) {
+    if (status_cv_.wait_until(lock, next, [&] { return stopping_; })) break;
+    next += std::chrono::microseconds(cfg_.status_period_us);
+    lock.unlock();
+    const S st = makeStatus();
+    lcm_.publish(cfg_.channels.status, &st);
+    if (st.state != last_state_ || st.cameras != last_cameras_ || st.legs != last_legs_) {
+      if (st.state == S::STATE_RUNNING) spdlog::info("running: cameras and legs alive");
+      else spdlog::warn("{}", st.message);
+      last_state_ = st.state;
+      last_cameras_ = st.cameras;
+      last_legs_ = st.legs;
+    }
+    spdlog::debug("status: in {} dropped {} measured {} invalid {} decode errors {} legs {}", st.frames_in,
+                  st.frames_dropped, st.frames_measured, st.frames_invalid, st.decode_errors, st.leg_messages_in);
+    lock.lock();
+  }
+}
+
+}  // namespace stewart::daemon

@@ -1,0 +1,117 @@
+// stewart-calibd's real-time measurement path (DESIGN.md, "The real-time path"):
+//
+//   LCM receive thread ── decode + validate only ──> FrameQueue (bounded, drop oldest)
+//        │                                               │
+//        └─ leg readings ──> LegBuffer (ring, kept)      └─> vision worker(s): MeasurementStage,
+//                                   └──── interpolated to each pair's utime ──┘  publish measured pose
+//   status thread: 1 Hz heartbeat (counters, link states, queue depths, latency p50/p99)
+//
+// The LCM object is the caller's (a udpm:// instance in stewart-calibd, a
+// memq:// one shared with the test in-process). Every buffer of the frame path
+// is allocated in start().
+#pragma once
+
+#include "daemon/config.hpp"
+#include "daemon/frame_queue.hpp"
+#include "daemon/image_decode.hpp"
+#include "daemon/latency.hpp"
+#include "daemon/leg_buffer.hpp"
+#include "daemon/measurement_stage.hpp"
+#include "daemon/reasons.hpp"
+
+#include <bot_core/image_t.hpp>
+#include <bot_core/images_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <stewart/daemon_status_t.hpp>
+#include <stewart/leg_readings_t.hpp>
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace stewart::daemon {
+
+/// Latency stages of the status message, in this order.
+enum class Stage : int { Decode = 0, Queue, Measure, Publish, Total, kCount };
+const char* stageName(Stage s);
+
+/// Counters of the status message (besides the per-reason ones).
+struct Counters {
+  std::atomic<std::int64_t> image_messages_in{0}, decode_errors{0}, frames_in{0}, frames_measured{0},
+      frames_invalid{0}, leg_messages_in{0}, leg_messages_rejected{0};
+  ReasonCounters reasons;
+};
+
+/// Steady-clock microseconds (latencies, link ages).
+std::int64_t steadyMicros();
+/// Wall-clock microseconds since the epoch (message utimes).
+std::int64_t wallMicros();
+
+class Daemon {
+ public:
+  Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  /// Subscribes, allocates the frame path and starts the workers and the status thread.
+  void start();
+  /// Runs the LCM receive loop on the calling thread until `stop` becomes true
+  /// (checked every 50 ms). Returns false when LCM reported an error.
+  bool receiveLoop(const std::atomic<bool>& stop);
+  /// Stops the workers and the status thread (after receiveLoop returned);
+  /// publishes a last status with STATE_STOPPING. Idempotent.
+  void shutdown();
+
+  /// The heartbeat as it would be published now (also used by tests).
+  stewart::daemon_status_t makeStatus();
+  const Counters& counters() const { return counters_; }
+  /// Start-up remarks (receive-buffer check, missing optional files).
+  const std::vector<std::string>& startupMessages() const { return startup_messages_; }
+
+ private:
+  void onStereo(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onLeft(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onRight(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onHalf(int camera, const lcm::ReceiveBuffer* rbuf);
+  void onLegs(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us);
+  void count(Reason r, const std::string& detail);
+  void workerLoop(int index);
+  void statusLoop();
+
+  DaemonConfig cfg_;
+  lcm::LCM& lcm_;
+  StageFactory factory_;
+  std::unique_ptr<FrameQueue> queue_;
+  std::unique_ptr<LegBuffer> legs_;
+  Counters counters_;
+  std::array<LatencyHistogram, static_cast<std::size_t>(Stage::kCount)> latency_;
+  std::vector<std::string> startup_messages_;
+
+  // Receive thread only (no locking).
+  bot_core::images_t images_msg_;
+  bot_core::image_t half_msg_;
+  stewart::leg_readings_t legs_msg_;
+  ImageDecodeScratch scratch_;
+  std::array<cv::Mat, 2> half_;                 ///< image_pair mode: staged halves
+  std::array<std::int64_t, 2> half_utime_{};
+  std::array<std::int64_t, 2> half_received_{};
+  std::array<bool, 2> half_valid_{};
+
+  std::atomic<std::int64_t> last_image_us_{-1}, last_legs_us_{-1};
+  std::int64_t started_us_ = 0;
+  std::vector<std::thread> workers_;
+  std::thread status_thread_;
+  std::mutex status_mutex_;
+  std::condition_variable status_cv_;
+  bool stopping_ = false;
+  bool started_ = false, shut_down_ = false;
+  std::int8_t last_state_ = -1, last_cameras_ = -1, last_legs_ = -1;
+};
+
+}  // namespace stewart::daemon

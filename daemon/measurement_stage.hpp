@@ -1,0 +1,66 @@
+// The measurement stage of the pipeline: one stereo pair of 8-bit grey images
+// in, the measured pose bb_T_aa (Eq. 16–19) with its covariance, the targets
+// used and a status with its reason out. Each vision worker owns one stage
+// (its buffers are its own: no locking, no allocation per frame after warm-up).
+//
+// Implementations: DotStage (daemon/dot_stage.hpp, the stand-in of the stand-in
+// rig) now; the coded-target stage over vision/targets and vision/stereo of
+// [V1]/[V2] after their merge (daemon/README.md, "Wiring the vision measurement").
+#pragma once
+
+#include "kinematics/pose.hpp"
+#include "kinematics/types.hpp"
+#include "vision/target_detection.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace stewart::daemon {
+
+enum class MeasureStatus : std::int8_t {
+  Ok = 0,             ///< = measured_pose_t.STATUS_OK
+  TooFewTargets = 1,  ///< = STATUS_TOO_FEW_TARGETS
+  Triangulation = 2,  ///< = STATUS_TRIANGULATION
+  PoseFailed = 3,     ///< = STATUS_POSE_FAILED
+  InvalidInput = 4,   ///< = STATUS_INVALID_INPUT
+};
+
+struct StereoInput {
+  const cv::Mat* left = nullptr;   ///< CV_8UC1
+  const cv::Mat* right = nullptr;  ///< CV_8UC1
+  std::int64_t utime = 0;
+};
+
+/// Largest number of targets a stage reports (fixed-size result, no allocation).
+inline constexpr int kMaxTargets = 128;
+
+struct Measurement {
+  MeasureStatus status = MeasureStatus::InvalidInput;
+  std::string reason;            ///< capacity reserved by the worker; short texts only
+  Pose pose;                     ///< bb_T_aa: t (mm) and (α, β, γ) (rad), Eq. 18–19
+  Eigen::Quaterniond quaternion = Eigen::Quaterniond::Identity();
+  Mat6 covariance = Mat6::Zero();///< of (x, y, z, α, β, γ)
+  double rms_residual_mm = 0;
+  int n_targets = 0;
+  std::array<int, kMaxTargets> target_ids{};
+  /// Per camera (0 LEFT, 1 RIGHT), for the optional detections channel.
+  std::array<vision::Detections, 2> detections;
+};
+
+class MeasurementStage {
+ public:
+  virtual ~MeasurementStage() = default;
+  virtual const char* name() const = 0;
+  /// Measures one pair; never throws for bad images (status + reason instead).
+  virtual void measure(const StereoInput& in, Measurement& out) = 0;
+};
+
+/// Makes one stage per worker.
+using StageFactory = std::function<std::unique_ptr<MeasurementStage>()>;
+
+}  // namespace stewart::daemon
