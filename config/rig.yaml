@@ -53,7 +53,7 @@ measurement:
     dot_radius_mm: 6
     threshold: 128                  # grey level between background (≈ 40) and dots (≈ 230)
     coarse_factor: 4
-    match_gate_px: 80
+    match_gate_px: 120
     max_blobs: 64
     targets_mm:                     # dot centres in {aa} (on the platform's top surface); id = index + 1
       - [170.000, 0.000, 0]

@@ -184,6 +184,10 @@ void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     count(d.reason, cfg_.channels.stereo + ": " + d.detail);
     return;
   }
+  spdlog::trace("{}: pair at utime {} accepted ({} / {}, {} + {} bytes)", cfg_.channels.stereo, images_msg_.utime,
+                pixelFormatName(images_msg_.images[static_cast<std::size_t>(li)].pixelformat),
+                pixelFormatName(images_msg_.images[static_cast<std::size_t>(ri)].pixelformat),
+                images_msg_.images[static_cast<std::size_t>(li)].size, images_msg_.images[static_cast<std::size_t>(ri)].size);
   enqueue(f, images_msg_.utime, t0);
 }
 

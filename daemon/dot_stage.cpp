@@ -89,8 +89,8 @@ int DotStage::findBlobs(const cv::Mat& img, int camera) {
       }
       if (area < 2) continue;  // isolated bright noise
       // Sub-pixel centre at full resolution over the blob's box (plus a margin).
-      const int x0 = std::max(0, c0 * f - f - 2), x1 = std::min(img.cols - 1, (c1 + 1) * f + f + 1);
-      const int y0 = std::max(0, r0 * f - f - 2), y1 = std::min(img.rows - 1, (r1 + 1) * f + f + 1);
+      const int x0 = std::max(0, c0 * f - 2 * f - 2), x1 = std::min(img.cols - 1, (c1 + 1) * f + 2 * f + 1);
+      const int y0 = std::max(0, r0 * f - 2 * f - 2), y1 = std::min(img.rows - 1, (r1 + 1) * f + 2 * f + 1);
       double sw = 0, sx = 0, sy = 0;
       for (int y = y0; y <= y1; ++y) {
         const auto* p = img.ptr<std::uint8_t>(y);
@@ -143,35 +143,9 @@ void DotStage::identify(int camera, const Pose& predicted) {
   }
 }
 
-void DotStage::measure(const StereoInput& in, Measurement& out) {
-  out.n_targets = 0;
-  out.rms_residual_mm = 0;
-  out.reason.clear();
-  for (auto& d : out.detections) d.clear();
-  if (!in.left || !in.right || in.left->type() != CV_8UC1 || in.right->type() != CV_8UC1 ||
-      in.left->size() != in.right->size() || in.left->rows / cfg_.coarse_factor != small_.rows ||
-      in.left->cols / cfg_.coarse_factor != small_.cols) {
-    out.status = MeasureStatus::InvalidInput;
-    out.reason.assign("images are not two 8-bit grey images of the configured size");
-    return;
-  }
-  const Pose predicted = have_last_ ? last_ : home_;
-  const cv::Mat* img[2] = {in.left, in.right};
-  for (int c = 0; c < 2; ++c) {
-    findBlobs(*img[c], c);
-    identify(c, predicted);
-    auto& det = out.detections[static_cast<std::size_t>(c)];
-    const auto& blobs = blobs_[static_cast<std::size_t>(c)];
-    for (int i = 0; i < n_blobs_[static_cast<std::size_t>(c)] && det.size() < det.capacity(); ++i) {
-      vision::TargetDetection d;
-      d.id = blobs[static_cast<std::size_t>(i)].id >= 0 ? blobs[static_cast<std::size_t>(i)].id + 1 : -1;
-      d.centre = blobs[static_cast<std::size_t>(i)].centre;
-      d.quality = d.id > 0 ? 1.0 : 0.0;
-      det.push_back(d);
-    }
-  }
-  // Triangulate the targets identified in both images.
-  int n = 0, rejected = 0;
+void DotStage::triangulateMatched(int& n, int& rejected) {
+  n = 0;
+  rejected = 0;
   const auto& L = blob_of_target_[0];
   const auto& R = blob_of_target_[1];
   for (std::size_t j = 0; j < rig_.targets_aa.size(); ++j) {
@@ -189,6 +163,59 @@ void DotStage::measure(const StereoInput& in, Measurement& out) {
     b_[static_cast<std::size_t>(n)] = X;
     ids_[static_cast<std::size_t>(n)] = static_cast<int>(j) + 1;
     ++n;
+  }
+}
+
+void DotStage::measure(const StereoInput& in, Measurement& out) {
+  out.n_targets = 0;
+  out.rms_residual_mm = 0;
+  out.reason.clear();
+  for (auto& d : out.detections) d.clear();
+  if (!in.left || !in.right || in.left->type() != CV_8UC1 || in.right->type() != CV_8UC1 ||
+      in.left->size() != in.right->size() || in.left->rows / cfg_.coarse_factor != small_.rows ||
+      in.left->cols / cfg_.coarse_factor != small_.cols) {
+    out.status = MeasureStatus::InvalidInput;
+    out.reason.assign("images are not two 8-bit grey images of the configured size");
+    return;
+  }
+  const Pose predicted = have_last_ ? last_ : home_;
+  const cv::Mat* img[2] = {in.left, in.right};
+  for (int c = 0; c < 2; ++c) {
+    findBlobs(*img[c], c);
+    identify(c, predicted);
+  }
+  // Triangulate the targets identified in both images; when the prediction was
+  // rough (some targets unmatched), identify once more from the fitted pose.
+  int n = 0, rejected = 0;
+  triangulateMatched(n, rejected);
+  if (n >= m_.min_targets && n < static_cast<int>(rig_.targets_aa.size())) {
+    const RigidFitResult first = rigidFit(a_.data(), b_.data(), n, m_.min_sigma_mm);
+    Pose refined;
+    if (first.ok && poseFromIsometry(first.bb_T_aa, refined).ok) {
+      identify(0, refined);
+      identify(1, refined);
+      int n2 = 0, rejected2 = 0;
+      triangulateMatched(n2, rejected2);
+      if (n2 >= n) {
+        n = n2;
+        rejected = rejected2;
+      } else {
+        identify(0, predicted);  // keep the first identification
+        identify(1, predicted);
+        triangulateMatched(n, rejected);
+      }
+    }
+  }
+  for (int c = 0; c < 2; ++c) {
+    auto& det = out.detections[static_cast<std::size_t>(c)];
+    const auto& blobs = blobs_[static_cast<std::size_t>(c)];
+    for (int i = 0; i < n_blobs_[static_cast<std::size_t>(c)] && det.size() < det.capacity(); ++i) {
+      vision::TargetDetection d;
+      d.id = blobs[static_cast<std::size_t>(i)].id >= 0 ? blobs[static_cast<std::size_t>(i)].id + 1 : -1;
+      d.centre = blobs[static_cast<std::size_t>(i)].centre;
+      d.quality = d.id > 0 ? 1.0 : 0.0;
+      det.push_back(d);
+    }
   }
   if (n < m_.min_targets) {
     have_last_ = false;

@@ -6,7 +6,8 @@
 //      intensity-weighted centroid);
 //   3. identification: nearest projection of the dot layout at the predicted
 //      pose (the last pose measured by this worker, else the platform's home),
-//      gated by match_gate_px, one-to-one;
+//      gated by match_gate_px, one-to-one; repeated once from the fitted pose
+//      when some targets were left unmatched (acquisition from a rough guess);
 //   4. linear (DLT) triangulation of every dot seen by both cameras, in {bb};
 //   5. rigid fit of the layout {aa} to them (rigid_fit.hpp) → bb_T_aa, Eq. 19
 //      for (α, β, γ), covariance from the residuals.
@@ -36,6 +37,8 @@ class DotStage final : public MeasurementStage {
   int findBlobs(const cv::Mat& img, int camera);
   /// Step 3 for one camera.
   void identify(int camera, const Pose& predicted);
+  /// Step 4 for the identified targets: fills a_, b_, ids_ with n entries.
+  void triangulateMatched(int& n, int& rejected);
 
   DotStageConfig cfg_;
   MeasurementConfig m_;

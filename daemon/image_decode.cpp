@@ -42,6 +42,14 @@ bool isPng(const std::uint8_t* p, std::size_t n) {
   return n >= 8 && std::memcmp(p, sig, 8) == 0;
 }
 
+/// libjpeg decodes a truncated stream with a warning only; the EOI marker
+/// (possibly followed by padding) tells a complete one.
+bool hasJpegEnd(const std::uint8_t* p, std::size_t n) {
+  std::size_t end = n;
+  while (end > 2 && n - end < 64 && p[end - 1] == 0) --end;  // zero padding of some drivers
+  return end >= 2 && p[end - 2] == 0xFF && p[end - 1] == 0xD9;
+}
+
 }  // namespace
 
 ImageDecodeResult decodeToGrey(const image_t& img, int width, int height, cv::Mat& grey, ImageDecodeScratch& scratch) {
@@ -60,9 +68,13 @@ ImageDecodeResult decodeToGrey(const image_t& img, int width, int height, cv::Ma
   if (img.pixelformat == image_t::PIXEL_FORMAT_MJPEG) {
     if (!isJpeg(data, n) && !isPng(data, n))
       return fail(Reason::ImageCorruptCompressed, "payload is neither JPEG (FF D8 FF) nor PNG (89 50 4E 47 …)");
+    if (isJpeg(data, n) && !hasJpegEnd(data, n))
+      return fail(Reason::ImageCorruptCompressed, "JPEG payload has no end-of-image marker (FF D9): truncated");
     const cv::Mat buf(1, static_cast<int>(n), CV_8UC1, const_cast<std::uint8_t*>(data));
     try {
-      cv::imdecode(buf, cv::IMREAD_GRAYSCALE, &scratch.decoded);
+      // No output placeholder: OpenCV 4.6 leaves a placeholder's old image in place when
+      // decoding fails, which would pass a corrupt payload off as the previous frame.
+      scratch.decoded = cv::imdecode(buf, cv::IMREAD_GRAYSCALE);
     } catch (const cv::Exception& e) {
       return fail(Reason::ImageCorruptCompressed, std::string("decoder: ") + e.what());
     }

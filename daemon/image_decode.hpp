@@ -1,7 +1,8 @@
 // bot_core.image_t → 8-bit grey of the calibrated size, validated field by field.
 // Raw GRAY / RGB / BGR / LE_GRAY16 are converted straight into the caller's
 // preallocated buffer (no allocation); MJPEG-labelled payloads are decoded as
-// JPEG or PNG (by their magic bytes) through a reusable scratch buffer.
+// JPEG or PNG (by their magic bytes) — that path allocates the decoded image per
+// frame (cv::imdecode), the one exception to the no-allocation rule.
 #pragma once
 
 #include "daemon/reasons.hpp"

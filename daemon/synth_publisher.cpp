@@ -241,7 +241,8 @@ struct Publisher {
     publishLegs(p, utime, ++leg_seq, std::numeric_limits<double>::quiet_NaN());
     publishLegs(p, utime, ++leg_seq, std::numeric_limits<double>::infinity());
     bad("NaN and inf leg readings");
-    publishLegs(p, utime, leg_seq);  // duplicate of the previous seq
+    publishLegs(p, utime, ++leg_seq);  // a good reading …
+    publishLegs(p, utime, leg_seq);    // … and its duplicate
     bad("duplicated leg seq");
     leg_seq += 2;
     publishLegs(p, utime + 1000, leg_seq);      // seq n+2 first …
@@ -314,9 +315,11 @@ SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm
       }
       if (!o.quiet) spdlog::info("bad input: cameras were silent for {:.1f} s", pause);
       // A flood: 3 × the queue capacity + 5 pairs as fast as possible.
+      pub.render(p, wallMicros());
       for (int k = 0; k < 3 * cfg.stereo_queue_capacity + 5 && !stop.load(); ++k) {
         const std::int64_t u = wallMicros();
-        pub.render(p, u);
+        pub.pair.utime = u;
+        for (auto& im : pub.pair.images) im.utime = u;
         pub.publishPair(u);
         ++pub.stats.bad;
       }

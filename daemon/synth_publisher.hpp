@@ -23,8 +23,8 @@ struct SynthOptions {
   double legs_hz = 200;
   double duration_s = 5;        ///< of good data (bad-input pauses come on top)
   std::uint64_t seed = 1;
-  double amplitude_mm = 25;     ///< of the trajectory about home, per axis
-  double amplitude_deg = 2.5;
+  double amplitude_mm = 15;     ///< of the trajectory about home, per axis
+  double amplitude_deg = 1.5;
   double period_s = 8;          ///< slowest component of the trajectory
   std::string format = "GRAY";  ///< GRAY, BGR, RGB, MJPEG (JPEG payload), PNG (PNG payload)
   int prerender = 0;            ///< >0: render this many pairs once and cycle (benchmark)

@@ -1,0 +1,65 @@
+// daemon/config: config/rig.yaml loads; errors name file:line:key and what to do.
+#include "daemon/config.hpp"
+#include "kinematics/config_error.hpp"
+#include "kinematics/yaml_util.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <regex>
+
+using namespace stewart::daemon;
+
+namespace {
+const std::string kDir = std::string(STEWART_SOURCE_DIR) + "/config";
+std::string rigText() { return stewart::yaml::readTextFile(kDir + "/rig.yaml"); }
+
+std::string errorOf(const std::string& text) {
+  try {
+    parseDaemonConfig(text, "test.yaml", kDir);
+  } catch (const stewart::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string replaced(const std::string& from, const std::string& to) {
+  std::string t = rigText();
+  const auto p = t.find(from);
+  REQUIRE(p != std::string::npos);
+  return t.replace(p, from.size(), to);
+}
+}  // namespace
+
+TEST_CASE("config/rig.yaml loads with the documented defaults", "[daemon][config]") {
+  const DaemonConfig c = loadDaemonConfig(kDir + "/rig.yaml");
+  CHECK(c.platform.name == "reference");
+  CHECK(c.lcm_url == "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
+  CHECK(c.input_mode == InputMode::ImagesT);
+  CHECK(c.width == 2048);
+  CHECK(c.height == 1536);
+  CHECK(c.channels.pose == "STEWART_MEASURED_POSE");
+  CHECK(c.measurement.dots.targets_mm.size() == 16);
+  CHECK(c.camera_silent_us == 1'000'000);
+}
+
+TEST_CASE("missing optional [V2] files become start-up notes, not errors", "[daemon][config]") {
+  const DaemonConfig c = parseDaemonConfig(replaced("cameras/reference_stereo.yaml", "cameras/none.yaml"), "test.yaml", kDir);
+  CHECK_FALSE(c.stereo_calibration_path.has_value());
+  bool noted = false;
+  for (const auto& n : c.notes) noted = noted || n.find("stereo_calibration") != std::string::npos;
+  CHECK(noted);
+}
+
+TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
+  const std::string e1 = errorOf(replaced("\n  mode: images_t", "\n  mode: stereo"));
+  CHECK(std::regex_search(e1, std::regex(R"(^test\.yaml:\d+: input\.mode: must be images_t)")));
+  const std::string e2 = errorOf(replaced("stereo_capacity: 4", "stereo_capacity: 0"));
+  CHECK(std::regex_search(e2, std::regex(R"(^test\.yaml:\d+: queues\.stereo_capacity: must be an integer in \[1, 64\])")));
+  const std::string e3 = errorOf(replaced("platform: platforms/reference.yaml", "platform: platforms/nope.yaml"));
+  CHECK(std::regex_search(e3, std::regex(R"(^test\.yaml:\d+: platform: .*nope\.yaml does not exist)")));
+  const std::string e4 = errorOf(replaced("stage: dots", "stage: magic"));
+  CHECK(e4.find("measurement.stage: unknown measurement stage 'magic'") != std::string::npos);
+  const std::string e5 = errorOf(replaced("fx_px: 4000, fy_px: 4000, cx_px: 1023.5", "fx_px: -1, fy_px: 4000, cx_px: 1023.5"));
+  CHECK(e5.find("measurement.dots.left") != std::string::npos);
+  const std::string e6 = errorOf(replaced("width_px: 2048", "width_px: wide"));
+  CHECK(std::regex_search(e6, std::regex(R"(^test\.yaml:\d+: input\.width_px: expected a number, got 'wide')")));
+}
