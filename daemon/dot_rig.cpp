@@ -2,6 +2,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <Eigen/LU>
+
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -57,29 +60,39 @@ cv::Mat makeBackground(int width, int height, std::uint64_t seed) {
 void renderDots(const DotRig& rig, int camera, const Pose& bb_T_aa, const cv::Mat& background, cv::Mat& out) {
   background.copyTo(out);
   const PinholeCamera& cam = rig.camera[static_cast<std::size_t>(camera)];
-  const Eigen::Isometry3d T = toIsometry(bb_T_aa);
-  constexpr int kBoundary = 48;
-  constexpr int kShift = 4;  // sub-pixel vertices (1/16 px)
-  std::array<cv::Point, kBoundary> poly;
-  const Vec3 ex = T.linear().col(0), ey = T.linear().col(1);  // the dots lie in the x–y plane of {aa}
+  // The dots lie in the plane z = 0 of {aa}; that plane maps to the image by the
+  // homography H = K·[r1 r2 t] of cam_T_aa, so H⁻¹ takes a pixel back onto it exactly.
+  const Eigen::Isometry3d cam_T_aa = cam.cam_T_bb * toIsometry(bb_T_aa);
+  Eigen::Matrix3d H;
+  H.col(0) = cam_T_aa.linear().col(0);
+  H.col(1) = cam_T_aa.linear().col(1);
+  H.col(2) = cam_T_aa.translation();
+  H = cam.K * H;
+  const Eigen::Matrix3d Hinv = H.inverse();
+  constexpr int kSub = 4;  // 4 × 4 samples per pixel: coverage in steps of 1/16
+  const double r2 = rig.dot_radius_mm * rig.dot_radius_mm;
   for (const Vec3& a : rig.targets_aa) {
-    const Vec3 centre = T * a;
-    bool visible = true;
-    for (int k = 0; k < kBoundary; ++k) {
-      const double phi = 2.0 * M_PI * k / kBoundary;
-      const Vec3 p = centre + rig.dot_radius_mm * (std::cos(phi) * ex + std::sin(phi) * ey);
-      Eigen::Vector2d px;
-      if (!cam.project(p, px)) {
-        visible = false;
-        break;
+    Eigen::Vector2d c;
+    if (!cam.project(toIsometry(bb_T_aa) * a, c)) continue;
+    const double depth = (cam_T_aa * a).z();
+    const int half = static_cast<int>(std::ceil(1.5 * cam.K(0, 0) * rig.dot_radius_mm / depth)) + 2;
+    const int x0 = std::max(0, static_cast<int>(c.x()) - half), x1 = std::min(out.cols - 1, static_cast<int>(c.x()) + half);
+    const int y0 = std::max(0, static_cast<int>(c.y()) - half), y1 = std::min(out.rows - 1, static_cast<int>(c.y()) + half);
+    for (int y = y0; y <= y1; ++y) {
+      auto* row = out.ptr<std::uint8_t>(y);
+      for (int x = x0; x <= x1; ++x) {
+        int inside = 0;
+        for (int sy = 0; sy < kSub; ++sy)
+          for (int sx = 0; sx < kSub; ++sx) {
+            const Eigen::Vector3d p = Hinv * Eigen::Vector3d(x + (sx + 0.5) / kSub - 0.5, y + (sy + 0.5) / kSub - 0.5, 1.0);
+            const double u = p.x() / p.z() - a.x(), v = p.y() / p.z() - a.y();
+            inside += (u * u + v * v <= r2) ? 1 : 0;
+          }
+        if (inside == 0) continue;
+        const double cover = static_cast<double>(inside) / (kSub * kSub);
+        row[x] = cv::saturate_cast<std::uint8_t>(row[x] + cover * (230.0 - row[x]));
       }
-      poly[static_cast<std::size_t>(k)] = cv::Point(static_cast<int>(std::lround(px.x() * (1 << kShift))),
-                                                    static_cast<int>(std::lround(px.y() * (1 << kShift))));
     }
-    if (!visible) continue;
-    const cv::Point* pts = poly.data();
-    const int n = kBoundary;
-    cv::fillPoly(out, &pts, &n, 1, cv::Scalar(230), cv::LINE_AA, kShift);
   }
 }
 

@@ -34,9 +34,12 @@ struct DotRig {
 
 DotRig makeDotRig(const DotStageConfig& c);
 
-/// Renders what a camera sees of the dots at platform pose bb_T_aa: bright
-/// anti-aliased dots (grey 230) on a textured dark background (≈ 40, seeded
-/// noise of σ ≈ 4 made once in `background`). `out` is CV_8UC1 of its size.
+/// Renders what a camera sees of the dots at platform pose bb_T_aa: bright dots
+/// (grey 230) on a textured dark background (≈ 40, seeded noise of σ ≈ 4 made
+/// once in `background`). Each pixel's coverage by the exactly projected disc
+/// (the plane's homography, 4 × 4 samples per pixel) sets its grey level, so the
+/// rendering has no sub-pixel bias (OpenCV's anti-aliased fillPoly has up to
+/// 0.06 px). `out` is CV_8UC1 of the background's size.
 void renderDots(const DotRig& rig, int camera, const Pose& bb_T_aa, const cv::Mat& background, cv::Mat& out);
 
 /// Seeded static background texture (CV_8UC1).

@@ -38,8 +38,8 @@ TEST_CASE("the dots stage measures rendered poses", "[daemon][dots]") {
     CHECK(Eigen::SelfAdjointEigenSolver<Mat6>(m.covariance).eigenvalues().minCoeff() > 0);
   }
   INFO("worst position error " << worst_mm << " mm, orientation " << worst_deg << " deg");
-  CHECK(worst_mm < 0.2);
-  CHECK(worst_deg < 0.1);
+  CHECK(worst_mm < 0.1);
+  CHECK(worst_deg < 0.03);
 }
 
 TEST_CASE("an empty pair is measured as too few targets, with the reason", "[daemon][dots][bad-input]") {

@@ -124,8 +124,8 @@ TEST_CASE("memq: synthetic pairs in, measured poses matching the truth out", "[d
         REQUIRE(p.status == stewart::measured_pose_t::STATUS_OK);
         const auto t = rec.truth.find(p.utime);
         REQUIRE(t != rec.truth.end());
-        CHECK(posError(p, t->second) < 0.2);
-        CHECK(angError(p, t->second) < deg2rad(0.1));
+        CHECK(posError(p, t->second) < 0.1);
+        CHECK(angError(p, t->second) < deg2rad(0.03));
         CHECK(p.n_targets == 16);
         // Legs interpolated to the pair's utime agree with IK of the true pose.
         CHECK(p.legs_status != stewart::measured_pose_t::LEGS_UNAVAILABLE);
@@ -206,7 +206,7 @@ TEST_CASE("memq: every bad input of issue [D1] in one run; the daemon survives a
         INFO("pair " << p.seq << " utime " << p.utime << ": " << p.reason << " (first truth " << rec.truth.begin()->first
                      << ", " << rec.truth.size() << " truths, " << rec.poses.size() << " poses)");
         REQUIRE(p.status == stewart::measured_pose_t::STATUS_OK);
-        CHECK(posError(p, t->second) < 0.2);
+        CHECK(posError(p, t->second) < 0.1);
         ++good_after;
       }
       CHECK(good_after >= stats.pairs - 1);  // the pair just before the flood may be dropped

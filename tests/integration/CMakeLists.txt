@@ -1,0 +1,9 @@
+# Multi-process tests over udpm: each runs inside scripts/netns-run (private network namespace,
+# loopback only), so no multicast ever leaves the machine.
+set(_py ${STEWART_VENV}/bin/python)
+foreach(mode session bad-inputs)
+  add_test(NAME integration_netns_${mode}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/netns_session.py
+                   --mode ${mode} --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(integration_netns_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
+endforeach()
