@@ -11,6 +11,7 @@ add_library(stewart_daemon STATIC
   dot_stage.cpp
   frame_queue.cpp
   image_decode.cpp
+  image_view.cpp
   latency.cpp
   leg_buffer.cpp
   net_check.cpp

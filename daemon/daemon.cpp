@@ -158,16 +158,17 @@ void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_u
 void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   const std::int64_t t0 = steadyMicros();
   counters_.image_messages_in.fetch_add(1);
-  const Reason r = decodeInto(images_msg_, rbuf, Reason::ImageBadFingerprint, Reason::ImageTruncated);
-  if (r != Reason::None) {
+  const Reason r = parseImagesMessage(rbuf->data, rbuf->data_size, images_view_);
+  if (r != Reason::None && r != Reason::ImageMissingLeftRight) {
     counters_.decode_errors.fetch_add(1);
     count(r, cfg_.channels.stereo + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid bot_core.images_t");
     return;
   }
+  const ImagesView& m = images_view_;
   int li = -1, ri = -1, nl = 0, nr = 0;
-  for (int i = 0; i < images_msg_.n_images; ++i) {
-    if (images_msg_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) { li = i; ++nl; }
-    if (images_msg_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) { ri = i; ++nr; }
+  for (int i = 0; r == Reason::None && i < m.n_images; ++i) {
+    if (m.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) { li = i; ++nl; }
+    if (m.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) { ri = i; ++nr; }
   }
   if (nl != 1 || nr != 1) {
     counters_.decode_errors.fetch_add(1);
@@ -176,19 +177,15 @@ void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     return;
   }
   StereoFrame* f = queue_->acquire();
-  ImageDecodeResult d = decodeToGrey(images_msg_.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, f->left, scratch_);
-  if (d.ok()) d = decodeToGrey(images_msg_.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, f->right, scratch_);
+  ImageDecodeResult d = decodeToGrey(m.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, f->left, scratch_);
+  if (d.ok()) d = decodeToGrey(m.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, f->right, scratch_);
   if (!d.ok()) {
     queue_->release(f);
     counters_.decode_errors.fetch_add(1);
     count(d.reason, cfg_.channels.stereo + ": " + d.detail);
     return;
   }
-  spdlog::trace("{}: pair at utime {} accepted ({} / {}, {} + {} bytes)", cfg_.channels.stereo, images_msg_.utime,
-                pixelFormatName(images_msg_.images[static_cast<std::size_t>(li)].pixelformat),
-                pixelFormatName(images_msg_.images[static_cast<std::size_t>(ri)].pixelformat),
-                images_msg_.images[static_cast<std::size_t>(li)].size, images_msg_.images[static_cast<std::size_t>(ri)].size);
-  enqueue(f, images_msg_.utime, t0);
+  enqueue(f, m.utime, t0);
 }
 
 void Daemon::onLeft(const lcm::ReceiveBuffer* rbuf, const std::string&) { onHalf(0, rbuf); }
@@ -198,7 +195,7 @@ void Daemon::onHalf(int cam, const lcm::ReceiveBuffer* rbuf) {
   const std::int64_t t0 = steadyMicros();
   const std::string& ch = cam == 0 ? cfg_.channels.left : cfg_.channels.right;
   counters_.image_messages_in.fetch_add(1);
-  const Reason r = decodeInto(half_msg_, rbuf, Reason::ImageBadFingerprint, Reason::ImageTruncated);
+  const Reason r = parseImageMessage(rbuf->data, rbuf->data_size, half_view_);
   if (r != Reason::None) {
     counters_.decode_errors.fetch_add(1);
     count(r, ch + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid bot_core.image_t");
@@ -210,13 +207,13 @@ void Daemon::onHalf(int cam, const lcm::ReceiveBuffer* rbuf) {
     count(Reason::ImageUnpaired, ch + ": image at utime " + std::to_string(half_utime_[c]) +
                                      " had no partner within the pair tolerance");
   }
-  const ImageDecodeResult d = decodeToGrey(half_msg_, cfg_.width, cfg_.height, half_[c], scratch_);
+  const ImageDecodeResult d = decodeToGrey(half_view_, cfg_.width, cfg_.height, half_[c], scratch_);
   if (!d.ok()) {
     counters_.decode_errors.fetch_add(1);
     count(d.reason, ch + ": " + d.detail);
     return;
   }
-  half_utime_[c] = half_msg_.utime;
+  half_utime_[c] = half_view_.utime;
   half_received_[c] = t0;
   half_valid_[c] = true;
   if (!half_valid_[o]) return;

@@ -94,8 +94,8 @@ class Daemon {
   std::vector<std::string> startup_messages_;
 
   // Receive thread only (no locking).
-  bot_core::images_t images_msg_;
-  bot_core::image_t half_msg_;
+  ImagesView images_view_;
+  ImageView half_view_;
   stewart::leg_readings_t legs_msg_;
   ImageDecodeScratch scratch_;
   std::array<cv::Mat, 2> half_;                 ///< image_pair mode: staged halves

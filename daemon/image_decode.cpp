@@ -52,18 +52,33 @@ bool hasJpegEnd(const std::uint8_t* p, std::size_t n) {
 
 }  // namespace
 
-ImageDecodeResult decodeToGrey(const image_t& img, int width, int height, cv::Mat& grey, ImageDecodeScratch& scratch) {
-  if (img.size < 0 || static_cast<std::size_t>(img.size) != img.data.size())
-    return fail(Reason::ImageSizeMismatch, "size field " + std::to_string(img.size) + " but " +
-                                               std::to_string(img.data.size()) + " data bytes");
+ImageDecodeResult decodeToGrey(const image_t& msg, int width, int height, cv::Mat& grey, ImageDecodeScratch& scratch) {
+  if (msg.size < 0 || static_cast<std::size_t>(msg.size) != msg.data.size())
+    return fail(Reason::ImageSizeMismatch, "size field " + std::to_string(msg.size) + " but " +
+                                               std::to_string(msg.data.size()) + " data bytes");
+  ImageView v;
+  v.utime = msg.utime;
+  v.width = msg.width;
+  v.height = msg.height;
+  v.row_stride = msg.row_stride;
+  v.pixelformat = msg.pixelformat;
+  v.size = msg.size;
+  v.data = msg.data.data();
+  v.nmetadata = msg.nmetadata;
+  return decodeToGrey(v, width, height, grey, scratch);
+}
+
+ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::Mat& grey, ImageDecodeScratch& scratch) {
+  if (img.size < 0 || (img.size > 0 && img.data == nullptr))
+    return fail(Reason::ImageSizeMismatch, "size field " + std::to_string(img.size));
   if (img.width != width || img.height != height)
     return fail(Reason::ImageCalibrationMismatch, std::to_string(img.width) + "x" + std::to_string(img.height) +
                                                       " image, the cameras are calibrated for " + std::to_string(width) +
                                                       "x" + std::to_string(height));
   if (grey.rows != height || grey.cols != width || grey.type() != CV_8UC1)
     return fail(Reason::ImageCalibrationMismatch, "internal: destination buffer has the wrong size");
-  const auto* data = img.data.data();
-  const std::size_t n = img.data.size();
+  const std::uint8_t* data = img.data;
+  const auto n = static_cast<std::size_t>(img.size);
 
   if (img.pixelformat == image_t::PIXEL_FORMAT_MJPEG) {
     if (!isJpeg(data, n) && !isPng(data, n))

@@ -5,6 +5,7 @@
 // frame (cv::imdecode), the one exception to the no-allocation rule.
 #pragma once
 
+#include "daemon/image_view.hpp"
 #include "daemon/reasons.hpp"
 
 #include <bot_core/image_t.hpp>
@@ -33,6 +34,9 @@ std::string pixelFormatName(int pixelformat);
 
 /// Validates `img` against the calibrated size (width × height) and converts it
 /// to `grey` (CV_8UC1, already allocated at that size; its data is reused).
+ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::Mat& grey,
+                               ImageDecodeScratch& scratch);
+/// The same for a decoded message (tests, tools).
 ImageDecodeResult decodeToGrey(const bot_core::image_t& img, int width, int height, cv::Mat& grey,
                                ImageDecodeScratch& scratch);
 

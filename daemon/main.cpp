@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <malloc.h>
+
 #include <atomic>
 #include <csignal>
 #include <iostream>
@@ -45,6 +47,11 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kConfig;
   }
+  // Memory stays flat (DESIGN.md, real-time path): LCM reassembles every large message in a
+  // fresh malloc() buffer; a fixed mmap threshold (instead of glibc's dynamic one, which
+  // moves such buffers onto the heap after the first free) returns them to the system.
+  mallopt(M_MMAP_THRESHOLD, 512 * 1024);
+  mallopt(M_ARENA_MAX, 2);
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ stewart-calibd: %v");
 

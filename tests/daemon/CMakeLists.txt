@@ -1,7 +1,7 @@
 # Tests of daemon/ (in-process; LCM only through memq://).
 stewart_add_test(test_daemon_units LABELS unit
   SOURCES test_image_decode.cpp test_leg_buffer.cpp test_frame_queue.cpp test_config.cpp
-          test_net_check.cpp test_latency.cpp
+          test_net_check.cpp test_latency.cpp test_image_view.cpp
   LIBS stewart_daemon)
 stewart_add_test(test_daemon_measurement LABELS unit
   SOURCES test_dot_stage.cpp test_rigid_fit.cpp
