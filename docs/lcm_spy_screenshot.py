@@ -17,7 +17,7 @@ import sys
 import tempfile
 import time
 
-from PIL import ImageGrab
+from PIL import Image, ImageGrab
 
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 
@@ -45,7 +45,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="docs/lcm-spy.png")
-    ap.add_argument("--row-y", type=int, default=0, help="y of the STEWART_MEASURED_POSE row (0: no click)")
+    ap.add_argument("--row-y", type=int, default=75, help="y of the STEWART_MEASURED_POSE row (0: no click)")
     ap.add_argument("--wait", type=float, default=10.0)
     a = ap.parse_args()
     if os.environ.get("STEWART_IN_NETNS") != "1":
@@ -74,11 +74,18 @@ def main():
         procs.append(subprocess.Popen([os.path.join(src, "scripts", "lcm-spy")], env=env,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         time.sleep(a.wait)
+        # Without a window manager the detail window opens on top of the list: take the list
+        # first, then open one channel and take its window, and put the two side by side.
+        listing = ImageGrab.grab(xdisplay=display).crop((0, 0, 800, 600))
+        img = listing
         if a.row_y:
             click(display, 300, a.row_y, double=True)
             time.sleep(3.0)
-        img = ImageGrab.grab(xdisplay=display)
-        img = img.convert("P", palette=1, colors=64)  # small PNG
+            detail = ImageGrab.grab(xdisplay=display).crop((0, 0, 650, 400))
+            img = Image.new("RGB", (800 + 10 + 650, 600), (40, 40, 40))
+            img.paste(listing, (0, 0))
+            img.paste(detail, (810, 0))
+        img = img.convert("P", palette=Image.ADAPTIVE, colors=64)  # small PNG
         img.save(a.out, optimize=True)
         print(f"{a.out}: {img.size[0]}x{img.size[1]}, {os.path.getsize(a.out)} bytes")
     finally:
