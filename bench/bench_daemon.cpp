@@ -31,6 +31,8 @@
 #include <cstdio>
 #include <fstream>
 #include <mutex>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -100,14 +102,18 @@ int main(int argc, char** argv) {
   double base_hz = 20, base_s = 60, sweep_s = 10;
   std::vector<double> sweep = {30, 40, 50, 60};
   int prerender = 24;
+  int rt = 0;
   app.add_option("--daemon", daemon_path, "stewart-calibd binary")->required();
   app.add_option("--config", config_path, "its configuration")->required();
   app.add_option("--lcm-url", url, "udpm URL (inside the netns)");
   app.add_option("--hz", base_hz, "rate of the first phase");
   app.add_option("--seconds", base_s, "length of the first phase (RSS flatness is judged over it)");
-  app.add_option("--sweep", sweep, "rates of the sustained-rate sweep (empty: none)");
+  app.add_option("--sweep", sweep, "rates of the sustained-rate sweep (0: none)");
   app.add_option("--sweep-seconds", sweep_s, "length of each sweep phase");
   app.add_option("--prerender", prerender, "distinct pairs rendered once and cycled");
+  app.add_option("--realtime-priority", rt,
+                 "SCHED_FIFO priority for the daemon's receive/worker threads (passed on) and for this process's "
+                 "publisher and receiver threads (0 = normal scheduling)");
   CLI11_PARSE(app, argc, argv);
   if (std::getenv("STEWART_IN_NETNS") == nullptr || std::string(std::getenv("STEWART_IN_NETNS")) != "1") {
     std::fprintf(stderr, "bench_daemon: run inside scripts/netns-run (udpm must stay on a private loopback)\n");
@@ -157,7 +163,8 @@ int main(int argc, char** argv) {
 
   // Start the daemon.
   pid_t pid = 0;
-  std::vector<std::string> args = {daemon_path, "--config", config_path, "--lcm-url", url, "--log-level", "warn"};
+  std::vector<std::string> args = {daemon_path, "--config", config_path, "--lcm-url", url, "--log-level", "warn",
+                                   "--realtime-priority", std::to_string(rt)};
   std::vector<char*> argvv;
   for (auto& a : args) argvv.push_back(a.data());
   argvv.push_back(nullptr);
@@ -175,9 +182,18 @@ int main(int argc, char** argv) {
   sub.subscribe(cfg.channels.pose, &Receiver::onPose, &rx);
   sub.subscribe(cfg.channels.status, &Receiver::onStatus, &rx);
   std::atomic<bool> stop{false};
+  auto realtime = [rt] {
+    if (rt <= 0) return;
+    sched_param p{};
+    p.sched_priority = rt;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0)
+      std::fprintf(stderr, "bench_daemon: SCHED_FIFO refused; measuring with normal scheduling\n");
+  };
   std::thread rx_thread([&] {
+    realtime();
     while (!stop.load()) sub.handleTimeout(50);
   });
+  realtime();  // the publisher (this thread)
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // daemon start-up
 
   std::int64_t leg_seq = 0;
@@ -248,11 +264,25 @@ int main(int argc, char** argv) {
   if (base.rss_kib.size() > 6) {
     const auto first = base.rss_kib.begin() + 5;  // after 5 s of warm-up
     const long lo = *std::min_element(first, base.rss_kib.end()), hi = *std::max_element(first, base.rss_kib.end());
-    std::printf("daemon RSS over %zu s after 5 s warm-up: min %.1f MiB max %.1f MiB, spread %.2f MiB (start %.1f MiB)\n",
+    std::printf("daemon RSS (1 Hz samples) over %zu s after 5 s warm-up: min %.1f MiB max %.1f MiB, spread %.2f MiB "
+                "(start %.1f MiB)\n",
                 base.rss_kib.size() - 5, lo / 1024.0, hi / 1024.0, (hi - lo) / 1024.0, base.rss_kib.front() / 1024.0);
+    // Trend: least-squares slope, and the minimum of each 10 s window (an in-flight 6.3 MB
+    // reassembly buffer of LCM makes single samples jump by up to one message).
+    const auto n = static_cast<double>(base.rss_kib.end() - first);
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, x = 0;
+    for (auto it = first; it != base.rss_kib.end(); ++it, x += 1) {
+      sx += x; sy += static_cast<double>(*it); sxx += x * x; sxy += x * static_cast<double>(*it);
+    }
+    const double slope = (n * sxy - sx * sy) / std::max(1e-9, n * sxx - sx * sx);  // KiB per s
+    std::printf("daemon RSS trend: %+.3f MiB/min; 10 s window minima:", slope * 60 / 1024.0);
+    for (auto it = first; it < base.rss_kib.end(); it += 10)
+      std::printf(" %.1f", *std::min_element(it, std::min(it + 10, base.rss_kib.end())) / 1024.0);
+    std::printf(" MiB\n");
   }
   double sustained = base.sent == base.received && base.daemon_dropped == 0 ? base_hz : 0;
   for (double hz : sweep) {
+    if (hz <= 0) continue;
     const PhaseResult r = runPhase(hz, sweep_s);
     print(r);
     if (r.sent == r.received && r.daemon_dropped == 0) sustained = std::max(sustained, hz);

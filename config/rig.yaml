@@ -41,6 +41,10 @@ timeouts:
 status_period_ms: 1000
 publish_detections: false
 
+realtime:                           # SCHED_FIFO priorities (0 = normal scheduling; needs CAP_SYS_NICE or root)
+  receive_priority: 0               # the LCM receive thread: a 6.3 MB pair must be read before the next fills the socket buffer
+  worker_priority: 0                # the vision workers
+
 measurement:
   stage: dots                       # the stand-in until the coded-target stage of [V1]/[V2] is wired
   min_targets: 4

@@ -151,6 +151,12 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     }
   }
 
+  if (root.has("realtime")) {
+    const yaml::Ctx c = root.child("realtime");
+    cfg.receive_priority = static_cast<int>(intOr(c, "receive_priority", 0, 0, 99));
+    cfg.worker_priority = static_cast<int>(intOr(c, "worker_priority", 0, 0, 99));
+  }
+
   if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");
   const yaml::Ctx m = root.child("measurement");
   cfg.measurement.stage = stringOr(m, "stage", "dots");

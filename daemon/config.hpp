@@ -84,6 +84,9 @@ struct DaemonConfig {
   std::int64_t leg_hold_us = 50'000;   ///< newest leg reading may be this much older than a pair
   std::int64_t status_period_us = 1'000'000;
   bool publish_detections = false;
+  /// SCHED_FIFO priority of the receive thread and of the vision workers
+  /// (1 … 99; 0 = normal scheduling). Needs CAP_SYS_NICE or an rtprio limit.
+  int receive_priority = 0, worker_priority = 0;
 
   MeasurementConfig measurement;
 };

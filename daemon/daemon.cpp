@@ -7,6 +7,8 @@
 #include <stewart/target_detections_t.hpp>
 
 #include <chrono>
+#include <pthread.h>
+#include <sched.h>
 #include <cerrno>
 #include <cstring>
 
@@ -53,6 +55,20 @@ Reason decodeInto(Msg& msg, const lcm::ReceiveBuffer* rbuf, Reason bad_fingerpri
 }
 
 bool isPowerOfTwo(std::int64_t n) { return n > 0 && (n & (n - 1)) == 0; }
+
+/// SCHED_FIFO for the calling thread; a warning saying what to do when refused.
+void setRealtime(int priority, const char* what) {
+  if (priority <= 0) return;
+  sched_param p{};
+  p.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  if (rc != 0)
+    spdlog::warn("{}: SCHED_FIFO priority {} refused ({}): run as root, give the binary CAP_SYS_NICE "
+                 "(setcap cap_sys_nice+ep) or raise the rtprio limit; continuing with normal scheduling",
+                 what, priority, std::strerror(rc));
+  else
+    spdlog::info("{}: SCHED_FIFO priority {}", what, priority);
+}
 
 }  // namespace
 
@@ -111,6 +127,7 @@ void Daemon::start() {
 }
 
 bool Daemon::receiveLoop(const std::atomic<bool>& stop) {
+  setRealtime(cfg_.receive_priority, "receive thread");
   int failures = 0;
   while (!stop.load()) {
     if (lcm_.handleTimeout(50) >= 0) {
@@ -257,6 +274,7 @@ void Daemon::onLegs(const lcm::ReceiveBuffer* rbuf, const std::string&) {
 }
 
 void Daemon::workerLoop(int index) {
+  setRealtime(cfg_.worker_priority, "vision worker");
   std::unique_ptr<MeasurementStage> stage = factory_();
   Measurement m;
   m.reason.reserve(256);

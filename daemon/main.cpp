@@ -36,9 +36,13 @@ int main(int argc, char** argv) {
                "Exit codes: 0 stopped by SIGINT/SIGTERM, 1 LCM failed while running, 2 bad command line or\n"
                "configuration, 3 LCM could not be opened, 4 internal error."};
   std::string config_path, lcm_url, log_level = "info";
+  int rt_priority = -1;
   app.add_option("--config", config_path, "configuration YAML (e.g. config/rig.yaml)")->required();
   app.add_option("--lcm-url", lcm_url, "LCM URL; overrides lcm_url of the config "
                                        "(default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)");
+  app.add_option("--realtime-priority", rt_priority,
+                 "SCHED_FIFO priority of the receive thread and the workers (0 = normal); overrides realtime.* of the config")
+      ->check(CLI::Range(0, 99));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   try {
@@ -58,6 +62,7 @@ int main(int argc, char** argv) {
   try {
     stewart::daemon::DaemonConfig cfg = stewart::daemon::loadDaemonConfig(config_path);
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
+    if (rt_priority >= 0) cfg.receive_priority = cfg.worker_priority = rt_priority;
     const auto factory = stewart::daemon::makeStageFactory(cfg);
 
     struct sigaction sa {};
