@@ -41,6 +41,7 @@ const char* schemeName(TargetFamily f) {
     case TargetFamily::RingCodeSchneider: return "schneider";
     case TargetFamily::RingCodeCctDecode: return "cctdecode";
     case TargetFamily::AprilTag36h11: return "apriltag36h11";
+    case TargetFamily::PlainDot: return "dot";
   }
   return "schneider";
 }
