@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 using namespace stewart;
 using namespace stewart::vision;
 using namespace stewart::vision::test;
@@ -205,4 +207,44 @@ TEST_CASE("reference window: averages a static reference, restarts when the came
   CHECK(d.reference_resets == 1);
   CHECK(pm.reference_frames == 1);
   CHECK((pm.pose.t - s.home.t).norm() < 0.1);
+}
+
+TEST_CASE("garbage detections never crash the measurement", "[stereo][chain]") {
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  std::mt19937 rng(31);
+  const PoseMeasurementModel m = surveyedModel(s, projectedCentres(0.01), rng, 10);
+  PoseMeasurementData d;
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> id(10, 60), count(0, 30), kind(0, 9);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  int ok = 0;
+  for (int k = 0; k < 300; ++k) {
+    Detections l, r;
+    // Start from a real pair now and then, so that some frames are nearly valid.
+    if (k % 3 == 0) projectedCentres(0.01)(s, s.home, {}, rng, l, r);
+    for (Detections* side : {&l, &r}) {
+      const int n = count(rng);
+      for (int i = 0; i < n; ++i) {
+        TargetDetection t;
+        t.id = id(rng);
+        switch (kind(rng)) {
+          case 0: t.centre = Vec2(nan, 3); break;
+          case 1: t.centre = Vec2(inf, -inf); break;
+          case 2: t.centre = Vec2(1e12, -1e12); break;
+          case 3: t.covariance = Mat2::Zero(); t.centre = Vec2(1024 + 900 * u(rng), 768 + 700 * u(rng)); break;
+          case 4: t.covariance << 1, 2, 2, 1; t.centre = Vec2(1024, 768); break;  // not positive definite
+          default: t.centre = Vec2(1024 + 1024 * u(rng), 768 + 768 * u(rng));
+        }
+        side->push_back(t);
+      }
+    }
+    const PoseMeasurement pm = measurePose(m, d, l, r);
+    if (pm.ok()) {
+      ++ok;
+      CHECK(pm.pose.allFinite());
+    } else {
+      CHECK(std::string(toString(pm.status)).size() > 2);
+    }
+  }
+  SUCCEED("valid poses among 300 garbage frames: " << ok);
 }
