@@ -22,6 +22,7 @@ add_library(stewart_daemon STATIC
 target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stewart_daemon PUBLIC stewart_vision stewart_kinematics stewart_lcmtypes spdlog::spdlog Threads::Threads)
 stewart_target_defaults(stewart_daemon)
+add_dependencies(stewart_daemon stewart_lcmtypes_gen)  # generated headers before the first compile
 
 add_executable(stewart-calibd main.cpp)
 target_link_libraries(stewart-calibd PRIVATE stewart_daemon CLI11::CLI11)

@@ -41,7 +41,7 @@ TEST_CASE("config/rig.yaml loads with the documented defaults", "[daemon][config
   CHECK(c.camera_silent_us == 1'000'000);
 }
 
-TEST_CASE("missing optional [V2] files become start-up notes, not errors", "[daemon][config]") {
+TEST_CASE("missing optional V2 files become start-up notes and not errors", "[daemon][config]") {
   const DaemonConfig c = parseDaemonConfig(replaced("cameras/reference_stereo.yaml", "cameras/none.yaml"), "test.yaml", kDir);
   CHECK_FALSE(c.stereo_calibration_path.has_value());
   bool noted = false;

@@ -42,7 +42,7 @@ TEST_CASE("the dots stage measures rendered poses", "[daemon][dots]") {
   CHECK(worst_deg < 0.03);
 }
 
-TEST_CASE("an empty pair is measured as too few targets, with the reason", "[daemon][dots][bad-input]") {
+TEST_CASE("an empty pair is measured as too few targets with the reason", "[daemon][dots][bad-input]") {
   const DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
   DotStage stage(cfg.measurement.dots, cfg.measurement, cfg.platform.home, cfg.width, cfg.height);
   const cv::Mat bg = makeBackground(cfg.width, cfg.height, 6);

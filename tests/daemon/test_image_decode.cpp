@@ -55,7 +55,7 @@ ImageDecodeResult run(const image_t& img, cv::Mat& out) {
 }
 }  // namespace
 
-TEST_CASE("GRAY, padded GRAY, BGR, RGB, LE_GRAY16 and PNG decode to the same grey image", "[daemon][decode]") {
+TEST_CASE("GRAY and padded GRAY and BGR and RGB and LE_GRAY16 and PNG decode to the same grey image", "[daemon][decode]") {
   const cv::Mat g = testGrey();
   cv::Mat out;
   REQUIRE(run(raw(g, image_t::PIXEL_FORMAT_GRAY), out).ok());

@@ -70,7 +70,7 @@ TEST_CASE("images_t views match the generated decoder", "[daemon][view]") {
   CHECK(parseImageMessage(single.data(), single.size() - 1, iv) == Reason::ImageTruncated);
 }
 
-TEST_CASE("a negative size field is refused, not read", "[daemon][view][bad-input]") {
+TEST_CASE("a negative size field is refused and not read", "[daemon][view][bad-input]") {
   bot_core::image_t im = makeImage(1, 4, 2, 0);
   auto b = encode(im);
   // size is the int32 after fingerprint (8), utime (8), width, height, row_stride, pixelformat (16).

@@ -7,7 +7,7 @@
 
 using namespace stewart::daemon;
 
-TEST_CASE("p50 / p99 / max of a known distribution, then cleared", "[daemon][latency]") {
+TEST_CASE("p50 p99 and max of a known distribution and then cleared", "[daemon][latency]") {
   LatencyHistogram h;
   std::vector<std::int64_t> v;
   std::mt19937 rng(3);

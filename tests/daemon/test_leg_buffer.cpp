@@ -49,7 +49,7 @@ TEST_CASE("NaN and inf leg readings are refused", "[daemon][legs][bad-input]") {
   CHECK(b.size() == 0);
 }
 
-TEST_CASE("duplicated seq is refused, out-of-order seq is kept in utime order", "[daemon][legs][bad-input]") {
+TEST_CASE("duplicated seq is refused while out-of-order seq is kept in utime order", "[daemon][legs][bad-input]") {
   LegBuffer b(16);
   REQUIRE(b.push(sample(1000, 1, 1.0)).accepted);
   REQUIRE(b.push(sample(3000, 3, 3.0)).accepted);

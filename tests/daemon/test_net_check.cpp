@@ -45,7 +45,7 @@ TEST_CASE("a small recv_buf_size and a small rmem_max are both reported", "[daem
   CHECK(mentions(c, "sysctl -w net.core.rmem_max=4194304"));
 }
 
-TEST_CASE("10 MB messages are advised onto per-camera channels; memq is exempt", "[daemon][net]") {
+TEST_CASE("10 MB messages are advised onto per-camera channels and memq is exempt", "[daemon][net]") {
   const std::int64_t big = static_cast<std::int64_t>(stereoMessageBytes(2448, 2048, 1));  // two 5 MP images
   const BufferCheck c = checkReceiveBuffer("udpm://239.255.76.67:7667?recv_buf_size=4194304", big, kMiB4, 212992);
   CHECK_FALSE(c.ok);

@@ -97,7 +97,7 @@ double angError(const stewart::measured_pose_t& a, const stewart::measured_pose_
 
 }  // namespace
 
-TEST_CASE("memq: synthetic pairs in, measured poses matching the truth out", "[daemon][pipeline]") {
+TEST_CASE("memq: synthetic pairs in and measured poses matching the truth out", "[daemon][pipeline]") {
   spdlog::set_level(spdlog::level::warn);
   for (const char* mode : {"images_t", "image_pair"}) {
     DYNAMIC_SECTION("input mode " << mode) {
@@ -147,7 +147,7 @@ TEST_CASE("memq: synthetic pairs in, measured poses matching the truth out", "[d
   }
 }
 
-TEST_CASE("memq: every bad input of issue [D1] in one run; the daemon survives and recovers", "[daemon][pipeline][bad-input]") {
+TEST_CASE("memq: every bad input of issue D1 in one run and the daemon survives and recovers", "[daemon][pipeline][bad-input]") {
   spdlog::set_level(std::getenv("DEBUG_POSES") ? spdlog::level::trace : spdlog::level::err);
   for (const char* mode : {"images_t", "image_pair"}) {
     DYNAMIC_SECTION("input mode " << mode) {
