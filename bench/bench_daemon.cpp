@@ -10,10 +10,12 @@
 // receives the measured poses: latency = receipt of the pose − the pair's utime
 // (both wall clock of this machine). Drops = pairs published − poses received
 // (the daemon's own queue drops are read from its status). RSS = VmRSS of the
-// daemon each second.
+// daemon each second. With --lcm-url memq:// the same pipeline (stewart::daemon::
+// Daemon) runs inside this process without UDP: the capacity of the daemon itself.
 #include "daemon/config.hpp"
 #include "daemon/daemon.hpp"
 #include "daemon/dot_rig.hpp"
+#include "daemon/stage_factory.hpp"
 #include "daemon/synth_publisher.hpp"
 #include "kinematics/config_error.hpp"
 #include "kinematics/inverse_kinematics.hpp"
@@ -21,6 +23,7 @@
 #include <CLI/CLI.hpp>
 #include <bot_core/images_t.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <spdlog/spdlog.h>
 #include <stewart/daemon_status_t.hpp>
 #include <stewart/leg_readings_t.hpp>
 #include <stewart/measured_pose_t.hpp>
@@ -30,6 +33,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <mutex>
 #include <pthread.h>
 #include <sched.h>
@@ -81,6 +85,23 @@ long rssKiB(pid_t pid) {
   return -1;
 }
 
+/// Udp RcvbufErrors of this network namespace (/proc/net/snmp): datagrams the kernel
+/// dropped because a socket's receive buffer was full.
+long long udpRcvbufErrors() {
+  std::ifstream in("/proc/net/snmp");
+  std::string head, vals, line;
+  while (std::getline(in, line)) {
+    if (line.rfind("Udp:", 0) != 0) continue;
+    if (head.empty()) head = line;
+    else vals = line;
+  }
+  std::istringstream h(head), v(vals);
+  std::string k, x;
+  while (h >> k && v >> x)
+    if (k == "RcvbufErrors") return std::stoll(x);
+  return -1;
+}
+
 void putUtime(std::vector<std::uint8_t>& msg, std::int64_t utime) {
   // images_t encoding: 8-byte fingerprint, then utime as a big-endian int64.
   auto u = static_cast<std::uint64_t>(utime);
@@ -90,6 +111,7 @@ void putUtime(std::vector<std::uint8_t>& msg, std::int64_t utime) {
 struct PhaseResult {
   double hz = 0, seconds = 0;
   std::int64_t sent = 0, received = 0, ok = 0, daemon_dropped = 0, daemon_in = 0;
+  long long rcvbuf_errors = 0;
   double p50 = 0, p99 = 0, max = 0;
   std::vector<long> rss_kib;
 };
@@ -115,7 +137,8 @@ int main(int argc, char** argv) {
                  "SCHED_FIFO priority for the daemon's receive/worker threads (passed on) and for this process's "
                  "publisher and receiver threads (0 = normal scheduling)");
   CLI11_PARSE(app, argc, argv);
-  if (std::getenv("STEWART_IN_NETNS") == nullptr || std::string(std::getenv("STEWART_IN_NETNS")) != "1") {
+  const bool memq = url.rfind("memq://", 0) == 0;  // in-process: the daemon's pipeline without UDP
+  if (!memq && (std::getenv("STEWART_IN_NETNS") == nullptr || std::string(std::getenv("STEWART_IN_NETNS")) != "1")) {
     std::fprintf(stderr, "bench_daemon: run inside scripts/netns-run (udpm must stay on a private loopback)\n");
     return 2;
   }
@@ -161,27 +184,12 @@ int main(int argc, char** argv) {
   std::printf("stereo message: %zu bytes (2 × %d×%d GRAY, 16 dots each), %d distinct pairs\n", encoded[0].size(),
               cfg.width, cfg.height, prerender);
 
-  // Start the daemon.
+  // Start the daemon: a process on udpm, or the same pipeline in this process on memq://.
   pid_t pid = 0;
-  std::vector<std::string> args = {daemon_path, "--config", config_path, "--lcm-url", url, "--log-level", "warn",
-                                   "--realtime-priority", std::to_string(rt)};
-  std::vector<char*> argvv;
-  for (auto& a : args) argvv.push_back(a.data());
-  argvv.push_back(nullptr);
-  if (posix_spawn(&pid, daemon_path.c_str(), nullptr, nullptr, argvv.data(), environ) != 0) {
-    std::perror("bench_daemon: posix_spawn");
-    return 1;
-  }
-  lcm::LCM pub(url), sub(url);
-  if (!pub.good() || !sub.good()) {
-    std::fprintf(stderr, "bench_daemon: cannot open LCM %s\n", url.c_str());
-    kill(pid, SIGTERM);
-    return 3;
-  }
-  Receiver rx;
-  sub.subscribe(cfg.channels.pose, &Receiver::onPose, &rx);
-  sub.subscribe(cfg.channels.status, &Receiver::onStatus, &rx);
-  std::atomic<bool> stop{false};
+  std::unique_ptr<lcm::LCM> pub_owner, sub_owner;
+  std::unique_ptr<Daemon> inproc;
+  std::thread inproc_rx;
+  std::atomic<bool> inproc_stop{false};
   auto realtime = [rt] {
     if (rt <= 0) return;
     sched_param p{};
@@ -189,7 +197,41 @@ int main(int argc, char** argv) {
     if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0)
       std::fprintf(stderr, "bench_daemon: SCHED_FIFO refused; measuring with normal scheduling\n");
   };
+  if (memq) {
+    pub_owner = std::make_unique<lcm::LCM>("memq://");
+    cfg.lcm_url = "memq://";
+    cfg.receive_priority = cfg.worker_priority = rt;
+    spdlog::set_level(spdlog::level::err);
+    inproc = std::make_unique<Daemon>(cfg, *pub_owner, makeStageFactory(cfg));
+    inproc->start();
+    inproc_rx = std::thread([&] { inproc->receiveLoop(inproc_stop); });
+    pid = getpid();
+  } else {
+    std::vector<std::string> args = {daemon_path, "--config", config_path, "--lcm-url", url, "--log-level", "warn",
+                                     "--realtime-priority", std::to_string(rt)};
+    std::vector<char*> argvv;
+    for (auto& a : args) argvv.push_back(a.data());
+    argvv.push_back(nullptr);
+    if (posix_spawn(&pid, daemon_path.c_str(), nullptr, nullptr, argvv.data(), environ) != 0) {
+      std::perror("bench_daemon: posix_spawn");
+      return 1;
+    }
+    pub_owner = std::make_unique<lcm::LCM>(url);
+    sub_owner = std::make_unique<lcm::LCM>(url);
+    if (!pub_owner->good() || !sub_owner->good()) {
+      std::fprintf(stderr, "bench_daemon: cannot open LCM %s\n", url.c_str());
+      kill(pid, SIGTERM);
+      return 3;
+    }
+  }
+  lcm::LCM& pub = *pub_owner;
+  lcm::LCM& sub = memq ? *pub_owner : *sub_owner;  // memq: the daemon's receive thread dispatches to us too
+  Receiver rx;
+  sub.subscribe(cfg.channels.pose, &Receiver::onPose, &rx);
+  sub.subscribe(cfg.channels.status, &Receiver::onStatus, &rx);
+  std::atomic<bool> stop{false};
   std::thread rx_thread([&] {
+    if (memq) return;
     realtime();
     while (!stop.load()) sub.handleTimeout(50);
   });
@@ -212,6 +254,7 @@ int main(int argc, char** argv) {
       dropped0 = rx.have_status ? rx.last_status.frames_dropped : 0;
       in0 = rx.have_status ? rx.last_status.image_messages_in : 0;
     }
+    const long long rcvbuf0 = udpRcvbufErrors();
     const auto t0 = std::chrono::steady_clock::now();
     const double leg_dt = 1.0 / 200.0, img_dt = 1.0 / hz;
     double next_leg = 0, next_img = 0, next_rss = 1.0;
@@ -240,6 +283,7 @@ int main(int argc, char** argv) {
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // last poses + one status tick
+    r.rcvbuf_errors = udpRcvbufErrors() - rcvbuf0;
     std::lock_guard<std::mutex> lock(rx.m);
     r.received = rx.poses;
     r.ok = rx.ok;
@@ -252,10 +296,11 @@ int main(int argc, char** argv) {
   };
   auto print = [](const PhaseResult& r) {
     std::printf("%6.1f Hz %5.0f s: pairs sent %5lld, reached the daemon %5lld, poses back %5lld (ok %5lld), "
-                "lost %4lld, daemon queue drops %lld; latency p50 %6.2f ms p99 %6.2f ms max %6.2f ms\n",
+                "lost %4lld, daemon queue drops %lld, kernel UDP RcvbufErrors %lld; latency p50 %6.2f ms p99 %6.2f ms "
+                "max %6.2f ms\n",
                 r.hz, r.seconds, static_cast<long long>(r.sent), static_cast<long long>(r.daemon_in),
                 static_cast<long long>(r.received), static_cast<long long>(r.ok), static_cast<long long>(r.sent - r.received),
-                static_cast<long long>(r.daemon_dropped), r.p50, r.p99, r.max);
+                static_cast<long long>(r.daemon_dropped), r.rcvbuf_errors, r.p50, r.p99, r.max);
     std::fflush(stdout);
   };
 
@@ -281,12 +326,11 @@ int main(int argc, char** argv) {
     std::printf(" MiB\n");
   }
   double sustained = base.sent == base.received && base.daemon_dropped == 0 ? base_hz : 0;
-  for (double hz : sweep) {
+  for (double hz : sweep) {  // every rate is tried (a loss at one rate may come from a load peak)
     if (hz <= 0) continue;
     const PhaseResult r = runPhase(hz, sweep_s);
     print(r);
     if (r.sent == r.received && r.daemon_dropped == 0) sustained = std::max(sustained, hz);
-    else break;
   }
   std::printf("highest sustained rate without drops: %.0f Hz (of the rates tried)\n", sustained);
   {
@@ -301,12 +345,20 @@ int main(int argc, char** argv) {
     }
   }
   const auto ts = std::chrono::steady_clock::now();
-  kill(pid, SIGTERM);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  std::printf("daemon stopped %.0f ms after SIGTERM, exit code %d\n",
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ts).count(),
-              WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  if (memq) {
+    inproc_stop = true;
+    inproc_rx.join();
+    inproc->shutdown();
+    std::printf("in-process pipeline stopped in %.0f ms\n",
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ts).count());
+  } else {
+    kill(pid, SIGTERM);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    std::printf("daemon stopped %.0f ms after SIGTERM, exit code %d\n",
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ts).count(),
+                WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  }
   stop = true;
   rx_thread.join();
   return 0;
