@@ -54,8 +54,8 @@ struct Receiver {
   std::mutex m;
   std::vector<double> latency_ms;
   std::int64_t poses = 0, ok = 0;
-  stewart::daemon_status_t last_status;
-  bool have_status = false;
+  stewart::daemon_status_t last_status, last_busy_status;  ///< latest; latest with samples in its period
+  bool have_status = false, have_busy = false;
   void onPose(const lcm::ReceiveBuffer*, const std::string&, const stewart::measured_pose_t* p) {
     const double l = static_cast<double>(wallMicros() - p->utime) * 1e-3;
     std::lock_guard<std::mutex> lock(m);
@@ -67,6 +67,10 @@ struct Receiver {
     std::lock_guard<std::mutex> lock(m);
     last_status = *s;
     have_status = true;
+    if (s->n_stages > 0 && s->stage_samples.back() > 0) {
+      last_busy_status = *s;
+      have_busy = true;
+    }
   }
 };
 
@@ -335,9 +339,9 @@ int main(int argc, char** argv) {
   std::printf("highest sustained rate without drops: %.0f Hz (of the rates tried)\n", sustained);
   {
     std::lock_guard<std::mutex> lock(rx.m);
-    if (rx.have_status) {
-      const auto& s = rx.last_status;
-      std::printf("daemon status stages (last period):");
+    if (rx.have_busy) {
+      const auto& s = rx.last_busy_status;
+      std::printf("daemon status stages (last period with pairs):");
       for (int i = 0; i < s.n_stages; ++i)
         std::printf(" %s p50 %.2f/p99 %.2f ms;", s.stage[static_cast<std::size_t>(i)].c_str(),
                     s.latency_p50_us[static_cast<std::size_t>(i)] * 1e-3, s.latency_p99_us[static_cast<std::size_t>(i)] * 1e-3);
