@@ -157,7 +157,7 @@ struct Publisher {
     auto bad = [&](const char* what) {
       ++stats.bad;
       if (!o.quiet) spdlog::info("bad input: {}", what);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));  // let a 6.3 MB message drain
     };
     render(p, utime);
     const std::string& ch = cfg.input_mode == InputMode::ImagesT ? cfg.channels.stereo : cfg.channels.left;
@@ -304,8 +304,9 @@ SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm
       bad_done = true;
       const auto b0 = std::chrono::steady_clock::now();
       pub.injectBadInputs(p, utime, stop);
-      // A camera that stops: no images for longer than the silence timeout (legs go on).
-      const double pause = cfg.camera_silent_us * 1e-6 + 0.5;
+      // A camera that stops: no images for the silence timeout + 1.5 s (legs go on), so that a
+      // 1 Hz status falls into the silent time at least once.
+      const double pause = cfg.camera_silent_us * 1e-6 + 1.5;
       const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(pause * 1e6));
       while (std::chrono::steady_clock::now() < until && !stop.load()) {
         shift = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - t;

@@ -90,7 +90,7 @@ def main():
     dlog = open(os.path.join(tmp, "daemon.log"), "w")
     daemon = subprocess.Popen([daemon_bin, "--config", cfg, "--lcm-url", URL], stdout=dlog, stderr=subprocess.STDOUT)
     duration = 3.0 if a.mode == "session" else 5.0
-    extra = 4.0 if a.mode == "bad-inputs" else 0.0  # the camera pause and the flood
+    extra = 5.0 if a.mode == "bad-inputs" else 0.0  # the bad inputs, the camera pause and the flood
     out = os.path.join(tmp, "checker.json")
     checker = subprocess.Popen([py, os.path.join(src, "tests", "integration", "check_poses.py"), "--url", URL,
                                 "--seconds", str(duration + extra + 2.5), "--out", out], env=env)
