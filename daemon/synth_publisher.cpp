@@ -195,6 +195,7 @@ struct Publisher {
       const int f = pair.images[0].pixelformat;
       pair.images[0].pixelformat = image_t::PIXEL_FORMAT_YUYV;
       publishRaw(ch, buf, encodeImage());
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
       pair.images[0].pixelformat = 123456;
       publishRaw(ch, buf, encodeImage());
       pair.images[0].pixelformat = f;
