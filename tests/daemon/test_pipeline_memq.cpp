@@ -148,7 +148,7 @@ TEST_CASE("memq: synthetic pairs in and measured poses matching the truth out", 
 }
 
 TEST_CASE("memq: every bad input of issue D1 in one run and the daemon survives and recovers", "[daemon][pipeline][bad-input]") {
-  spdlog::set_level(std::getenv("DEBUG_POSES") ? spdlog::level::trace : spdlog::level::err);
+  spdlog::set_level(spdlog::level::err);
   for (const char* mode : {"images_t", "image_pair"}) {
     DYNAMIC_SECTION("input mode " << mode) {
       DaemonConfig cfg = testConfig();
@@ -198,13 +198,10 @@ TEST_CASE("memq: every bad input of issue D1 in one run and the daemon survives 
       CHECK(recovered);
       // Good pairs after all the bad input are still measured correctly; no leg reading was lost.
       int good_after = 0;
-      if (std::getenv("DEBUG_POSES"))
-        for (const auto& p : rec.poses) std::printf("seq %lld dt %lld status %d n %d %s\n", (long long)p.seq, (long long)(p.utime - rec.truth.begin()->first), p.status, p.n_targets, p.reason.c_str());
       for (const auto& p : rec.poses) {
         const auto t = rec.truth.find(p.utime);
         if (t == rec.truth.end()) continue;  // flood pairs have no truth
-        INFO("pair " << p.seq << " utime " << p.utime << ": " << p.reason << " (first truth " << rec.truth.begin()->first
-                     << ", " << rec.truth.size() << " truths, " << rec.poses.size() << " poses)");
+        INFO("pair " << p.seq << " utime " << p.utime << ": " << p.reason);
         REQUIRE(p.status == stewart::measured_pose_t::STATUS_OK);
         CHECK(posError(p, t->second) < 0.1);
         ++good_after;

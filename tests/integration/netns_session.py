@@ -80,6 +80,10 @@ def main():
     if b.returncode != 2 or not re.search(r"bad\.yaml:\d+: queues\.stereo_capacity", b.stderr + b.stdout):
         fail(f"configuration error: exit {b.returncode}, output {b.stderr + b.stdout!r}")
     print("--help exit 0; configuration error exit 2:", (b.stderr + b.stdout).strip().splitlines()[-1][-110:])
+    u = subprocess.run([daemon_bin, "--config", cfg, "--lcm-url", "nosuch://"], capture_output=True, text=True, timeout=10)
+    if u.returncode != 3 or "cannot open LCM" not in u.stderr + u.stdout:
+        fail(f"unusable LCM URL: exit {u.returncode}, expected 3")
+    print("unusable LCM URL exit 3")
 
     procs = []
     log = os.path.join(tmp, "session.lcm")
