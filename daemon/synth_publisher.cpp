@@ -160,6 +160,14 @@ struct Publisher {
       std::this_thread::sleep_for(std::chrono::milliseconds(60));  // let a 6.3 MB message drain
     };
     render(p, utime);
+    // Each large bad message goes out three times, 60 ms apart: over udpm a single 6 MB message
+    // can be lost in the kernel under load, and every kind must reach the daemon at least once.
+    const auto sendBad = [&](const std::string& channel, std::size_t n) {
+      for (int k = 0; k < 3; ++k) {
+        publishRaw(channel, buf, n);
+        std::this_thread::sleep_for(std::chrono::milliseconds(60));
+      }
+    };
     const std::string& ch = cfg.input_mode == InputMode::ImagesT ? cfg.channels.stereo : cfg.channels.left;
     const auto encodeImage = [&]() {
       return cfg.input_mode == InputMode::ImagesT ? encode(pair) : encode(pair.images[0]);
@@ -168,7 +176,7 @@ struct Publisher {
     { stewart::leg_readings_t m{}; lcm.publish(ch, &m); bad("wrong fingerprint on the image channel"); }
     { std::size_t n = encodeImage(); publishRaw(cfg.channels.legs, buf, std::min<std::size_t>(n, 4096)); bad("image bytes on the legs channel"); }
     // 2. truncated
-    { std::size_t n = encodeImage(); publishRaw(ch, buf, n / 2); bad("truncated image message"); }
+    { std::size_t n = encodeImage(); sendBad(ch, n / 2); bad("truncated image message"); }
     { stewart::leg_readings_t m{}; m.seq = 0; std::size_t n = encode(m); publishRaw(cfg.channels.legs, buf, n - 9); bad("truncated leg message"); }
     // 3. size ≠ width × height (data cut, size field consistent with the cut)
     {
@@ -176,7 +184,7 @@ struct Publisher {
       const auto keep = im.data;
       im.data.resize(im.data.size() - static_cast<std::size_t>(im.width));
       im.size = static_cast<std::int32_t>(im.data.size());
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       im.data = keep;
       im.size = static_cast<std::int32_t>(im.data.size());
       bad("image size disagrees with row_stride × height");
@@ -186,7 +194,7 @@ struct Publisher {
       cv::Mat small;
       cv::resize(grey[0], small, cv::Size(cfg.width / 2, cfg.height / 2));
       for (auto& im : pair.images) fillImage(im, small, utime);
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       render(p, utime);
       bad("images smaller than the calibrated size");
     }
@@ -194,10 +202,10 @@ struct Publisher {
     {
       const int f = pair.images[0].pixelformat;
       pair.images[0].pixelformat = image_t::PIXEL_FORMAT_YUYV;
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       std::this_thread::sleep_for(std::chrono::milliseconds(60));
       pair.images[0].pixelformat = 123456;
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       pair.images[0].pixelformat = f;
       bad("unknown pixel formats (YUYV, 123456)");
     }
@@ -214,12 +222,12 @@ struct Publisher {
       im.row_stride = 0;
       im.data = jpg;
       im.size = static_cast<std::int32_t>(im.data.size());
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       std::vector<std::uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
       for (int i = 0; i < 5000; ++i) png.push_back(static_cast<std::uint8_t>(rng()));
       im.data = png;
       im.size = static_cast<std::int32_t>(im.data.size());
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       im = keep;
       bad("corrupt JPEG and PNG payloads");
     }
@@ -229,7 +237,7 @@ struct Publisher {
       one.n_images = 1;
       one.image_types.resize(1);
       one.images.resize(1);
-      publishRaw(ch, buf, encode(one));
+      sendBad(ch, encode(one));
       bad("images_t with LEFT only");
     } else {
       pair.images[0].utime = utime;
