@@ -10,6 +10,9 @@ target_layout: targets/reference_layout.yaml
 
 # LCM: receive buffer large enough for a whole stereo message (see daemon/README.md, "Rig setup").
 lcm_url: "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+# Optional: leg readings on their own URL (another port), so that image fragments overrunning the socket
+# buffer cannot take leg readings with them (daemon/README.md, "Rig setup"). The controller publishes there.
+# lcm_url_legs: "udpm://239.255.76.67:7668?ttl=0"
 
 channels:
   stereo: STEWART_STEREO            # in:  bot_core.images_t with LEFT + RIGHT   (input.mode: images_t)

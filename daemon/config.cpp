@@ -102,6 +102,11 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
   cfg.target_layout_path = optionalFile(root, "target_layout", base, cfg.notes);
 
   cfg.lcm_url = stringOr(root, "lcm_url", cfg.lcm_url);
+  if (root.has("lcm_url_legs")) {
+    cfg.legs_lcm_url = stringOr(root, "lcm_url_legs", "");
+    if (*cfg.legs_lcm_url == cfg.lcm_url)
+      root.child("lcm_url_legs").fail("must differ from lcm_url (another port), or be left out");
+  }
 
   if (root.has("channels")) {
     const yaml::Ctx c = root.child("channels");

@@ -67,6 +67,9 @@ struct DaemonConfig {
   std::vector<std::string> notes;      ///< start-up remarks (missing optional files, …)
 
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+  /// Optional second LCM URL (another port) for the leg readings only, so that a
+  /// socket buffer overrun by image fragments cannot take leg readings with it.
+  std::optional<std::string> legs_lcm_url;
   Channels channels;
 
   InputMode input_mode = InputMode::ImagesT;

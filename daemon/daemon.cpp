@@ -7,6 +7,7 @@
 #include <stewart/target_detections_t.hpp>
 
 #include <chrono>
+#include <poll.h>
 #include <pthread.h>
 #include <sched.h>
 #include <cerrno>
@@ -72,8 +73,8 @@ void setRealtime(int priority, const char* what) {
 
 }  // namespace
 
-Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory)
-    : cfg_(cfg), lcm_(lcm), factory_(std::move(factory)) {}
+Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm)
+    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)) {}
 
 Daemon::~Daemon() { shutdown(); }
 
@@ -115,11 +116,12 @@ void Daemon::start() {
     sub(lcm_.subscribe(cfg_.channels.left, &Daemon::onLeft, this));
     sub(lcm_.subscribe(cfg_.channels.right, &Daemon::onRight, this));
   }
-  auto* legs_sub = lcm_.subscribe(cfg_.channels.legs, &Daemon::onLegs, this);
+  auto* legs_sub = (legs_lcm_ ? *legs_lcm_ : lcm_).subscribe(cfg_.channels.legs, &Daemon::onLegs, this);
   if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
 
   for (int i = 0; i < cfg_.workers; ++i) workers_.emplace_back([this, i] { workerLoop(i); });
   status_thread_ = std::thread([this] { statusLoop(); });
+  if (legs_lcm_) spdlog::info("leg readings on their own LCM URL {}", cfg_.legs_lcm_url.value_or("(given)"));
   spdlog::info("listening: {} on {}, legs on {}; publishing {} and {} ({} worker(s), queue {})",
                cfg_.input_mode == InputMode::ImagesT ? "bot_core.images_t" : "two bot_core.image_t",
                cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right,
@@ -130,7 +132,16 @@ bool Daemon::receiveLoop(const std::atomic<bool>& stop) {
   setRealtime(cfg_.receive_priority, "receive thread");
   int failures = 0;
   while (!stop.load()) {
-    if (lcm_.handleTimeout(50) >= 0) {
+    int rc = 0;
+    if (legs_lcm_ == nullptr) {
+      rc = lcm_.handleTimeout(50);
+    } else {  // two LCMs: wait on both sockets, serve whichever is ready
+      pollfd fds[2] = {{lcm_.getFileno(), POLLIN, 0}, {legs_lcm_->getFileno(), POLLIN, 0}};
+      rc = poll(fds, 2, 50);
+      if (rc > 0 && (fds[1].revents & POLLIN)) rc = legs_lcm_->handle();
+      if (rc >= 0 && (fds[0].revents & POLLIN)) rc = lcm_.handle();
+    }
+    if (rc >= 0) {
       failures = 0;
       continue;
     }

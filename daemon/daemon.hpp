@@ -53,7 +53,9 @@ std::int64_t wallMicros();
 
 class Daemon {
  public:
-  Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory);
+  /// `legs_lcm`: the LCM of the leg readings when they come on their own URL
+  /// (DaemonConfig::legs_lcm_url); null: on `lcm` with everything else.
+  Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm = nullptr);
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -86,6 +88,7 @@ class Daemon {
 
   DaemonConfig cfg_;
   lcm::LCM& lcm_;
+  lcm::LCM* legs_lcm_ = nullptr;
   StageFactory factory_;
   std::unique_ptr<FrameQueue> queue_;
   std::unique_ptr<LegBuffer> legs_;

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <csignal>
 #include <iostream>
+#include <memory>
 
 namespace {
 
@@ -37,9 +38,12 @@ int main(int argc, char** argv) {
                "configuration, 3 LCM could not be opened, 4 internal error."};
   std::string config_path, lcm_url, log_level = "info";
   int rt_priority = -1;
+  std::string legs_url;
   app.add_option("--config", config_path, "configuration YAML (e.g. config/rig.yaml)")->required();
   app.add_option("--lcm-url", lcm_url, "LCM URL; overrides lcm_url of the config "
                                        "(default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)");
+  app.add_option("--lcm-url-legs", legs_url, "separate LCM URL (another port) for the leg readings; overrides "
+                                             "lcm_url_legs of the config");
   app.add_option("--realtime-priority", rt_priority,
                  "SCHED_FIFO priority of the receive thread and the workers (0 = normal); overrides realtime.* of the config")
       ->check(CLI::Range(0, 99));
@@ -62,6 +66,7 @@ int main(int argc, char** argv) {
   try {
     stewart::daemon::DaemonConfig cfg = stewart::daemon::loadDaemonConfig(config_path);
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
+    if (!legs_url.empty()) cfg.legs_lcm_url = legs_url;
     if (rt_priority >= 0) cfg.receive_priority = cfg.worker_priority = rt_priority;
     const auto factory = stewart::daemon::makeStageFactory(cfg);
 
@@ -77,8 +82,17 @@ int main(int argc, char** argv) {
                     "(ip route add 224.0.0.0/4 dev IFACE) — or run inside scripts/netns-run", cfg.lcm_url);
       return kLcmOpen;
     }
+    std::unique_ptr<lcm::LCM> legs_lcm;
+    if (cfg.legs_lcm_url) {
+      legs_lcm = std::make_unique<lcm::LCM>(*cfg.legs_lcm_url);
+      if (!legs_lcm->good()) {
+        spdlog::error("cannot open LCM with the legs URL '{}': check the URL (another port than lcm_url)",
+                      *cfg.legs_lcm_url);
+        return kLcmOpen;
+      }
+    }
     spdlog::info("config {}; platform {}; LCM {}", cfg.source, cfg.platform_path, cfg.lcm_url);
-    stewart::daemon::Daemon daemon(cfg, lcm, factory);
+    stewart::daemon::Daemon daemon(cfg, lcm, factory, legs_lcm.get());
     daemon.start();
     const bool ok = daemon.receiveLoop(g_stop);
     daemon.shutdown();

@@ -45,6 +45,7 @@ struct Publisher {
   const DaemonConfig& cfg;
   const SynthOptions& o;
   lcm::LCM& lcm;
+  lcm::LCM& legs_lcm;
   DotRig rig;
   cv::Mat background;
   std::array<cv::Mat, 2> grey;
@@ -54,8 +55,8 @@ struct Publisher {
   std::int64_t leg_seq = 0;
   SynthStats stats;
 
-  Publisher(const DaemonConfig& c, const SynthOptions& opt, lcm::LCM& l)
-      : cfg(c), o(opt), lcm(l), rig(makeDotRig(c.measurement.dots)), background(makeBackground(c.width, c.height, opt.seed)) {
+  Publisher(const DaemonConfig& c, const SynthOptions& opt, lcm::LCM& l, lcm::LCM& legs)
+      : cfg(c), o(opt), lcm(l), legs_lcm(legs), rig(makeDotRig(c.measurement.dots)), background(makeBackground(c.width, c.height, opt.seed)) {
     for (auto& g : grey) g.create(c.height, c.width, CV_8UC1);
     pair.n_images = 2;
     pair.image_types = {images_t::LEFT, images_t::RIGHT};
@@ -148,7 +149,7 @@ struct Publisher {
     for (int i = 0; i < 6; ++i) m.q_mm[i] = ik.q(i);
     if (nan_leg != 0) m.q_mm[2] = nan_leg;
     m.controller_state = stewart::leg_readings_t::STATE_MOVING;
-    lcm.publish(cfg.channels.legs, &m);
+    legs_lcm.publish(cfg.channels.legs, &m);
     ++stats.legs;
   }
 
@@ -174,10 +175,10 @@ struct Publisher {
     };
     // 1. wrong fingerprint: a leg message on the image channel, and an image on the legs channel
     { stewart::leg_readings_t m{}; lcm.publish(ch, &m); bad("wrong fingerprint on the image channel"); }
-    { std::size_t n = encodeImage(); publishRaw(cfg.channels.legs, buf, std::min<std::size_t>(n, 4096)); bad("image bytes on the legs channel"); }
+    { std::size_t n = encodeImage(); legs_lcm.publish(cfg.channels.legs, buf.data(), static_cast<unsigned>(std::min<std::size_t>(n, 4096))); bad("image bytes on the legs channel"); }
     // 2. truncated
     { std::size_t n = encodeImage(); sendBad(ch, n / 2); bad("truncated image message"); }
-    { stewart::leg_readings_t m{}; m.seq = 0; std::size_t n = encode(m); publishRaw(cfg.channels.legs, buf, n - 9); bad("truncated leg message"); }
+    { stewart::leg_readings_t m{}; m.seq = 0; std::size_t n = encode(m); legs_lcm.publish(cfg.channels.legs, buf.data(), static_cast<unsigned>(n - 9)); bad("truncated leg message"); }
     // 3. size ≠ width × height (data cut, size field consistent with the cut)
     {
       image_t& im = pair.images[0];
@@ -263,8 +264,9 @@ struct Publisher {
 
 }  // namespace
 
-SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm::LCM& lcm, const std::atomic<bool>& stop) {
-  Publisher pub(cfg, o, lcm);
+SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm::LCM& lcm, const std::atomic<bool>& stop,
+                             lcm::LCM* legs_lcm) {
+  Publisher pub(cfg, o, lcm, legs_lcm ? *legs_lcm : lcm);
   const Pose home = cfg.platform.home;
   // Benchmark mode: render a few pairs once and cycle through them, so that the
   // publisher's own rendering does not compete with the daemon for the CPU.

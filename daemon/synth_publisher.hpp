@@ -41,8 +41,9 @@ struct SynthStats {
 /// The trajectory: bb_T_aa at time t (s since start).
 Pose synthPose(const Pose& home, const SynthOptions& o, double t);
 
-/// Publishes until duration_s is over or `stop` becomes true.
+/// Publishes until duration_s is over or `stop` becomes true; leg readings go
+/// to `legs_lcm` when given (cfg.legs_lcm_url), else to `lcm`.
 SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm::LCM& lcm,
-                             const std::atomic<bool>& stop);
+                             const std::atomic<bool>& stop, lcm::LCM* legs_lcm = nullptr);
 
 }  // namespace stewart::daemon

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
+#include <memory>
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -18,10 +19,11 @@ extern "C" void onSignal(int) { g_stop.store(true); }
 
 int main(int argc, char** argv) {
   CLI::App app{"stewart-synth-rig: synthetic legs + rendered stereo pairs of known poses on LCM"};
-  std::string config_path, lcm_url;
+  std::string config_path, lcm_url, legs_url;
   stewart::daemon::SynthOptions o;
   app.add_option("--config", config_path, "the daemon's configuration (rig, channels, cameras)")->required();
   app.add_option("--lcm-url", lcm_url, "LCM URL (default: the config's lcm_url)");
+  app.add_option("--lcm-url-legs", legs_url, "LCM URL of the leg readings (default: the config's lcm_url_legs, else --lcm-url)");
   app.add_option("--images-hz", o.images_hz, "stereo pairs per second")->check(CLI::Range(0.1, 1000.0));
   app.add_option("--legs-hz", o.legs_hz, "leg readings per second")->check(CLI::Range(0.1, 10000.0));
   app.add_option("--duration", o.duration_s, "seconds of good data")->check(CLI::Range(0.0, 1e6));
@@ -37,6 +39,7 @@ int main(int argc, char** argv) {
   try {
     stewart::daemon::DaemonConfig cfg = stewart::daemon::loadDaemonConfig(config_path);
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
+    if (!legs_url.empty()) cfg.legs_lcm_url = legs_url;
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     lcm::LCM lcm(cfg.lcm_url);
@@ -44,7 +47,15 @@ int main(int argc, char** argv) {
       spdlog::error("cannot open LCM with URL '{}' (run udpm inside scripts/netns-run)", cfg.lcm_url);
       return 3;
     }
-    const auto s = stewart::daemon::runSynthPublisher(cfg, o, lcm, g_stop);
+    std::unique_ptr<lcm::LCM> legs;
+    if (cfg.legs_lcm_url) {
+      legs = std::make_unique<lcm::LCM>(*cfg.legs_lcm_url);
+      if (!legs->good()) {
+        spdlog::error("cannot open LCM with the legs URL '{}'", *cfg.legs_lcm_url);
+        return 3;
+      }
+    }
+    const auto s = stewart::daemon::runSynthPublisher(cfg, o, lcm, g_stop, legs.get());
     spdlog::info("published {} pairs ({:.1f} Hz), {} leg readings, {} bad inputs", s.pairs, s.achieved_hz, s.legs, s.bad);
     return 0;
   } catch (const stewart::ConfigError& e) {

@@ -60,6 +60,8 @@ TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
   CHECK(e4.find("measurement.stage: unknown measurement stage 'magic'") != std::string::npos);
   const std::string e5 = errorOf(replaced("fx_px: 4000, fy_px: 4000, cx_px: 1023.5", "fx_px: -1, fy_px: 4000, cx_px: 1023.5"));
   CHECK(e5.find("measurement.dots.left") != std::string::npos);
+  const std::string e7 = errorOf(replaced("\nchannels:", "\nlcm_url_legs: \"udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304\"\nchannels:"));
+  CHECK(std::regex_search(e7, std::regex(R"(^test\.yaml:\d+: lcm_url_legs: must differ from lcm_url)")));
   const std::string e6 = errorOf(replaced("width_px: 2048", "width_px: wide"));
   CHECK(std::regex_search(e6, std::regex(R"(^test\.yaml:\d+: input\.width_px: expected a number, got 'wide')")));
 }

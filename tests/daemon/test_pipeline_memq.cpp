@@ -63,18 +63,18 @@ class SlowStage final : public MeasurementStage {
 
 /// Runs daemon + publisher on one memq LCM; returns what was recorded.
 void runSession(const DaemonConfig& cfg, const SynthOptions& o, Recorder& rec, SynthStats& stats, Counters const** counters,
-                std::unique_ptr<Daemon>& daemon, lcm::LCM& lcm, bool slow = false) {
+                std::unique_ptr<Daemon>& daemon, lcm::LCM& lcm, bool slow = false, lcm::LCM* legs_lcm = nullptr) {
   lcm.subscribe(o.truth_channel, &Recorder::onTruth, &rec);
   lcm.subscribe(cfg.channels.pose, &Recorder::onPose, &rec);
   lcm.subscribe(cfg.channels.status, &Recorder::onStatus, &rec);
   StageFactory factory = makeStageFactory(cfg);
   if (slow) factory = [factory] { return std::make_unique<SlowStage>(factory()); };
-  daemon = std::make_unique<Daemon>(cfg, lcm, factory);
+  daemon = std::make_unique<Daemon>(cfg, lcm, factory, legs_lcm);
   daemon->start();
   std::atomic<bool> stop{false};
   std::thread rx([&] { daemon->receiveLoop(stop); });
   std::atomic<bool> never{false};
-  stats = runSynthPublisher(cfg, o, lcm, never);
+  stats = runSynthPublisher(cfg, o, lcm, never, legs_lcm);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // let the workers and one status tick finish
   stop = true;
   rx.join();
@@ -210,5 +210,33 @@ TEST_CASE("memq: every bad input of issue D1 in one run and the daemon survives 
       CHECK(c->leg_messages_in.load() == stats.legs + 2);  // + the two malformed leg messages
       CHECK(c->leg_messages_rejected.load() == 2 + 2 + 1);  // malformed, NaN/inf, duplicate
     }
+  }
+}
+
+TEST_CASE("memq: leg readings on their own LCM are interpolated like the others", "[daemon][pipeline]") {
+  spdlog::set_level(spdlog::level::err);
+  DaemonConfig cfg = testConfig();
+  cfg.legs_lcm_url = "memq://";
+  SynthOptions o;
+  o.images_hz = 10;
+  o.legs_hz = 100;
+  o.duration_s = 1.0;
+  o.seed = 5;
+  o.quiet = true;
+  lcm::LCM lcm("memq://"), legs("memq://");  // two separate in-process buses
+  Recorder rec;
+  SynthStats stats;
+  const Counters* c = nullptr;
+  std::unique_ptr<Daemon> d;
+  runSession(cfg, o, rec, stats, &c, d, lcm, false, &legs);
+  std::lock_guard<std::mutex> l(rec.m);
+  CHECK(c->leg_messages_in.load() == stats.legs);
+  REQUIRE(static_cast<std::int64_t>(rec.poses.size()) == stats.pairs);
+  for (const auto& p : rec.poses) {
+    const auto t = rec.truth.find(p.utime);
+    REQUIRE(t != rec.truth.end());
+    CHECK(p.legs_status != stewart::measured_pose_t::LEGS_UNAVAILABLE);
+    const double tol = p.legs_status == stewart::measured_pose_t::LEGS_INTERPOLATED ? 0.01 : 0.5;
+    for (int i = 0; i < 6; ++i) CHECK(std::abs(p.q_mm[i] - t->second.q_mm[i]) < tol);
   }
 }
