@@ -45,6 +45,7 @@ struct Publisher {
   const DaemonConfig& cfg;
   const SynthOptions& o;
   lcm::LCM& lcm;
+  lcm::LCM& legs_lcm;
   DotRig rig;
   cv::Mat background;
   std::array<cv::Mat, 2> grey;
@@ -54,8 +55,8 @@ struct Publisher {
   std::int64_t leg_seq = 0;
   SynthStats stats;
 
-  Publisher(const DaemonConfig& c, const SynthOptions& opt, lcm::LCM& l)
-      : cfg(c), o(opt), lcm(l), rig(makeDotRig(c.measurement.dots)), background(makeBackground(c.width, c.height, opt.seed)) {
+  Publisher(const DaemonConfig& c, const SynthOptions& opt, lcm::LCM& l, lcm::LCM& legs)
+      : cfg(c), o(opt), lcm(l), legs_lcm(legs), rig(makeDotRig(c.measurement.dots)), background(makeBackground(c.width, c.height, opt.seed)) {
     for (auto& g : grey) g.create(c.height, c.width, CV_8UC1);
     pair.n_images = 2;
     pair.image_types = {images_t::LEFT, images_t::RIGHT};
@@ -148,7 +149,7 @@ struct Publisher {
     for (int i = 0; i < 6; ++i) m.q_mm[i] = ik.q(i);
     if (nan_leg != 0) m.q_mm[2] = nan_leg;
     m.controller_state = stewart::leg_readings_t::STATE_MOVING;
-    lcm.publish(cfg.channels.legs, &m);
+    legs_lcm.publish(cfg.channels.legs, &m);
     ++stats.legs;
   }
 
@@ -157,26 +158,34 @@ struct Publisher {
     auto bad = [&](const char* what) {
       ++stats.bad;
       if (!o.quiet) spdlog::info("bad input: {}", what);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));  // let a 6.3 MB message drain
     };
     render(p, utime);
+    // Each large bad message goes out three times, 60 ms apart: over udpm a single 6 MB message
+    // can be lost in the kernel under load, and every kind must reach the daemon at least once.
+    const auto sendBad = [&](const std::string& channel, std::size_t n) {
+      for (int k = 0; k < 3; ++k) {
+        publishRaw(channel, buf, n);
+        std::this_thread::sleep_for(std::chrono::milliseconds(60));
+      }
+    };
     const std::string& ch = cfg.input_mode == InputMode::ImagesT ? cfg.channels.stereo : cfg.channels.left;
     const auto encodeImage = [&]() {
       return cfg.input_mode == InputMode::ImagesT ? encode(pair) : encode(pair.images[0]);
     };
     // 1. wrong fingerprint: a leg message on the image channel, and an image on the legs channel
     { stewart::leg_readings_t m{}; lcm.publish(ch, &m); bad("wrong fingerprint on the image channel"); }
-    { std::size_t n = encodeImage(); publishRaw(cfg.channels.legs, buf, std::min<std::size_t>(n, 4096)); bad("image bytes on the legs channel"); }
+    { std::size_t n = encodeImage(); legs_lcm.publish(cfg.channels.legs, buf.data(), static_cast<unsigned>(std::min<std::size_t>(n, 4096))); bad("image bytes on the legs channel"); }
     // 2. truncated
-    { std::size_t n = encodeImage(); publishRaw(ch, buf, n / 2); bad("truncated image message"); }
-    { stewart::leg_readings_t m{}; m.seq = 0; std::size_t n = encode(m); publishRaw(cfg.channels.legs, buf, n - 9); bad("truncated leg message"); }
+    { std::size_t n = encodeImage(); sendBad(ch, n / 2); bad("truncated image message"); }
+    { stewart::leg_readings_t m{}; m.seq = 0; std::size_t n = encode(m); legs_lcm.publish(cfg.channels.legs, buf.data(), static_cast<unsigned>(n - 9)); bad("truncated leg message"); }
     // 3. size ≠ width × height (data cut, size field consistent with the cut)
     {
       image_t& im = pair.images[0];
       const auto keep = im.data;
       im.data.resize(im.data.size() - static_cast<std::size_t>(im.width));
       im.size = static_cast<std::int32_t>(im.data.size());
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       im.data = keep;
       im.size = static_cast<std::int32_t>(im.data.size());
       bad("image size disagrees with row_stride × height");
@@ -186,7 +195,7 @@ struct Publisher {
       cv::Mat small;
       cv::resize(grey[0], small, cv::Size(cfg.width / 2, cfg.height / 2));
       for (auto& im : pair.images) fillImage(im, small, utime);
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       render(p, utime);
       bad("images smaller than the calibrated size");
     }
@@ -194,9 +203,10 @@ struct Publisher {
     {
       const int f = pair.images[0].pixelformat;
       pair.images[0].pixelformat = image_t::PIXEL_FORMAT_YUYV;
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
       pair.images[0].pixelformat = 123456;
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       pair.images[0].pixelformat = f;
       bad("unknown pixel formats (YUYV, 123456)");
     }
@@ -213,12 +223,12 @@ struct Publisher {
       im.row_stride = 0;
       im.data = jpg;
       im.size = static_cast<std::int32_t>(im.data.size());
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       std::vector<std::uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
       for (int i = 0; i < 5000; ++i) png.push_back(static_cast<std::uint8_t>(rng()));
       im.data = png;
       im.size = static_cast<std::int32_t>(im.data.size());
-      publishRaw(ch, buf, encodeImage());
+      sendBad(ch, encodeImage());
       im = keep;
       bad("corrupt JPEG and PNG payloads");
     }
@@ -228,7 +238,7 @@ struct Publisher {
       one.n_images = 1;
       one.image_types.resize(1);
       one.images.resize(1);
-      publishRaw(ch, buf, encode(one));
+      sendBad(ch, encode(one));
       bad("images_t with LEFT only");
     } else {
       pair.images[0].utime = utime;
@@ -254,8 +264,9 @@ struct Publisher {
 
 }  // namespace
 
-SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm::LCM& lcm, const std::atomic<bool>& stop) {
-  Publisher pub(cfg, o, lcm);
+SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm::LCM& lcm, const std::atomic<bool>& stop,
+                             lcm::LCM* legs_lcm) {
+  Publisher pub(cfg, o, lcm, legs_lcm ? *legs_lcm : lcm);
   const Pose home = cfg.platform.home;
   // Benchmark mode: render a few pairs once and cycle through them, so that the
   // publisher's own rendering does not compete with the daemon for the CPU.
@@ -304,8 +315,9 @@ SynthStats runSynthPublisher(const DaemonConfig& cfg, const SynthOptions& o, lcm
       bad_done = true;
       const auto b0 = std::chrono::steady_clock::now();
       pub.injectBadInputs(p, utime, stop);
-      // A camera that stops: no images for longer than the silence timeout (legs go on).
-      const double pause = cfg.camera_silent_us * 1e-6 + 0.5;
+      // A camera that stops: no images for the silence timeout + 1.5 s (legs go on), so that a
+      // 1 Hz status falls into the silent time at least once.
+      const double pause = cfg.camera_silent_us * 1e-6 + 1.5;
       const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<std::int64_t>(pause * 1e6));
       while (std::chrono::steady_clock::now() < until && !stop.load()) {
         shift = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - t;

@@ -41,7 +41,7 @@ TEST_CASE("config/rig.yaml loads with the documented defaults", "[daemon][config
   CHECK(c.camera_silent_us == 1'000'000);
 }
 
-TEST_CASE("missing optional [V2] files become start-up notes, not errors", "[daemon][config]") {
+TEST_CASE("missing optional V2 files become start-up notes and not errors", "[daemon][config]") {
   const DaemonConfig c = parseDaemonConfig(replaced("cameras/reference_stereo.yaml", "cameras/none.yaml"), "test.yaml", kDir);
   CHECK_FALSE(c.stereo_calibration_path.has_value());
   bool noted = false;
@@ -60,6 +60,8 @@ TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
   CHECK(e4.find("measurement.stage: unknown measurement stage 'magic'") != std::string::npos);
   const std::string e5 = errorOf(replaced("fx_px: 4000, fy_px: 4000, cx_px: 1023.5", "fx_px: -1, fy_px: 4000, cx_px: 1023.5"));
   CHECK(e5.find("measurement.dots.left") != std::string::npos);
+  const std::string e7 = errorOf(replaced("\nchannels:", "\nlcm_url_legs: \"udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304\"\nchannels:"));
+  CHECK(std::regex_search(e7, std::regex(R"(^test\.yaml:\d+: lcm_url_legs: must differ from lcm_url)")));
   const std::string e6 = errorOf(replaced("width_px: 2048", "width_px: wide"));
   CHECK(std::regex_search(e6, std::regex(R"(^test\.yaml:\d+: input\.width_px: expected a number, got 'wide')")));
 }

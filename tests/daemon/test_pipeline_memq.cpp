@@ -63,18 +63,18 @@ class SlowStage final : public MeasurementStage {
 
 /// Runs daemon + publisher on one memq LCM; returns what was recorded.
 void runSession(const DaemonConfig& cfg, const SynthOptions& o, Recorder& rec, SynthStats& stats, Counters const** counters,
-                std::unique_ptr<Daemon>& daemon, lcm::LCM& lcm, bool slow = false) {
+                std::unique_ptr<Daemon>& daemon, lcm::LCM& lcm, bool slow = false, lcm::LCM* legs_lcm = nullptr) {
   lcm.subscribe(o.truth_channel, &Recorder::onTruth, &rec);
   lcm.subscribe(cfg.channels.pose, &Recorder::onPose, &rec);
   lcm.subscribe(cfg.channels.status, &Recorder::onStatus, &rec);
   StageFactory factory = makeStageFactory(cfg);
   if (slow) factory = [factory] { return std::make_unique<SlowStage>(factory()); };
-  daemon = std::make_unique<Daemon>(cfg, lcm, factory);
+  daemon = std::make_unique<Daemon>(cfg, lcm, factory, legs_lcm);
   daemon->start();
   std::atomic<bool> stop{false};
   std::thread rx([&] { daemon->receiveLoop(stop); });
   std::atomic<bool> never{false};
-  stats = runSynthPublisher(cfg, o, lcm, never);
+  stats = runSynthPublisher(cfg, o, lcm, never, legs_lcm);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // let the workers and one status tick finish
   stop = true;
   rx.join();
@@ -97,7 +97,7 @@ double angError(const stewart::measured_pose_t& a, const stewart::measured_pose_
 
 }  // namespace
 
-TEST_CASE("memq: synthetic pairs in, measured poses matching the truth out", "[daemon][pipeline]") {
+TEST_CASE("memq: synthetic pairs in and measured poses matching the truth out", "[daemon][pipeline]") {
   spdlog::set_level(spdlog::level::warn);
   for (const char* mode : {"images_t", "image_pair"}) {
     DYNAMIC_SECTION("input mode " << mode) {
@@ -147,8 +147,8 @@ TEST_CASE("memq: synthetic pairs in, measured poses matching the truth out", "[d
   }
 }
 
-TEST_CASE("memq: every bad input of issue [D1] in one run; the daemon survives and recovers", "[daemon][pipeline][bad-input]") {
-  spdlog::set_level(std::getenv("DEBUG_POSES") ? spdlog::level::trace : spdlog::level::err);
+TEST_CASE("memq: every bad input of issue D1 in one run and the daemon survives and recovers", "[daemon][pipeline][bad-input]") {
+  spdlog::set_level(spdlog::level::err);
   for (const char* mode : {"images_t", "image_pair"}) {
     DYNAMIC_SECTION("input mode " << mode) {
       DaemonConfig cfg = testConfig();
@@ -198,13 +198,10 @@ TEST_CASE("memq: every bad input of issue [D1] in one run; the daemon survives a
       CHECK(recovered);
       // Good pairs after all the bad input are still measured correctly; no leg reading was lost.
       int good_after = 0;
-      if (std::getenv("DEBUG_POSES"))
-        for (const auto& p : rec.poses) std::printf("seq %lld dt %lld status %d n %d %s\n", (long long)p.seq, (long long)(p.utime - rec.truth.begin()->first), p.status, p.n_targets, p.reason.c_str());
       for (const auto& p : rec.poses) {
         const auto t = rec.truth.find(p.utime);
         if (t == rec.truth.end()) continue;  // flood pairs have no truth
-        INFO("pair " << p.seq << " utime " << p.utime << ": " << p.reason << " (first truth " << rec.truth.begin()->first
-                     << ", " << rec.truth.size() << " truths, " << rec.poses.size() << " poses)");
+        INFO("pair " << p.seq << " utime " << p.utime << ": " << p.reason);
         REQUIRE(p.status == stewart::measured_pose_t::STATUS_OK);
         CHECK(posError(p, t->second) < 0.1);
         ++good_after;
@@ -213,5 +210,33 @@ TEST_CASE("memq: every bad input of issue [D1] in one run; the daemon survives a
       CHECK(c->leg_messages_in.load() == stats.legs + 2);  // + the two malformed leg messages
       CHECK(c->leg_messages_rejected.load() == 2 + 2 + 1);  // malformed, NaN/inf, duplicate
     }
+  }
+}
+
+TEST_CASE("memq: leg readings on their own LCM are interpolated like the others", "[daemon][pipeline]") {
+  spdlog::set_level(spdlog::level::err);
+  DaemonConfig cfg = testConfig();
+  cfg.legs_lcm_url = "memq://";
+  SynthOptions o;
+  o.images_hz = 10;
+  o.legs_hz = 100;
+  o.duration_s = 1.0;
+  o.seed = 5;
+  o.quiet = true;
+  lcm::LCM lcm("memq://"), legs("memq://");  // two separate in-process buses
+  Recorder rec;
+  SynthStats stats;
+  const Counters* c = nullptr;
+  std::unique_ptr<Daemon> d;
+  runSession(cfg, o, rec, stats, &c, d, lcm, false, &legs);
+  std::lock_guard<std::mutex> l(rec.m);
+  CHECK(c->leg_messages_in.load() == stats.legs);
+  REQUIRE(static_cast<std::int64_t>(rec.poses.size()) == stats.pairs);
+  for (const auto& p : rec.poses) {
+    const auto t = rec.truth.find(p.utime);
+    REQUIRE(t != rec.truth.end());
+    CHECK(p.legs_status != stewart::measured_pose_t::LEGS_UNAVAILABLE);
+    const double tol = p.legs_status == stewart::measured_pose_t::LEGS_INTERPOLATED ? 0.01 : 0.5;
+    for (int i = 0; i < 6; ++i) CHECK(std::abs(p.q_mm[i] - t->second.q_mm[i]) < tol);
   }
 }

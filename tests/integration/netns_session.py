@@ -80,6 +80,10 @@ def main():
     if b.returncode != 2 or not re.search(r"bad\.yaml:\d+: queues\.stereo_capacity", b.stderr + b.stdout):
         fail(f"configuration error: exit {b.returncode}, output {b.stderr + b.stdout!r}")
     print("--help exit 0; configuration error exit 2:", (b.stderr + b.stdout).strip().splitlines()[-1][-110:])
+    u = subprocess.run([daemon_bin, "--config", cfg, "--lcm-url", "nosuch://"], capture_output=True, text=True, timeout=10)
+    if u.returncode != 3 or "cannot open LCM" not in u.stderr + u.stdout:
+        fail(f"unusable LCM URL: exit {u.returncode}, expected 3")
+    print("unusable LCM URL exit 3")
 
     procs = []
     log = os.path.join(tmp, "session.lcm")
@@ -90,7 +94,7 @@ def main():
     dlog = open(os.path.join(tmp, "daemon.log"), "w")
     daemon = subprocess.Popen([daemon_bin, "--config", cfg, "--lcm-url", URL], stdout=dlog, stderr=subprocess.STDOUT)
     duration = 3.0 if a.mode == "session" else 5.0
-    extra = 4.0 if a.mode == "bad-inputs" else 0.0  # the camera pause and the flood
+    extra = 5.0 if a.mode == "bad-inputs" else 0.0  # the bad inputs, the camera pause and the flood
     out = os.path.join(tmp, "checker.json")
     checker = subprocess.Popen([py, os.path.join(src, "tests", "integration", "check_poses.py"), "--url", URL,
                                 "--seconds", str(duration + extra + 2.5), "--out", out], env=env)
