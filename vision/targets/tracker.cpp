@@ -35,7 +35,7 @@ TargetTracker::TargetTracker(const TrackerOptions& options)
 
 TargetTracker::~TargetTracker() = default;
 
-void TargetTracker::startTrack(const cv::Mat&, const RefineResult& r, int id, bool coded) {
+void TargetTracker::startTrack(const RefineResult& r, int id, bool coded) {
   Track* t = nullptr;
   for (auto& p : tracks_)
     if (p->id == id && p->coded == coded) t = p.get();
@@ -94,7 +94,7 @@ void TargetTracker::fullDetection(const cv::Mat& grey) {
       if (detector_.options().polarity != Polarity::Auto && detector_.options().polarity != p) continue;
       RefineResult r = detector_.refine(grey, e, p);
       if (r.ok && r.detection.id == d.id) {
-        startTrack(grey, r, d.id, true);
+        startTrack(r, d.id, true);
         break;
       }
     }
@@ -152,7 +152,7 @@ bool TargetTracker::recover(const cv::Mat& grey, Track& t) {
   e.theta = best->angle;
   RefineResult r = (t.coded ? detector_ : plain_).refine(grey, e, t.polarity);
   if (!r.ok) return false;
-  startTrack(grey, r, t.id, t.coded);
+  startTrack(r, t.id, t.coded);
   return true;
 }
 
@@ -176,7 +176,7 @@ const Detections& TargetTracker::update(const cv::Mat& grey) {
       r.dot_level = p.second.polarity == Polarity::Light ? 255 : 0;
       r.ground_level = 128;
     }
-    startTrack(*frame, r, p.first, false);
+    startTrack(r, p.first, false);
   }
   pending_dots_.clear();
   const std::int64_t now = frame_++;

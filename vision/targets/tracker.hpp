@@ -54,7 +54,7 @@ class TargetTracker {
 
  private:
   struct Track;
-  void startTrack(const cv::Mat& grey, const RefineResult& r, int id, bool coded);
+  void startTrack(const RefineResult& r, int id, bool coded);
   bool follow(const cv::Mat& grey, Track& t);
   bool recover(const cv::Mat& grey, Track& t);
   void fullDetection(const cv::Mat& grey);

@@ -3,6 +3,7 @@
 #include "vision/grey_image.hpp"
 #include "vision/targets/detector.hpp"
 #include "vision/targets/renderer.hpp"
+#include "vision/targets/tracker.hpp"
 
 #include <catch2/catch.hpp>
 #include <opencv2/imgproc.hpp>
@@ -141,4 +142,28 @@ TEST_CASE("fuzz: random and corrupted images never crash and never invent IDs") 
     }
   }
   CHECK(found_wrong == 0);
+}
+
+TEST_CASE("fuzz: the tracker survives random, corrupted, resized and non-contiguous frames") {
+  std::mt19937_64 rng(7);
+  TrackerOptions to;
+  to.redetect_every = 7;
+  TargetTracker tracker(to);
+  int wrong = 0;
+  for (int f = 0; f < 120; ++f) {
+    cv::Mat m = oneTarget(77, 8.0, {240, 200}, {120.0 + (f % 10), 100.0});
+    switch (f % 6) {
+      case 1: m.setTo(0); break;                                        // blank frame
+      case 2: cv::randu(m, 0, 256); break;                              // noise
+      case 3: m = m(cv::Rect(10, 10, 180, 150)); break;                 // non-contiguous view
+      case 4: m = cv::Mat(static_cast<int>(20 + rng() % 100), static_cast<int>(20 + rng() % 100), CV_8UC1,
+                          cv::Scalar(static_cast<int>(rng() % 256)));
+              break;                                                    // other size
+      default: break;
+    }
+    for (const auto& d : tracker.update(m)) wrong += d.id != 77;
+  }
+  CHECK(wrong == 0);
+  CHECK(tracker.update(cv::Mat()).empty());
+  CHECK(tracker.update(cv::Mat(50, 50, CV_16UC1, cv::Scalar(3))).empty());
 }
