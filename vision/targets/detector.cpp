@@ -62,22 +62,6 @@ bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d&
 
 }  // namespace
 
-const char* toString(Polarity p) {
-  switch (p) {
-    case Polarity::Auto: return "auto";
-    case Polarity::Light: return "light";
-    case Polarity::Dark: return "dark";
-  }
-  return "?";
-}
-
-std::optional<Polarity> parsePolarity(const std::string& s) {
-  if (s == "auto") return Polarity::Auto;
-  if (s == "light") return Polarity::Light;
-  if (s == "dark") return Polarity::Dark;
-  return std::nullopt;
-}
-
 RingTargetDetector::RingTargetDetector(const DetectorOptions& options)
     : options_(options), book_(options.bits, options.scheme) {
   pts_.reserve(256);

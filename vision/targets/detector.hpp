@@ -29,11 +29,6 @@
 
 namespace stewart::vision::targets {
 
-/// Light: light target on a dark ground (retro-reflective); Dark: printed dark on light.
-enum class Polarity : std::uint8_t { Auto = 0, Light = 1, Dark = 2 };
-const char* toString(Polarity p);
-std::optional<Polarity> parsePolarity(const std::string& s);  ///< "auto" / "light" / "dark"
-
 struct DetectorOptions {
   int bits = 14;                                ///< N; see isSupportedBits()
   RingScheme scheme = RingScheme::Schneider;

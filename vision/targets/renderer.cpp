@@ -127,6 +127,17 @@ void paintDisc(cv::Mat& canvas, double radius, const Eigen::Matrix3d& H, double 
   paintShape(canvas, RingShape{radius, 8, 0, false}, H, ink, supersample);
 }
 
+Shade defaultShade(Polarity polarity) {
+  return polarity == Polarity::Dark ? Shade{220.0, 30.0} : Shade{30.0, 220.0};
+}
+
+cv::Mat renderScene(cv::Size size, const std::vector<SceneTarget>& targets, const Shade& shade,
+                    const FinishOptions& options, int supersample) {
+  cv::Mat canvas = makeCanvas(size, shade.ground);
+  for (const SceneTarget& t : targets) paintRingTarget(canvas, t.target, t.H, shade.ink, supersample);
+  return finishImage(canvas, options);
+}
+
 cv::Mat finishImage(const cv::Mat& canvas, const FinishOptions& o) {
   CV_Assert(canvas.type() == CV_32FC1);
   cv::Mat f;

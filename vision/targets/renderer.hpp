@@ -17,6 +17,8 @@
 //   RingCodebook book(14, RingScheme::Schneider);
 //   paintRingTarget(canvas, ringTarget(book, 17, 2.0), homographyFromPose(K, c_T_t), 230.0);
 //   cv::Mat img = finishImage(canvas, {0.8 /*blur px*/, 2.0 /*noise grey*/, 42 /*seed*/});
+//
+// or in one call: renderScene(size, {{ringTarget(book, 17, 2.0), H}, …}, defaultShade(Polarity::Light), {0.8, 2.0, 42});
 #pragma once
 
 #include "vision/targets/ring_code.hpp"
@@ -26,6 +28,7 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <vector>
 
 namespace stewart::vision::targets {
 
@@ -61,6 +64,13 @@ void paintRingTarget(cv::Mat& canvas, const RingTarget& target, const Eigen::Mat
 /// Same compositing for a filled disc of radius `radius` (plain dots).
 void paintDisc(cv::Mat& canvas, double radius, const Eigen::Matrix3d& H, double ink, int supersample = 8);
 
+/// Grey levels of a target of a polarity.
+struct Shade {
+  double ground, ink;
+};
+/// Light: ground 30, ink 220; Dark: ground 220, ink 30 (Auto is treated as Light).
+Shade defaultShade(Polarity polarity);
+
 struct FinishOptions {
   double blur_sigma_px = 0;  ///< Gaussian blur σ (px); 0 = none
   double noise_sigma = 0;    ///< additive Gaussian noise σ (grey levels); 0 = none
@@ -69,5 +79,15 @@ struct FinishOptions {
 
 /// Blur, noise, rounding and saturation to CV_8UC1.
 cv::Mat finishImage(const cv::Mat& canvas, const FinishOptions& options);
+
+/// One target of a scene and its plane → image homography.
+struct SceneTarget {
+  RingTarget target;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+};
+
+/// The one-call form: ground, all targets (ink of the shade), blur and noise.
+cv::Mat renderScene(cv::Size size, const std::vector<SceneTarget>& targets, const Shade& shade,
+                    const FinishOptions& options, int supersample = 8);
 
 }  // namespace stewart::vision::targets

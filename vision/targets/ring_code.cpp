@@ -17,6 +17,22 @@ TargetFamily familyOf(RingScheme s) {
   return s == RingScheme::Schneider ? TargetFamily::RingCodeSchneider : TargetFamily::RingCodeCctDecode;
 }
 
+const char* toString(Polarity p) {
+  switch (p) {
+    case Polarity::Auto: return "auto";
+    case Polarity::Light: return "light";
+    case Polarity::Dark: return "dark";
+  }
+  return "?";
+}
+
+std::optional<Polarity> parsePolarity(const std::string& s) {
+  if (s == "auto") return Polarity::Auto;
+  if (s == "light") return Polarity::Light;
+  if (s == "dark") return Polarity::Dark;
+  return std::nullopt;
+}
+
 bool isSupportedBits(int bits) { return bits >= 8 && bits <= 16 && bits % 2 == 0; }
 
 std::uint32_t smallestRotation(std::uint32_t word, int bits) {

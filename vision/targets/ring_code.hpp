@@ -32,6 +32,11 @@ std::optional<RingScheme> parseRingScheme(const std::string& s);
 /// The TargetFamily a scheme's detections carry.
 TargetFamily familyOf(RingScheme s);
 
+/// Light: light target on a dark ground (retro-reflective); Dark: printed dark on light.
+enum class Polarity : std::uint8_t { Auto = 0, Light = 1, Dark = 2 };
+const char* toString(Polarity p);
+std::optional<Polarity> parsePolarity(const std::string& s);  ///< "auto" / "light" / "dark"
+
 /// N = 8, 10, 12, 14, 16.
 bool isSupportedBits(int bits);
 

@@ -1,5 +1,5 @@
 # Tests of vision/targets/ ([V1]).
-stewart_add_test(test_targets_code LABELS unit SOURCES test_ring_code.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_code LABELS unit SOURCES test_ring_code.cpp test_renderer.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_accuracy LABELS slow SOURCES test_detector_accuracy.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_tracker LABELS integration SOURCES test_tracker.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_robustness LABELS unit SOURCES test_detector_robustness.cpp LIBS stewart_vision)
