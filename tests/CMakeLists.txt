@@ -11,7 +11,9 @@ function(stewart_add_test name)
     STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   stewart_target_defaults(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  # A filter that matches no test case must fail, not pass silently (names with ; [ ] do that).
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${T_LABELS}"
+                       FAIL_REGULAR_EXPRESSION "No test cases matched"
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endfunction()
 

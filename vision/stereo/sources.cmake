@@ -9,4 +9,5 @@ target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/cluster_registration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/pose_measurement.cpp
   ${CMAKE_CURRENT_LIST_DIR}/metrology.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/render_view.cpp
 )

@@ -119,7 +119,7 @@ TEST_CASE("a whole schedule: request, move, settle, capture every pose, then ide
   CHECK(runner.state() == ScheduleState::Done);
 }
 
-TEST_CASE("unreachable and unmeasurable poses are skipped with their reason; too few poses is a fault") {
+TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and too few poses is a fault") {
   const Geometry g = reference();
   sim::Truth truth;
   truth.geometry = g;
@@ -137,12 +137,12 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason; too
   std::mt19937_64 rng(1);
   std::int64_t t = 0;
   runner.start(t);
-  run(runner, ctrl, t, 10'000'000, rng);
+  // Cameras blind throughout: the first pose is refused by the controller (never reached), the
+  // second is reached but never settles because no valid pose is measured.
+  run(runner, ctrl, t, 40'000'000, rng, true);
   REQUIRE(rec.skips.size() >= 1);
   CHECK(rec.skips[0].find("not reached") != std::string::npos);
   CHECK(rec.skips[0].find("leg") != std::string::npos);
-  // Second pose: reached and settled only if poses are measured; blind cameras → skipped.
-  run(runner, ctrl, t, 40'000'000, rng, true);
   REQUIRE(rec.skips.size() == 2);
   CHECK(rec.skips[1].find("settle") != std::string::npos);
   CHECK(runner.state() == ScheduleState::Fault);

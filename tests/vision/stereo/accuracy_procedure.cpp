@@ -29,7 +29,7 @@ PoseMeasurementModel surveyedModel(const ReferenceScene& scene, const DetectionS
 }
 
 AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& source, unsigned seed, int poses,
-                            int reference_window) {
+                            int reference_window, int procedures) {
   std::mt19937 rng(seed);
   AccuracyFigures f;
   PoseMeasurementModel m = surveyedModel(scene, source, rng);
@@ -43,7 +43,6 @@ AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& 
 
   // Single point (ASME B89.4.22): 30 repeated measurements of target 15 at home,
   // the whole procedure repeated 20 times.
-  constexpr int procedures = 20;
   for (int k = 0; k < procedures; ++k) {
     std::vector<std::vector<TriangulatedPoint>> frames(kAsmeSinglePointMeasurements);
     for (auto& fr : frames) {

@@ -24,7 +24,7 @@ struct AccuracyFigures {
 /// `reference_window` > 1 averages the static {ee} over that many frames
 /// (PoseMeasurementModel::reference_window); the first frames warm it up.
 AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& source, unsigned seed,
-                            int poses = 200, int reference_window = 1);
+                            int poses = 200, int reference_window = 1, int procedures = 20);
 
 /// The model built by the survey and bb_T_ee steps of runAccuracy.
 PoseMeasurementModel surveyedModel(const ReferenceScene& scene, const DetectionSource& source, std::mt19937& rng,

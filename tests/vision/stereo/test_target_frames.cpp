@@ -65,7 +65,7 @@ TEST_CASE("{aa} in a tilted plane: the frame is the plane's rotation", "[stereo]
   CHECK((f.T.linear().col(2) - Vector3d(0, -1, 0)).norm() < 1e-12);
 }
 
-TEST_CASE("circle through three points: the circumcentre; least-squares plane of a saddle", "[stereo][frames]") {
+TEST_CASE("circle through three points: the circumcentre and least-squares plane of a saddle", "[stereo][frames]") {
   const ClusterDef d = circleCluster({1, 2, 3}, 2);
   // Circumcentre of (0,0,0), (2,0,0), (0,2,0) is (1,1,0), radius √2.
   const FrameResult f = build(d, {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}});

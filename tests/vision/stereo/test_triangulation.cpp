@@ -8,7 +8,7 @@
 using namespace stewart::vision;
 using namespace stewart::vision::test;
 
-TEST_CASE("exact projections triangulate exactly; covariance matches the scatter", "[stereo][triangulation]") {
+TEST_CASE("exact projections triangulate exactly and covariance matches the scatter", "[stereo][triangulation]") {
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
   const Eigen::Vector3d X = s.targets(s.home)[8].X;  // a platform target
   const Vec2 l = projectPoint(s.rig.left, X), r = projectPoint(s.rig.right, s.rig.R * X + s.rig.T);

@@ -40,7 +40,7 @@ TEST_CASE("ring targets fill exactly their code's segments") {
   CHECK(img.at<unsigned char>(80, 110) == static_cast<unsigned char>(sh.ground)); // gap at 1.5 r
 }
 
-TEST_CASE("finishing is seeded: same seed, same image; blur keeps the mean") {
+TEST_CASE("finishing is seeded: same seed, same image and blur keeps the mean") {
   cv::Mat canvas = makeCanvas({64, 64}, 100.0);
   const cv::Mat a = finishImage(canvas, {1.0, 2.0, 5}), b = finishImage(canvas, {1.0, 2.0, 5}),
                 c = finishImage(canvas, {1.0, 2.0, 6});

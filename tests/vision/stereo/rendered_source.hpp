@@ -1,0 +1,18 @@
+// The image-based DetectionSource of acceptance item 2: both images of the
+// reference scene rendered (coded targets of the layout through the full
+// camera model, blur, sensor noise), then the [V1] detector on each.
+#pragma once
+
+#include "reference_scene.hpp"
+
+namespace stewart::vision::test {
+
+struct RenderSettings {
+  double blur_sigma_px = 0.8;  ///< the issue's rig: blur σ ≈ 0.8 px
+  double noise_sigma = 2.0;    ///< noise σ 2 grey levels
+  double ground = 30.0, ink = 230.0;
+};
+
+DetectionSource renderedDetections(const RenderSettings& settings = {});
+
+}  // namespace stewart::vision::test

@@ -1,0 +1,35 @@
+// Acceptance item 2 of [V2] on rendered images: the reference rig's two
+// 2048×1536 images rendered with the coded targets of the layout (blur σ 0.8 px,
+// noise σ 2 grey levels, distortion), the [V1] detector, then triangulation →
+// clusters → frames → pose.
+#include "accuracy_procedure.hpp"
+#include "rendered_source.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+
+using namespace stewart;
+using namespace stewart::vision;
+using namespace stewart::vision::test;
+
+namespace {
+int envInt(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::atoi(v) : fallback;
+}
+}  // namespace
+
+TEST_CASE("rendered reference rig: ASME single point and pose accuracy against ground truth", "[stereo][rendered]") {
+  const int poses = envInt("STEWART_RENDERED_POSES", 30), procedures = envInt("STEWART_RENDERED_PROCEDURES", 2);
+  for (const char* layout : {"reference_layout.yaml", "paper_layout.yaml"}) {
+    const ReferenceScene s = makeReferenceScene(layout);
+    const AccuracyFigures f = runAccuracy(s, renderedDetections(), 5, poses, 1, procedures);
+    std::printf("rendered, %s (%d poses, %d ASME procedures): ASME %.2f um (max %.2f), pose %.2f um / %.5f deg, "
+                "one {aa} hidden %.2f um / %.5f deg, predicted %.2f um / %.5f deg, failures %d\n",
+                layout, f.poses, procedures, f.single_point_um, f.single_point_max_um, f.pos_rms_um, f.ori_rms_deg,
+                f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um, f.ori_pred_deg, f.failures);
+    CHECK(f.failures == 0);
+  }
+}

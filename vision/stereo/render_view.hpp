@@ -1,0 +1,56 @@
+// Rendering ring-coded targets into one camera's image through the full
+// camera model of this folder (pinhole + OpenCV distortion): the source of
+// realistic rig images for the [V2] accuracy tests and the [E1] simulator.
+//
+// Each target lives on its own plane (z = 0 of its frame, printed side seen
+// from −z, as targets::homographyFromPose expects). Its image is painted with
+// the [V1] renderer through the homography fitted to the distorted
+// projections of a grid of points on the target (the dot and ring span a few
+// dozen pixels, where the distortion is affine to far below 0.001 px).
+#pragma once
+
+#include "vision/stereo/camera_model.hpp"
+#include "vision/targets/renderer.hpp"
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace stewart::vision {
+
+/// One target in a camera's frame.
+struct PlacedTarget {
+  int id = 0;
+  Eigen::Isometry3d cam_T_target = Eigen::Isometry3d::Identity();
+};
+
+struct ViewRenderOptions {
+  double ground = 30.0;  ///< background grey level
+  double ink = 230.0;    ///< target grey level (light targets on a dark ground)
+  int supersample = 8;
+};
+
+/// What was painted: per target the true image of its centre, or why not.
+struct RenderedTarget {
+  int id = 0;
+  bool painted = false;
+  Vec2 centre = Vec2::Zero();  ///< projection of the target's centre (distorted, px)
+};
+
+/// Local homography of a target plane through the camera model; false when a
+/// part of the target is behind the camera or outside the image.
+bool targetHomography(const CameraIntrinsics& cam, const Eigen::Isometry3d& cam_T_target, double extent_mm,
+                      Eigen::Matrix3d& H);
+
+/// Flips a target frame (180° about its x axis) when its printed side would
+/// face away from the camera, so the camera always sees the front.
+Eigen::Isometry3d facingCamera(const Eigen::Isometry3d& cam_T_target);
+
+/// Paints the targets into a float canvas (see targets::makeCanvas) of the
+/// camera's size; finish with targets::finishImage (blur, noise, 8 bits).
+void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::RingCodebook& book, double dot_radius_mm,
+               const std::vector<PlacedTarget>& targets, const ViewRenderOptions& opt,
+               std::vector<RenderedTarget>* painted = nullptr);
+
+}  // namespace stewart::vision
