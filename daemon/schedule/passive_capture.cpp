@@ -8,19 +8,7 @@ namespace stewart::daemon {
 
 PassiveCapture::PassiveCapture(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
                                PassiveOptions opt)
-    : geometry_(current), sink_(sink), opt_(opt), legs_(8192) {
-  const int total = static_cast<int>(schedule.calibration.size() + schedule.validation.size());
-  auto add = [&](const Pose& p, bool validation) {
-    PoseTarget t;
-    t.index = static_cast<int>(targets_.size());
-    t.total = total;
-    t.validation = validation;
-    t.pose = p;
-    t.q_expected = inverseKinematics(current, p).q;
-    targets_.push_back(t);
-  };
-  for (const Pose& p : schedule.calibration) add(p, false);
-  for (const Pose& p : schedule.validation) add(p, true);
+    : geometry_(current), sink_(sink), opt_(opt), targets_(scheduleTargets(current, schedule)), legs_(8192) {
   have_.assign(targets_.size(), 0);
   poses_.reserve(opt_.capture_frames);
   covs_.reserve(opt_.capture_frames);

@@ -33,21 +33,27 @@ const char* toString(ScheduleState s) {
 
 // --- Runner --------------------------------------------------------------------
 
-ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
-                               ScheduleOptions opt)
-    : geometry_(current), sink_(sink), opt_(opt), legs_(8192), poses_(1024) {
+std::vector<PoseTarget> scheduleTargets(const Geometry& current, const Schedule& schedule) {
+  std::vector<PoseTarget> targets;
   const int total = static_cast<int>(schedule.calibration.size() + schedule.validation.size());
   auto add = [&](const Pose& p, bool validation) {
     PoseTarget t;
-    t.index = static_cast<int>(targets_.size());
+    t.index = static_cast<int>(targets.size());
     t.total = total;
     t.validation = validation;
     t.pose = p;
     t.q_expected = inverseKinematics(current, p).q;
-    targets_.push_back(t);
+    targets.push_back(t);
   };
   for (const Pose& p : schedule.calibration) add(p, false);
   for (const Pose& p : schedule.validation) add(p, true);
+  return targets;
+}
+
+ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
+                               ScheduleOptions opt)
+    : geometry_(current), sink_(sink), opt_(opt), targets_(scheduleTargets(current, schedule)), legs_(8192),
+      poses_(1024) {
   capture_poses_.reserve(opt_.capture_frames);
   capture_covs_.reserve(opt_.capture_frames);
   samples_.reserve(targets_.size());

@@ -58,6 +58,10 @@ struct CapturedSample {
   PoseAverage pose;
 };
 
+/// The schedule's poses as targets (calibration then validation), with the
+/// leg readings expected from `current` (IK, Eq. 1).
+std::vector<PoseTarget> scheduleTargets(const Geometry& current, const Schedule& schedule);
+
 class ScheduleSink {
  public:
   virtual ~ScheduleSink() = default;
