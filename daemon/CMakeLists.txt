@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 
 add_library(stewart_daemon STATIC
   synth_publisher.cpp
+  coded_target_stage.cpp
   config.cpp
   daemon.cpp
   dot_rig.cpp

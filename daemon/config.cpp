@@ -1,5 +1,7 @@
 #include "daemon/config.hpp"
 
+#include "vision/targets/detector.hpp"
+
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/yaml_util.hpp"
 
@@ -165,11 +167,31 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
   if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");
   const yaml::Ctx m = root.child("measurement");
   cfg.measurement.stage = stringOr(m, "stage", "dots");
-  if (cfg.measurement.stage != "dots")
+  if (cfg.measurement.stage != "dots" && cfg.measurement.stage != "coded_targets")
     m.child("stage").fail("unknown measurement stage '" + cfg.measurement.stage +
-                          "' — this build has: dots (the coded-target stage is wired after the [V1]/[V2] merge)");
+                          "' — use dots (the stand-in) or coded_targets ([V1] targets + [V2] stereo)");
   cfg.measurement.min_targets = static_cast<int>(intOr(m, "min_targets", cfg.measurement.min_targets, 3, 1000));
   cfg.measurement.min_sigma_mm = m.numberOr("min_sigma_mm", cfg.measurement.min_sigma_mm);
+  if (cfg.measurement.stage == "coded_targets") {
+    if (!cfg.stereo_calibration_path)
+      m.child("stage").fail("coded_targets needs stereo_calibration: an existing stereo file (stewart stereo-calibrate)");
+    if (!cfg.target_layout_path)
+      m.child("stage").fail("coded_targets needs target_layout: an existing layout file (config/targets/)");
+    if (m.has("coded_targets")) {
+      const yaml::Ctx c = m.child("coded_targets");
+      CodedTargetsConfig& ct = cfg.measurement.coded_targets;
+      if (c.has("bb_T_ee")) {
+        const std::string p = resolve(base, c.child("bb_T_ee").string());
+        if (!fs::exists(p)) c.child("bb_T_ee").fail(p + " does not exist — measure it with `stewart survey` or remove the key");
+        ct.bb_T_ee_path = p;
+      }
+      ct.bb_T_ee_frames = static_cast<int>(intOr(c, "bb_T_ee_frames", ct.bb_T_ee_frames, 3, 10000));
+      ct.polarity = stringOr(c, "polarity", ct.polarity);
+      if (!vision::targets::parsePolarity(ct.polarity)) c.child("polarity").fail("must be light, dark or auto");
+      ct.reference_window = static_cast<int>(intOr(c, "reference_window", ct.reference_window, 1, 256));
+    }
+    return cfg;
+  }
   if (!m.has("dots")) m.fail("dots: missing — the dots stage needs its cameras and targets");
   cfg.measurement.dots = parseDots(m.child("dots"));
   if (static_cast<int>(cfg.measurement.dots.targets_mm.size()) < cfg.measurement.min_targets)

@@ -50,8 +50,17 @@ struct DotStageConfig {
   int max_blobs = 64;                  ///< per image; more are ignored (and reported)
 };
 
+/// The coded-target stage ([V1] detector + [V2] pose chain), daemon/coded_target_stage.hpp.
+struct CodedTargetsConfig {
+  std::optional<std::string> bb_T_ee_path;  ///< resolved; unset: measured online
+  int bb_T_ee_frames = 20;
+  std::string polarity = "light";           ///< light | dark | auto
+  int reference_window = 1;
+};
+
 struct MeasurementConfig {
-  std::string stage = "dots";
+  std::string stage = "dots";                ///< dots | coded_targets
+  CodedTargetsConfig coded_targets;
   int min_targets = 4;
   /// Lower bound of the per-coordinate σ used for the pose covariance (mm).
   double min_sigma_mm = 0.005;

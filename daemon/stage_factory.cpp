@@ -1,6 +1,9 @@
 #include "daemon/stage_factory.hpp"
 
+#include "daemon/coded_target_stage.hpp"
 #include "daemon/dot_stage.hpp"
+#include "vision/stereo/camera_model.hpp"
+#include "vision/stereo/target_layout.hpp"
 
 #include <stdexcept>
 
@@ -11,6 +14,18 @@ StageFactory makeStageFactory(const DaemonConfig& cfg) {
     return [cfg] {
       return std::make_unique<DotStage>(cfg.measurement.dots, cfg.measurement, cfg.platform.home, cfg.width, cfg.height);
     };
+  }
+  if (cfg.measurement.stage == "coded_targets") {
+    // Read once at start-up (ConfigError with file:line:key on malformed files).
+    const vision::StereoRig rig = vision::readStereoRig(*cfg.stereo_calibration_path);
+    const vision::TargetLayout layout = vision::loadTargetLayout(*cfg.target_layout_path);
+    CodedTargetStageConfig c;
+    c.bb_T_ee_path = cfg.measurement.coded_targets.bb_T_ee_path;
+    c.bb_T_ee_frames = cfg.measurement.coded_targets.bb_T_ee_frames;
+    c.polarity = *vision::targets::parsePolarity(cfg.measurement.coded_targets.polarity);
+    c.reference_window = cfg.measurement.coded_targets.reference_window;
+    if (c.bb_T_ee_path) (void)vision::loadBbTee(*c.bb_T_ee_path);  // fail at start-up, not in a worker
+    return [rig, layout, c] { return std::make_unique<CodedTargetStage>(rig, layout, c); };
   }
   // loadDaemonConfig() refuses other names, so this is a programming error.
   throw std::logic_error("makeStageFactory: unknown measurement stage '" + cfg.measurement.stage + "'");

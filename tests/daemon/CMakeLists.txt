@@ -11,3 +11,8 @@ stewart_add_test(test_daemon_measurement LABELS unit
 stewart_add_test(test_daemon_pipeline LABELS integration
   SOURCES test_pipeline_memq.cpp
   LIBS stewart_daemon)
+stewart_add_test(test_daemon_coded_targets LABELS integration
+  SOURCES test_coded_target_stage.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
+          ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
+  LIBS stewart_daemon)
+target_include_directories(test_daemon_coded_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)

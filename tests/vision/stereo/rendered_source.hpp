@@ -5,6 +5,8 @@
 
 #include "reference_scene.hpp"
 
+#include <opencv2/core.hpp>
+
 namespace stewart::vision::test {
 
 struct RenderSettings {
@@ -14,5 +16,9 @@ struct RenderSettings {
 };
 
 DetectionSource renderedDetections(const RenderSettings& settings = {});
+
+/// Both 8-bit images of the scene for a platform pose (what the cameras would send).
+void renderPair(const ReferenceScene& s, const Pose& platform, const std::set<int>& hidden, std::uint64_t seed,
+                cv::Mat& left, cv::Mat& right, const RenderSettings& settings = {});
 
 }  // namespace stewart::vision::test

@@ -1,0 +1,88 @@
+#include "daemon/coded_target_stage.hpp"
+
+#include <cstdio>
+
+namespace stewart::daemon {
+
+namespace {
+
+vision::targets::DetectorOptions detectorOptions(const vision::TargetLayout& layout,
+                                                 const CodedTargetStageConfig& cfg) {
+  vision::targets::DetectorOptions o;
+  o.bits = layout.bits;
+  o.scheme = layout.family == vision::TargetFamily::RingCodeCctDecode ? vision::targets::RingScheme::CctDecode
+                                                                       : vision::targets::RingScheme::Schneider;
+  o.polarity = cfg.polarity;
+  return o;
+}
+
+template <typename... A>
+void setReason(std::string& r, const char* fmt, A... a) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a...);
+  r.assign(buf);
+}
+
+}  // namespace
+
+CodedTargetStage::CodedTargetStage(const vision::StereoRig& rig, const vision::TargetLayout& layout,
+                                   const CodedTargetStageConfig& cfg)
+    : left_(detectorOptions(layout, cfg)), right_(detectorOptions(layout, cfg)), cfg_(cfg) {
+  model_.rig = rig;
+  model_.layout = layout;
+  model_.bb = vision::nominalSurvey(layout.bb);
+  model_.aa = vision::nominalSurvey(layout.aa);
+  model_.ee = vision::nominalSurvey(layout.ee);
+  model_.reference_window = cfg.reference_window;
+  if (cfg.bb_T_ee_path) model_.bb_T_ee = vision::loadBbTee(*cfg.bb_T_ee_path);  // ConfigError at start-up
+  model_.chain = model_.bb_T_ee.ok ? vision::PoseMeasurementModel::Chain::ViaEe
+                                   : vision::PoseMeasurementModel::Chain::Direct;
+  warmup_.reserve(static_cast<std::size_t>(cfg.bb_T_ee_frames));
+}
+
+void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
+  out.n_targets = 0;
+  out.rms_residual_mm = 0;
+  out.reason.clear();
+  for (auto& d : out.detections) d.clear();
+  if (!in.left || !in.right || in.left->type() != CV_8UC1 || in.right->type() != CV_8UC1 ||
+      in.left->cols != model_.rig.left.width || in.left->rows != model_.rig.left.height ||
+      in.right->cols != model_.rig.right.width || in.right->rows != model_.rig.right.height) {
+    out.status = MeasureStatus::InvalidInput;
+    out.reason.assign("images are not two 8-bit grey images of the calibrated size");
+    return;
+  }
+  out.detections[0] = left_.detect(*in.left);
+  out.detections[1] = right_.detect(*in.right);
+  const vision::PoseMeasurement m = vision::measurePose(model_, data_, out.detections[0], out.detections[1]);
+  for (const auto& p : data_.points)
+    if (p.ok() && out.n_targets < kMaxTargets) out.target_ids[static_cast<std::size_t>(out.n_targets++)] = p.id;
+
+  // bb_T_ee once (Eq. 15): from the first frames that see both {bb} and {ee}.
+  if (!model_.bb_T_ee.ok) {
+    const vision::ClusterPose bb = vision::registerCluster(model_.bb, data_.points, model_.registration);
+    const vision::ClusterPose ee = vision::registerCluster(model_.ee, data_.points, model_.registration);
+    if (bb.ok() && ee.ok()) warmup_.push_back(data_.points);
+    if (static_cast<int>(warmup_.size()) >= cfg_.bb_T_ee_frames) {
+      model_.bb_T_ee = vision::measureBbTee(model_.bb, model_.ee, warmup_, model_.registration);
+      if (model_.bb_T_ee.ok) model_.chain = vision::PoseMeasurementModel::Chain::ViaEe;
+      warmup_.clear();
+    }
+  }
+
+  if (!m.ok()) {
+    out.status = m.status == vision::PoseStatus::NoPlatform || m.status == vision::PoseStatus::NoReference
+                     ? MeasureStatus::TooFewTargets
+                     : MeasureStatus::PoseFailed;
+    setReason(out.reason, "%s (%d/%d left/right detections, %d triangulated)", vision::toString(m.status),
+              static_cast<int>(out.detections[0].size()), static_cast<int>(out.detections[1].size()), out.n_targets);
+    return;
+  }
+  out.status = MeasureStatus::Ok;
+  out.pose = m.pose;
+  out.quaternion = Eigen::Quaterniond(m.B_T_A.linear());
+  out.covariance = m.covariance;
+  out.rms_residual_mm = m.aa.rms_mm;
+}
+
+}  // namespace stewart::daemon

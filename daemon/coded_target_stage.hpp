@@ -1,0 +1,41 @@
+// The coded-target measurement stage: the [V1] ring-target detector on both
+// images, then the [V2] chain (triangulation → clusters {bb}, {aa}, {ee} →
+// bb_T_aa, Eq. 16 → B_T_A, Eq. 17–19, with covariance). bb_T_ee (Eq. 15) comes
+// from a file, or is measured by the stage itself from the first frames in
+// which {bb} and {ee} are both seen; meanwhile the pose is measured through
+// {bb} directly.
+#pragma once
+
+#include "daemon/measurement_stage.hpp"
+#include "vision/stereo/pose_measurement.hpp"
+#include "vision/targets/detector.hpp"
+
+#include <optional>
+#include <vector>
+
+namespace stewart::daemon {
+
+struct CodedTargetStageConfig {
+  std::optional<std::string> bb_T_ee_path;  ///< file written by `stewart survey`; else measured online
+  int bb_T_ee_frames = 20;                  ///< frames averaged when measured online
+  vision::targets::Polarity polarity = vision::targets::Polarity::Light;
+  int reference_window = 1;                 ///< PoseMeasurementModel::reference_window
+};
+
+class CodedTargetStage : public MeasurementStage {
+ public:
+  CodedTargetStage(const vision::StereoRig& rig, const vision::TargetLayout& layout,
+                   const CodedTargetStageConfig& cfg);
+  const char* name() const override { return "coded_targets"; }
+  void measure(const StereoInput& in, Measurement& out) override;
+  bool haveBbTee() const { return model_.bb_T_ee.ok; }
+
+ private:
+  vision::PoseMeasurementModel model_;
+  vision::PoseMeasurementData data_;
+  vision::targets::RingTargetDetector left_, right_;
+  CodedTargetStageConfig cfg_;
+  std::vector<std::vector<vision::TriangulatedPoint>> warmup_;  ///< frames for bb_T_ee (start-up only)
+};
+
+}  // namespace stewart::daemon
