@@ -49,7 +49,13 @@ realtime:                           # SCHED_FIFO priorities (0 = normal scheduli
   worker_priority: 0                # the vision workers
 
 measurement:
-  stage: dots                       # the stand-in until the coded-target stage of [V1]/[V2] is wired
+  stage: dots                       # dots: the stand-in rig of stewart-synth-rig; coded_targets: the real
+                                    # measurement ([V1] ring targets + [V2] stereo chain, needs the two files above)
+  coded_targets:                    # used when stage: coded_targets
+    polarity: light                 # light (retro-reflective) | dark (printed) | auto
+    bb_T_ee_frames: 20              # without a bb_T_ee file: averaged from the first frames seeing {bb} and {ee}
+    reference_window: 1             # > 1 averages the static {ee} over that many frames (beyond the paper)
+    # bb_T_ee: bb_T_ee.yaml         # from `stewart survey`
   min_targets: 4
   min_sigma_mm: 0.005               # floor of the per-coordinate σ of the pose covariance
   dots:                             # stand-in rig: two pinhole cameras 1.3 m above the platform, 16 dots on it

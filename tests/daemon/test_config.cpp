@@ -65,3 +65,24 @@ TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
   const std::string e6 = errorOf(replaced("width_px: 2048", "width_px: wide"));
   CHECK(std::regex_search(e6, std::regex(R"(^test\.yaml:\d+: input\.width_px: expected a number, got 'wide')")));
 }
+
+TEST_CASE("the coded_targets stage: its options, and the V2 files it requires", "[daemon][config]") {
+  const std::string coded = replaced("  stage: dots ", "  stage: coded_targets ");
+  const DaemonConfig c = parseDaemonConfig(coded, "test.yaml", kDir);
+  CHECK(c.measurement.stage == "coded_targets");
+  CHECK(c.measurement.coded_targets.polarity == "light");
+  CHECK(c.measurement.coded_targets.bb_T_ee_frames == 20);
+  CHECK_FALSE(c.measurement.coded_targets.bb_T_ee_path);
+  std::string t = coded;
+  t.replace(t.find("polarity: light"), 15, "polarity: bright");
+  std::string e = errorOf(t);
+  CHECK(e.find("test.yaml:") != std::string::npos);
+  CHECK(e.find("polarity") != std::string::npos);
+  t = coded;
+  t.replace(t.find("cameras/reference_stereo.yaml"), 29, "cameras/none.yaml");
+  e = errorOf(t);
+  CHECK(e.find("stereo_calibration") != std::string::npos);
+  t = coded;
+  t.replace(t.find("# bb_T_ee: bb_T_ee.yaml"), 23, "bb_T_ee: missing.yaml");
+  CHECK(errorOf(t).find("does not exist") != std::string::npos);
+}
