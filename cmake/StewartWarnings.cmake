@@ -8,7 +8,9 @@ if(STEWART_WERROR)
 endif()
 if(STEWART_SANITIZE)
   target_compile_options(stewart_build_flags INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+    # GCC 12 reports false -Wmaybe-uninitialized in libstdc++ (std::function, std::regex) under ASan.
+    -Wno-maybe-uninitialized)
   target_link_options(stewart_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
