@@ -22,6 +22,10 @@ channels:
   pose: STEWART_MEASURED_POSE       # out: stewart.measured_pose_t, one per stereo pair
   detections: STEWART_DETECTIONS    # out: stewart.target_detections_t (publish_detections: true)
   status: STEWART_DAEMON_STATUS     # out: stewart.daemon_status_t at 1 Hz
+  pose_request: STEWART_POSE_REQUEST        # out: stewart.pose_request_t, the next pose of the schedule
+  schedule_status: STEWART_SCHEDULE_STATUS  # out: stewart.schedule_status_t, on every transition and at 1 Hz
+  params: STEWART_KINEMATIC_PARAMS          # out: stewart.kinematic_params_t, latched (again on every status tick)
+  command: STEWART_COMMAND                  # in:  stewart.command_t (start, abort, reset, identify now, skip pose)
 
 input:
   mode: images_t                    # images_t | image_pair

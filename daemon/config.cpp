@@ -120,6 +120,10 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     ch.pose = stringOr(c, "pose", ch.pose);
     ch.detections = stringOr(c, "detections", ch.detections);
     ch.status = stringOr(c, "status", ch.status);
+    ch.pose_request = stringOr(c, "pose_request", ch.pose_request);
+    ch.schedule_status = stringOr(c, "schedule_status", ch.schedule_status);
+    ch.params = stringOr(c, "params", ch.params);
+    ch.command = stringOr(c, "command", ch.command);
   }
 
   if (root.has("input")) {

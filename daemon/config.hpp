@@ -25,6 +25,10 @@ struct Channels {
   std::string pose = "STEWART_MEASURED_POSE";   ///< stewart.measured_pose_t
   std::string detections = "STEWART_DETECTIONS";///< stewart.target_detections_t
   std::string status = "STEWART_DAEMON_STATUS"; ///< stewart.daemon_status_t
+  std::string pose_request = "STEWART_POSE_REQUEST";        ///< out: stewart.pose_request_t ([D2])
+  std::string schedule_status = "STEWART_SCHEDULE_STATUS";  ///< out: stewart.schedule_status_t
+  std::string params = "STEWART_KINEMATIC_PARAMS";          ///< out: stewart.kinematic_params_t (latched)
+  std::string command = "STEWART_COMMAND";                  ///< in:  stewart.command_t
 };
 
 /// A pinhole camera of the stand-in rig: intrinsics (px) and its pose in {bb}
