@@ -89,3 +89,26 @@ measurement:
       - [-27.362, 75.175, 0]
       - [-75.175, -27.362, 0]
       - [27.362, -75.175, 0]
+
+# The calibration loop ([D2], daemon/README.md "Calibration"): without `schedule` the daemon only measures.
+calibration:
+  schedule: schedules/reference.yaml  # `stewart schedule generate`: 72 calibration poses (Fig. 2) + 30 held-out validation poses
+  mode: active                      # active: the daemon requests each pose | passive: dwells of the controller are matched
+  start: false                      # true (or --start): run the schedule at once; else on a START command
+  session_root: sessions            # session directories (journal, results) go here, relative to the working directory
+  leg_tolerance_mm: 1.0             # arrived: every reading within this of the expected one
+  leg_steady_mm: 0.005              # settled: std. dev. of each leg over steady_ms at most this
+  pose_steady_mm: 0.03              # settled: std. dev. of the measured position over steady_ms
+  pose_steady_deg: 0.02             # settled: std. dev. of the measured angles over steady_ms
+  steady_ms: 500
+  capture_frames: 10                # K stereo frames averaged per pose (outliers rejected)
+  move_timeout_s: 30                # a pose not reached / settled / measured within these is skipped with the reason
+  settle_timeout_s: 10
+  capture_timeout_s: 10
+  min_poses: 7                      # identification needs at least this many calibration poses (§2: 7 is the minimum)
+  holdout_every: 0                  # without validation poses in the schedule: hold out every k-th pose (0: none)
+  max_iterations: 10                # identification (§3)
+  weight_by_covariance: true        # weight each pose by its measured covariance
+  dwell_ms: 1000                    # passive: legs steady this long make a dwell
+  match_position_mm: 5              # passive: a dwell matches the nearest schedule pose within these
+  match_orientation_deg: 0.5

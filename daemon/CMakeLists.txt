@@ -7,6 +7,8 @@ find_package(Threads REQUIRED)
 
 add_library(stewart_daemon STATIC
   synth_publisher.cpp
+  calibration_feed.cpp
+  calibration_loop.cpp
   coded_target_stage.cpp
   config.cpp
   daemon.cpp
@@ -19,11 +21,13 @@ add_library(stewart_daemon STATIC
   leg_buffer.cpp
   net_check.cpp
   reasons.cpp
+  replay.cpp
   rigid_fit.cpp
   stage_factory.cpp
 )
 target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stewart_daemon PUBLIC stewart_vision stewart_kinematics stewart_lcmtypes spdlog::spdlog Threads::Threads)
+target_link_libraries(stewart_daemon PUBLIC stewart_calibration stewart_schedule stewart_vision stewart_kinematics
+                      stewart_lcmtypes spdlog::spdlog Threads::Threads)
 stewart_target_defaults(stewart_daemon)
 add_dependencies(stewart_daemon stewart_lcmtypes_gen)  # generated headers before the first compile
 

@@ -29,6 +29,8 @@ class CodedTargetStage : public MeasurementStage {
   const char* name() const override { return "coded_targets"; }
   void measure(const StereoInput& in, Measurement& out) override;
   bool haveBbTee() const { return model_.bb_T_ee.ok; }
+  /// Each pair on its own once bb_T_ee is known (and no reference averaging).
+  bool stateful() const override { return !model_.bb_T_ee.ok || cfg_.reference_window > 1; }
 
  private:
   vision::PoseMeasurementModel model_;

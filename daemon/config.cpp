@@ -90,6 +90,61 @@ DotStageConfig parseDots(const yaml::Ctx& c) {
   return d;
 }
 
+double positiveNumber(const yaml::Ctx& c, const std::string& k, double fallback) {
+  if (!c.has(k)) return fallback;
+  const double v = c.child(k).number();
+  if (!(v > 0)) c.child(k).fail("must be positive");
+  return v;
+}
+
+bool boolOr(const yaml::Ctx& c, const std::string& k, bool fallback) {
+  if (!c.has(k)) return fallback;
+  try {
+    return c.child(k).node.as<bool>();
+  } catch (const YAML::Exception&) {
+    c.child(k).fail("must be true or false");
+  }
+  return fallback;
+}
+
+void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationConfig& k) {
+  if (c.has("schedule")) {
+    const std::string p = resolve(base, c.child("schedule").string());
+    if (!fs::exists(p))
+      c.child("schedule").fail(p + " does not exist — write one with `stewart schedule generate` or fix the path");
+    k.schedule_path = p;
+  }
+  const std::string mode = stringOr(c, "mode", "active");
+  if (mode != "active" && mode != "passive")
+    c.child("mode").fail("must be active (the daemon requests each pose) or passive (dwells are detected), got '" +
+                         mode + "'");
+  k.passive = mode == "passive";
+  k.autostart = boolOr(c, "start", k.autostart);
+  k.session_root = stringOr(c, "session_root", k.session_root);
+  ScheduleOptions& o = k.schedule;
+  o.leg_tolerance_mm = positiveNumber(c, "leg_tolerance_mm", o.leg_tolerance_mm);
+  o.leg_steady_mm = positiveNumber(c, "leg_steady_mm", o.leg_steady_mm);
+  o.pose_steady_mm = positiveNumber(c, "pose_steady_mm", o.pose_steady_mm);
+  o.pose_steady_rad = positiveNumber(c, "pose_steady_deg", o.pose_steady_rad * 180.0 / M_PI) * M_PI / 180.0;
+  o.steady_us = intOr(c, "steady_ms", o.steady_us / 1000, 1, 6e5) * 1000;
+  o.capture_frames = static_cast<int>(intOr(c, "capture_frames", o.capture_frames, 1, 10000));
+  o.move_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "move_timeout_s", o.move_timeout_us * 1e-6) * 1e6);
+  o.settle_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "settle_timeout_s", o.settle_timeout_us * 1e-6) * 1e6);
+  o.capture_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "capture_timeout_s", o.capture_timeout_us * 1e-6) * 1e6);
+  o.min_poses = static_cast<int>(intOr(c, "min_poses", o.min_poses, 7, 100000));
+  PassiveOptions& p = k.passive_options;
+  p.leg_steady_mm = o.leg_steady_mm;
+  p.capture_frames = o.capture_frames;
+  p.steady_us = intOr(c, "dwell_ms", p.steady_us / 1000, 1, 6e5) * 1000;
+  p.match_position_mm = positiveNumber(c, "match_position_mm", p.match_position_mm);
+  p.match_orientation_rad = positiveNumber(c, "match_orientation_deg", p.match_orientation_rad * 180.0 / M_PI) * M_PI / 180.0;
+  k.identification.holdout_every = static_cast<int>(intOr(c, "holdout_every", k.identification.holdout_every, 0, 1000));
+  k.identification.identification.max_iterations =
+      static_cast<int>(intOr(c, "max_iterations", k.identification.identification.max_iterations, 1, 1000));
+  k.identification.identification.weight_by_covariance =
+      boolOr(c, "weight_by_covariance", k.identification.identification.weight_by_covariance);
+}
+
 DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
   DaemonConfig cfg;
   cfg.source = root.file;
@@ -167,6 +222,8 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     cfg.receive_priority = static_cast<int>(intOr(c, "receive_priority", 0, 0, 99));
     cfg.worker_priority = static_cast<int>(intOr(c, "worker_priority", 0, 0, 99));
   }
+
+  if (root.has("calibration")) parseCalibration(root.child("calibration"), base, cfg.calibration);
 
   if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");
   const yaml::Ctx m = root.child("measurement");

@@ -2,6 +2,9 @@
 // daemon/README.md). Loading throws ConfigError("file:line: key: what — what to do").
 #pragma once
 
+#include "daemon/calibration/calibration_job.hpp"
+#include "daemon/schedule/passive_capture.hpp"
+#include "daemon/schedule/schedule_runner.hpp"
 #include "kinematics/geometry.hpp"
 
 #include <array>
@@ -71,6 +74,17 @@ struct MeasurementConfig {
   DotStageConfig dots;
 };
 
+/// The calibration loop of [D2] (`calibration:` in config/rig.yaml; daemon/README.md).
+struct CalibrationConfig {
+  std::optional<std::string> schedule_path;  ///< resolved; unset: measurement only (no schedule)
+  bool passive = false;                      ///< mode: passive (the controller moves on its own)
+  bool autostart = false;                    ///< start: true — as `--start`
+  std::string session_root = "sessions";     ///< session directories go here (relative to the working directory)
+  ScheduleOptions schedule;
+  PassiveOptions passive_options;
+  CalibrationOptions identification;
+};
+
 struct DaemonConfig {
   std::string source;                  ///< the config file (for messages)
   std::string platform_path;           ///< resolved path of the platform geometry
@@ -105,6 +119,7 @@ struct DaemonConfig {
   int receive_priority = 0, worker_priority = 0;
 
   MeasurementConfig measurement;
+  CalibrationConfig calibration;
 };
 
 /// Loads and validates a configuration. Relative paths inside it are relative

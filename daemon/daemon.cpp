@@ -3,6 +3,7 @@
 #include "daemon/net_check.hpp"
 
 #include <spdlog/spdlog.h>
+#include <stewart/command_t.hpp>
 #include <stewart/measured_pose_t.hpp>
 #include <stewart/target_detections_t.hpp>
 
@@ -73,8 +74,32 @@ void setRealtime(int priority, const char* what) {
 
 }  // namespace
 
-Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm)
-    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)) {}
+void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t utime, std::int64_t seq,
+                      stewart::measured_pose_t& pose) {
+  pose.utime = utime;
+  pose.seq = seq;
+  pose.status = static_cast<std::int8_t>(m.status);
+  pose.reason = m.reason;
+  for (int i = 0; i < 3; ++i) {
+    pose.t_mm[i] = m.pose.t(i);
+    pose.angles_rad[i] = m.pose.angles(i);
+  }
+  pose.quaternion[0] = m.quaternion.w();
+  pose.quaternion[1] = m.quaternion.x();
+  pose.quaternion[2] = m.quaternion.y();
+  pose.quaternion[3] = m.quaternion.z();
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) pose.covariance[r][c] = m.covariance(r, c);
+  pose.rms_residual_mm = m.rms_residual_mm;
+  pose.n_targets = m.n_targets;
+  pose.target_ids.assign(m.target_ids.begin(), m.target_ids.begin() + m.n_targets);
+  pose.legs_status = static_cast<std::int8_t>(legs.status);
+  for (int i = 0; i < kLegs; ++i) pose.q_mm[i] = legs.q(i);
+}
+
+Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm,
+               CalibrationLoop* calibration)
+    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)), calibration_(calibration) {}
 
 Daemon::~Daemon() { shutdown(); }
 
@@ -119,6 +144,11 @@ void Daemon::start() {
   auto* legs_sub = (legs_lcm_ ? *legs_lcm_ : lcm_).subscribe(cfg_.channels.legs, &Daemon::onLegs, this);
   if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
 
+  if (calibration_) {
+    feed_ = std::make_unique<CalibrationFeed>(1024);
+    lcm_.subscribe(cfg_.channels.command, &Daemon::onCommand, this);
+    calibration_thread_ = std::thread([this] { calibrationLoop(); });
+  }
   for (int i = 0; i < cfg_.workers; ++i) workers_.emplace_back([this, i] { workerLoop(i); });
   status_thread_ = std::thread([this] { statusLoop(); });
   if (legs_lcm_) spdlog::info("leg readings on their own LCM URL {}", cfg_.legs_lcm_url.value_or("(given)"));
@@ -167,6 +197,8 @@ void Daemon::shutdown() {
   status_cv_.notify_all();
   for (auto& t : workers_) t.join();
   if (status_thread_.joinable()) status_thread_.join();
+  if (feed_) feed_->stop();  // the calibration thread drains what is queued, then stops
+  if (calibration_thread_.joinable()) calibration_thread_.join();
   stewart::daemon_status_t st = makeStatus();
   st.state = stewart::daemon_status_t::STATE_STOPPING;
   st.message = "stopping";
@@ -180,7 +212,17 @@ void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_u
   f->queued_us = steadyMicros();
   latency_[static_cast<std::size_t>(Stage::Decode)].add(f->queued_us - received_us);
   last_image_us_.store(f->queued_us);
-  if (queue_->push(f)) count(Reason::FrameDroppedQueueFull, "stereo queue full: the vision is slower than the cameras");
+  std::int64_t dropped_seq = 0;
+  if (queue_->push(f, &dropped_seq)) {
+    count(Reason::FrameDroppedQueueFull, "stereo queue full: the vision is slower than the cameras");
+    if (feed_) {
+      FrameRecord r;
+      r.seq = dropped_seq;
+      r.utime = utime;
+      r.dropped = true;
+      feed_->pushFrame(r);
+    }
+  }
 }
 
 void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -284,6 +326,44 @@ void Daemon::onLegs(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   if (p.overwrote_oldest) counters_.reasons.add(Reason::LegOverwritten);
 }
 
+void Daemon::onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  stewart::command_t cmd;
+  if (decodeInto(cmd, rbuf, Reason::CommandInvalid, Reason::CommandInvalid) != Reason::None) {
+    count(Reason::CommandInvalid, channel + ": message of " + std::to_string(rbuf->data_size) +
+                                      " bytes is not a valid stewart.command_t");
+    return;
+  }
+  if (feed_) feed_->pushCommand(cmd.command, cmd.argument, cmd.sender);
+}
+
+// The calibration thread: records in seq order into the loop; its clock is the
+// records' utime (as in replay); without pairs for a second the wall clock
+// (minus that second) keeps the timeouts and the status ticking.
+void Daemon::calibrationLoop() {
+  FrameReorder reorder(64);
+  FeedEvent ev;
+  ev.frame.reason.reserve(256);
+  std::int64_t last_utime = -1, last_frame_wall = steadyMicros();
+  for (;;) {
+    const bool got = feed_->pop(ev, 100000);
+    if (!got) {
+      if (feed_->stopped()) break;
+      if (steadyMicros() - last_frame_wall > 1'000'000) calibration_->tick(wallMicros() - 1'000'000);
+      continue;
+    }
+    if (ev.kind == FeedEvent::Kind::Command) {
+      calibration_->onCommand(ev.command, ev.argument, ev.sender, last_utime >= 0 ? last_utime : wallMicros());
+      continue;
+    }
+    reorder.put(ev.frame, [&](const FrameRecord& r) {
+      calibration_->onFrame(r);
+      last_utime = std::max(last_utime, r.utime);
+    });
+    last_frame_wall = steadyMicros();
+  }
+  calibration_->finishIdentification();
+}
+
 void Daemon::workerLoop(int index) {
   setRealtime(cfg_.worker_priority, "vision worker");
   std::unique_ptr<MeasurementStage> stage = factory_();
@@ -302,6 +382,8 @@ void Daemon::workerLoop(int index) {
     d.quality.reserve(kMaxTargets);
   }
   std::vector<std::uint8_t> buf(16384);
+  FrameRecord record;
+  record.reason.reserve(256);
   spdlog::debug("worker {} running stage '{}'", index, stage->name());
 
   while (StereoFrame* f = queue_->pop()) {
@@ -314,25 +396,7 @@ void Daemon::workerLoop(int index) {
     const std::int64_t utime = f->utime, seq = f->seq, received = f->received_us;
     queue_->release(f);  // the images are no longer needed
 
-    pose.utime = utime;
-    pose.seq = seq;
-    pose.status = static_cast<std::int8_t>(m.status);
-    pose.reason = m.reason;
-    for (int i = 0; i < 3; ++i) {
-      pose.t_mm[i] = m.pose.t(i);
-      pose.angles_rad[i] = m.pose.angles(i);
-    }
-    pose.quaternion[0] = m.quaternion.w();
-    pose.quaternion[1] = m.quaternion.x();
-    pose.quaternion[2] = m.quaternion.y();
-    pose.quaternion[3] = m.quaternion.z();
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) pose.covariance[r][c] = m.covariance(r, c);
-    pose.rms_residual_mm = m.rms_residual_mm;
-    pose.n_targets = m.n_targets;
-    pose.target_ids.assign(m.target_ids.begin(), m.target_ids.begin() + m.n_targets);
-    pose.legs_status = static_cast<std::int8_t>(legs.status);
-    for (int i = 0; i < kLegs; ++i) pose.q_mm[i] = legs.q(i);
+    fillMeasuredPose(m, legs, utime, seq, pose);
     if (m.status == MeasureStatus::Ok) {
       counters_.frames_measured.fetch_add(1);
     } else {
@@ -343,6 +407,18 @@ void Daemon::workerLoop(int index) {
             "pair " + std::to_string(seq) + ": " + m.reason);
     }
     if (legs.status == LegLookupStatus::Unavailable) counters_.reasons.add(Reason::PoseLegsUnavailable);
+    if (feed_) {
+      record.utime = utime;
+      record.seq = seq;
+      record.dropped = false;
+      record.valid = m.status == MeasureStatus::Ok;
+      record.pose = m.pose;
+      record.covariance = m.covariance;
+      record.legs_status = legs.status;
+      record.q = legs.q;
+      record.reason.assign(m.reason);
+      feed_->pushFrame(record);
+    }
 
     if (cfg_.publish_detections) {
       for (int c = 0; c < 2; ++c) {

@@ -11,6 +11,8 @@
 // is allocated in start().
 #pragma once
 
+#include "daemon/calibration_feed.hpp"
+#include "daemon/calibration_loop.hpp"
 #include "daemon/config.hpp"
 #include "daemon/frame_queue.hpp"
 #include "daemon/image_decode.hpp"
@@ -24,6 +26,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <stewart/daemon_status_t.hpp>
 #include <stewart/leg_readings_t.hpp>
+#include <stewart/measured_pose_t.hpp>
 
 #include <atomic>
 #include <condition_variable>
@@ -51,11 +54,18 @@ std::int64_t steadyMicros();
 /// Wall-clock microseconds since the epoch (message utimes).
 std::int64_t wallMicros();
 
+/// The measured_pose_t of one pair (all fields but stage, latency_us).
+void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t utime, std::int64_t seq,
+                      stewart::measured_pose_t& pose);
+
 class Daemon {
  public:
   /// `legs_lcm`: the LCM of the leg readings when they come on their own URL
   /// (DaemonConfig::legs_lcm_url); null: on `lcm` with everything else.
-  Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm = nullptr);
+  /// `calibration`: the [D2] calibration loop (schedule, identification), fed
+  /// on its own thread; null: measurement only.
+  Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm = nullptr,
+         CalibrationLoop* calibration = nullptr);
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -81,6 +91,8 @@ class Daemon {
   void onRight(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onHalf(int camera, const lcm::ReceiveBuffer* rbuf);
   void onLegs(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void calibrationLoop();
   void enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us);
   void count(Reason r, const std::string& detail);
   void workerLoop(int index);
@@ -110,6 +122,9 @@ class Daemon {
   std::int64_t started_us_ = 0;
   std::vector<std::thread> workers_;
   std::thread status_thread_;
+  CalibrationLoop* calibration_ = nullptr;
+  std::unique_ptr<CalibrationFeed> feed_;
+  std::thread calibration_thread_;
   std::mutex status_mutex_;
   std::condition_variable status_cv_;
   bool stopping_ = false;

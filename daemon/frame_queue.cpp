@@ -34,11 +34,12 @@ void FrameQueue::release(StereoFrame* f) {
   free_.push_back(f);
 }
 
-bool FrameQueue::push(StereoFrame* f) {
+bool FrameQueue::push(StereoFrame* f, std::int64_t* dropped_seq) {
   bool dropped = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (size_ == capacity_) {
+      if (dropped_seq) *dropped_seq = ring_[static_cast<std::size_t>(head_)]->seq;
       free_.push_back(ring_[static_cast<std::size_t>(head_)]);
       head_ = (head_ + 1) % capacity_;
       --size_;

@@ -29,8 +29,9 @@ class FrameQueue {
   StereoFrame* acquire();
   /// Returns a slot that was not pushed (refused input) or was processed.
   void release(StereoFrame* f);
-  /// Queues a filled slot; drops (and returns true) the oldest one when full.
-  bool push(StereoFrame* f);
+  /// Queues a filled slot; drops (and returns true) the oldest one when full,
+  /// telling its seq in `dropped_seq`.
+  bool push(StereoFrame* f, std::int64_t* dropped_seq = nullptr);
   /// Next frame for a consumer; null when stop() was called and nothing is queued.
   StereoFrame* pop();
   void stop();

@@ -58,6 +58,9 @@ class MeasurementStage {
   virtual const char* name() const = 0;
   /// Measures one pair; never throws for bad images (status + reason instead).
   virtual void measure(const StereoInput& in, Measurement& out) = 0;
+  /// True while a pair's result depends on the pairs before it (tracking,
+  /// warm-up): replay then measures every pair, else only the ones it needs.
+  virtual bool stateful() const { return true; }
 };
 
 /// Makes one stage per worker.

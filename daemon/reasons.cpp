@@ -24,6 +24,7 @@ const char* reasonName(Reason r) {
     case Reason::PoseTriangulation: return "pose.triangulation";
     case Reason::PoseFailed: return "pose.failed";
     case Reason::PoseLegsUnavailable: return "pose.legs_unavailable";
+    case Reason::CommandInvalid: return "command.invalid";
     case Reason::kCount: break;
   }
   return "unknown";

@@ -34,6 +34,8 @@ enum class Reason : std::uint8_t {
   PoseTriangulation,
   PoseFailed,
   PoseLegsUnavailable,     ///< no leg readings at the pair's utime (pose still published)
+  // Calibration loop
+  CommandInvalid,          ///< a command message that does not decode as stewart.command_t
   kCount
 };
 

@@ -89,7 +89,7 @@ CalibrationResult runCalibration(const Geometry& nominal, const std::vector<Capt
   return r;
 }
 
-std::string CalibrationResult::reportJson(const std::string& calibration_id) const {
+std::string CalibrationResult::reportJson(const std::string& calibration_id, const std::string& extra_json) const {
   const AccuracyTable& v = validation;
   nlohmann::json j{{"calibration_id", calibration_id},
                    {"accepted", accepted},
@@ -126,6 +126,9 @@ std::string CalibrationResult::reportJson(const std::string& calibration_id) con
     hist.push_back({{"iteration", h.iteration}, {"residual_norm", h.residual_norm},
                     {"mean_position_mm", h.mean_position_mm}, {"mean_orientation_deg", h.mean_orientation_deg}});
   j["residual_history"] = hist;
+  const auto extra = nlohmann::json::parse(extra_json, nullptr, false);
+  if (extra.is_object())
+    for (const auto& [k, v] : extra.items()) j[k] = v;
   return j.dump(2) + "\n";
 }
 

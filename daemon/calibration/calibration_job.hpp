@@ -33,7 +33,8 @@ struct CalibrationResult {
 
   /// report.json as the issue specifies (before/after mean/max in mm and deg,
   /// improvement %, identified_params, iterations, condition_number, n_poses, …).
-  std::string reportJson(const std::string& calibration_id) const;
+  /// `extra_json`: an object whose keys are added (timings, frames dropped, …).
+  std::string reportJson(const std::string& calibration_id, const std::string& extra_json = "{}") const;
 };
 
 CalibrationResult runCalibration(const Geometry& nominal, const std::vector<CapturedSample>& samples,

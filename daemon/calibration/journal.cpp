@@ -36,6 +36,20 @@ std::string writeAll(int fd, const std::string& text) {
   return {};
 }
 
+/// A skip line, or false (then it may be a sample line).
+bool skipFromJsonLine(const std::string& line, SkipRecord& k) {
+  try {
+    const auto j = nlohmann::json::parse(line);
+    if (!j.is_object() || !j.value("skipped", false)) return false;
+    k.index = j.at("index").get<int>();
+    k.utime = j.at("utime").get<std::int64_t>();
+    k.reason = j.value("reason", "");
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 }  // namespace
 
 std::string sampleToJsonLine(const CapturedSample& s) {
@@ -85,10 +99,11 @@ bool sampleFromJsonLine(const std::string& line, CapturedSample& s, std::string&
 }
 
 std::string Journal::open(const std::string& path, const JournalHeader& header, std::vector<CapturedSample>& loaded,
-                          std::vector<std::string>& warnings) {
+                          std::vector<std::string>& warnings, std::vector<SkipRecord>* skipped) {
   close();
   path_ = path;
   loaded.clear();
+  if (skipped) skipped->clear();
   std::string text;
   bool exists = false;
   {
@@ -123,8 +138,11 @@ std::string Journal::open(const std::string& path, const JournalHeader& header, 
                  "' / '" + h.value("platform", "") + "'); use another session directory or move the journal away";
       } else if (!line.empty()) {
         CapturedSample s;
+        SkipRecord k;
         std::string why;
-        if (complete && sampleFromJsonLine(line, s, why)) {
+        if (complete && skipFromJsonLine(line, k)) {
+          if (skipped) skipped->push_back(k);
+        } else if (complete && sampleFromJsonLine(line, s, why)) {
           loaded.push_back(s);
         } else if (next == text.size()) {
           warnings.push_back(path + ":" + std::to_string(lineno) + ": torn last line dropped" +
@@ -154,6 +172,13 @@ std::string Journal::open(const std::string& path, const JournalHeader& header, 
 std::string Journal::append(const CapturedSample& s) {
   if (fd_ < 0) return "journal is not open";
   const std::string err = writeAll(fd_, sampleToJsonLine(s));
+  return err.empty() ? std::string() : "cannot append to journal " + path_ + ": " + err;
+}
+
+std::string Journal::appendSkip(const SkipRecord& k) {
+  if (fd_ < 0) return "journal is not open";
+  const nlohmann::json j{{"skipped", true}, {"index", k.index}, {"utime", k.utime}, {"reason", k.reason}};
+  const std::string err = writeAll(fd_, j.dump() + "\n");
   return err.empty() ? std::string() : "cannot append to journal " + path_ + ": " + err;
 }
 

@@ -8,6 +8,7 @@
 //   {"index": 0, "validation": false, "utime": ..., "q_mm": [...], "t_mm": [...], "angles_rad": [...],
 //    "covariance": [36 values], "used": 10, "rejected": 0}
 //
+//   {"skipped": true, "index": 3, "utime": ..., "reason": "not reached within 30 s ..."}
 // A torn last line (power cut mid-write) is ignored with a warning.
 #pragma once
 
@@ -17,6 +18,13 @@
 #include <vector>
 
 namespace stewart::daemon {
+
+/// A pose the schedule skipped: {"skipped": true, "index": i, "utime": u, "reason": "..."}.
+struct SkipRecord {
+  int index = 0;
+  std::int64_t utime = 0;
+  std::string reason;
+};
 
 struct JournalHeader {
   std::string session;   ///< e.g. the schedule file's content hash
@@ -31,10 +39,12 @@ class Journal {
   /// Returns an empty string, or what went wrong (another session's journal,
   /// unreadable file) — the caller refuses to start then.
   std::string open(const std::string& path, const JournalHeader& header, std::vector<CapturedSample>& loaded,
-                   std::vector<std::string>& warnings);
+                   std::vector<std::string>& warnings, std::vector<SkipRecord>* skipped = nullptr);
   /// Appends one sample and fsyncs; "" or the error (the sample is then kept
   /// in memory by the caller and the error reported).
   std::string append(const CapturedSample& s);
+  /// Appends a skipped pose (so that a resumed run does not try it again) and fsyncs.
+  std::string appendSkip(const SkipRecord& s);
   void close();
   ~Journal() { close(); }
 

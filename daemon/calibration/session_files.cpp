@@ -26,7 +26,7 @@ std::string makeDirectories(const std::string& dir) {
 
 std::string writeSessionFiles(const std::string& dir, const std::string& id, const Geometry& nominal,
                               const CalibrationResult& r, const std::vector<CapturedSample>& samples,
-                              SessionFiles* written) {
+                              SessionFiles* written, const std::string& extra_json) {
   SessionFiles w;
   std::string err = makeDirectories(dir);
   if (!err.empty()) return err;
@@ -37,7 +37,7 @@ std::string writeSessionFiles(const std::string& dir, const std::string& id, con
     if (err.empty()) out = path;
   };
   put("samples.csv", samplesCsv(samples), w.samples_csv);
-  put("report.json", r.reportJson(id), w.report_json);
+  put("report.json", r.reportJson(id, extra_json), w.report_json);
   put("report.txt",
       r.summary.FullReport() + "\n" + formatTable3(r.summary) + "\n" + formatTable4(r.validation) + "\n" +
           (r.accepted ? "ACCEPTED: " : "NOT ACCEPTED: ") + r.reason + "\n",

@@ -22,7 +22,7 @@ struct SessionFiles {
 /// first error; files written before the error stay (each one is whole).
 std::string writeSessionFiles(const std::string& dir, const std::string& calibration_id, const Geometry& nominal,
                               const CalibrationResult& result, const std::vector<CapturedSample>& samples,
-                              SessionFiles* written = nullptr);
+                              SessionFiles* written = nullptr, const std::string& extra_json = "{}");
 
 /// mkdir -p; "" or the error.
 std::string makeDirectories(const std::string& dir);

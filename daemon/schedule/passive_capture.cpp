@@ -57,6 +57,14 @@ void PassiveCapture::onLegs(std::int64_t t, const LegVector& q) {
   }
 }
 
+void PassiveCapture::preload(const std::vector<CapturedSample>& samples) {
+  for (const CapturedSample& s : samples) {
+    if (s.index < 0 || s.index >= static_cast<int>(targets_.size()) || have_[static_cast<std::size_t>(s.index)]) continue;
+    have_[static_cast<std::size_t>(s.index)] = 1;
+    samples_.push_back(s);
+  }
+}
+
 void PassiveCapture::onPose(std::int64_t t, const Pose& pose, const Mat6& cov, bool valid) {
   if (phase_ != Phase::Capturing || !valid || !pose.allFinite()) return;
   poses_.push_back(pose);

@@ -31,6 +31,10 @@ class PassiveCapture {
   int unmatchedDwells() const { return unmatched_; }
   int duplicateDwells() const { return duplicates_; }
   bool complete() const;
+  /// Whether measured poses matter now (a dwell is being captured).
+  bool wantsPoses() const { return phase_ == Phase::Capturing; }
+  /// Samples taken before a restart (their schedule poses count as done).
+  void preload(const std::vector<CapturedSample>& samples);
 
  private:
   enum class Phase { Watching, Capturing, Waiting };

@@ -83,6 +83,29 @@ void ScheduleRunner::start(std::int64_t now) {
   requestCurrent(now);
 }
 
+void ScheduleRunner::resume(std::int64_t now, const std::vector<CapturedSample>& samples,
+                            const std::vector<std::pair<int, std::string>>& skipped) {
+  if (state_ != ScheduleState::Idle) return;
+  if (samples.empty() && skipped.empty()) {
+    start(now);
+    return;
+  }
+  if (targets_.empty()) {
+    enter(ScheduleState::Fault, now, "the schedule has no poses");
+    return;
+  }
+  samples_ = samples;
+  skipped_.clear();
+  int last = -1;
+  for (const auto& s : samples) last = std::max(last, s.index);
+  for (const auto& [i, why] : skipped) {
+    last = std::max(last, i);
+    skipped_.push_back("pose " + std::to_string(i + 1) + ": " + why);
+  }
+  index_ = std::min(last, total() - 1);
+  next(now);
+}
+
 void ScheduleRunner::abort(std::int64_t now, const std::string& why) {
   if (state_ == ScheduleState::Idle || state_ == ScheduleState::Done || state_ == ScheduleState::Aborted) return;
   enter(ScheduleState::Aborted, now, why);

@@ -84,6 +84,12 @@ class ScheduleRunner {
   void skip(std::int64_t now);
   void identifyNow(std::int64_t now);
   void identificationFinished(std::int64_t now, bool ok, const std::string& message);
+  /// Continues a schedule after a restart (`stewart-calibd --resume`): the
+  /// journaled samples and skipped poses are taken as they were, and the run
+  /// goes on exactly as it did after the last of them (at `now`, that entry's
+  /// utime): with the next pose, or identification when none is left.
+  void resume(std::int64_t now, const std::vector<CapturedSample>& samples,
+              const std::vector<std::pair<int, std::string>>& skipped);
 
   // Data.
   void onLegs(std::int64_t utime, const LegVector& q);
@@ -92,6 +98,10 @@ class ScheduleRunner {
   void tick(std::int64_t now);
 
   ScheduleState state() const { return state_; }
+  /// Whether measured poses matter now (SETTLING, CAPTURING). Poses given in any
+  /// other state change nothing, so replay measures only these frames.
+  bool wantsPoses() const { return state_ == ScheduleState::Settling || state_ == ScheduleState::Capturing; }
+  const std::vector<PoseTarget>& targets() const { return targets_; }
   int index() const { return index_; }
   int total() const { return static_cast<int>(targets_.size()); }
   const std::vector<CapturedSample>& samples() const { return samples_; }

@@ -16,3 +16,7 @@ stewart_add_test(test_daemon_coded_targets LABELS integration
           ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
   LIBS stewart_daemon)
 target_include_directories(test_daemon_coded_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
+# [D2] calibration loop in simulated time (sim/ controller), no LCM transport.
+stewart_add_test(test_daemon_calibration_loop LABELS unit
+  SOURCES test_calibration_loop.cpp
+  LIBS stewart_daemon stewart_sim)

@@ -1,0 +1,177 @@
+// The calibration loop of stewart-calibd ([D2]): the schedule state machine
+// (daemon/schedule/) fed with one record per stereo pair, the sample journal
+// and session files (daemon/calibration/), identification on a background
+// thread, and the messages of the loop: pose requests, schedule status,
+// kinematic parameters (latched: again on every status tick).
+//
+// One thread drives it (the daemon's calibration thread live, the reading
+// thread in replay); its clock is the records' utime, so a replay of a log
+// goes through exactly the same transitions as the live run that made it.
+// Messages leave through a MessageOut (LCM live, an LCM log or nothing in
+// replay): LCM appears at this edge only.
+#pragma once
+
+#include "daemon/calibration/calibration_job.hpp"
+#include "daemon/calibration/journal.hpp"
+#include "daemon/config.hpp"
+#include "daemon/leg_buffer.hpp"
+#include "daemon/schedule/passive_capture.hpp"
+#include "daemon/schedule/schedule_runner.hpp"
+
+#include <stewart/kinematic_params_t.hpp>
+#include <stewart/schedule_status_t.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace stewart::daemon {
+
+/// What the vision made of one stereo pair, with the leg readings at its utime.
+struct FrameRecord {
+  std::int64_t utime = 0;
+  std::int64_t seq = 0;
+  bool dropped = false;      ///< never measured (the stereo queue was full)
+  bool valid = false;        ///< a pose was measured
+  Pose pose;                 ///< B_T_A (Eq. 16–19)
+  Mat6 covariance = Mat6::Zero();
+  LegLookupStatus legs_status = LegLookupStatus::Unavailable;
+  LegVector q = LegVector::Zero();
+  std::string reason;        ///< why not valid
+};
+
+/// Where the loop's messages go: encoded LCM bytes on a channel at a utime.
+class MessageOut {
+ public:
+  virtual ~MessageOut() = default;
+  virtual void publish(const std::string& channel, const std::vector<std::uint8_t>& bytes, std::int64_t utime) = 0;
+
+  template <class Msg>
+  void send(const std::string& channel, const Msg& m, std::int64_t utime) {
+    std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
+    m.encode(b.data(), 0, static_cast<int>(b.size()));
+    publish(channel, b, utime);
+  }
+};
+
+struct CalibrationSetup {
+  Channels channels;
+  Geometry nominal;            ///< the platform of the configuration (δζ of the messages is relative to it)
+  Geometry current;            ///< parameters the pose requests are computed with (nominal or --params);
+                               ///< identification starts from them
+  std::string params_source;   ///< where `current` came from (for messages)
+  bool params_identified = false;  ///< `current` is an identified geometry (--params)
+  Schedule schedule;
+  std::string schedule_path;
+  CalibrationConfig config;
+  std::string session_dir;     ///< journal and results; its last component is the calibration id
+  bool resume = false;         ///< continue the journal in session_dir
+  std::int64_t status_period_us = 1'000'000;
+  /// Block until identification finished before returning from tick()
+  /// (replay: makes the DONE transition's time deterministic too).
+  bool synchronous_identification = false;
+};
+
+/// Counters of the loop (status, report).
+struct LoopCounters {
+  std::int64_t frames = 0, frames_dropped = 0, frames_without_legs = 0, frames_invalid = 0, commands = 0;
+};
+
+class CalibrationLoop : public ScheduleSink {
+ public:
+  CalibrationLoop(CalibrationSetup setup, MessageOut& out);
+  ~CalibrationLoop() override;
+  CalibrationLoop(const CalibrationLoop&) = delete;
+  CalibrationLoop& operator=(const CalibrationLoop&) = delete;
+
+  /// Opens the session directory and the journal (loading it when resuming).
+  /// Returns "" or what went wrong (the daemon refuses to start then).
+  std::string open();
+  /// The `--start` flag / `start: true`: starts (or resumes) at the first record.
+  void requestStart() { start_pending_ = true; }
+
+  /// One stereo pair, in seq order (FrameRecord::dropped for a pair the queue
+  /// dropped). Feeds legs, then — when the schedule wants it — the pose.
+  void onFrame(const FrameRecord& r);
+  /// Split form of onFrame for replay, which measures only the pairs whose pose
+  /// matters: onFrameLegs returns whether the pose is wanted; then onFramePose.
+  bool onFrameLegs(const FrameRecord& r);
+  void onFramePose(const FrameRecord& r);
+
+  void onCommand(std::int8_t command, const std::string& argument, const std::string& sender, std::int64_t now);
+  /// Timeouts, the result of a finished identification, and the 1 Hz status +
+  /// latched parameters. `now` never goes back (older values are ignored).
+  void tick(std::int64_t now);
+
+  ScheduleState state() const;
+  bool finished() const;  ///< DONE, FAULT or ABORTED and no identification running
+  /// Waits for a running identification and applies its result (replay, shutdown).
+  void finishIdentification();
+  const std::optional<CalibrationResult>& result() const { return result_; }
+  const std::string& calibrationId() const { return calibration_id_; }
+  const std::string& sessionDir() const { return setup_.session_dir; }
+  const LoopCounters& counters() const { return counters_; }
+  const std::vector<CapturedSample>& samples() const;
+  /// The parameters currently held (nominal/--params, or the accepted identified ones).
+  const stewart::kinematic_params_t& params() const { return params_; }
+  std::string lastMessage() const { return last_message_; }
+
+ private:
+  // ScheduleSink
+  void requestPose(const PoseTarget& target) override;
+  void stateChanged(ScheduleState state, const PoseTarget* current, const std::string& message) override;
+  void sampleCaptured(const CapturedSample& sample) override;
+  void poseSkipped(const PoseTarget& target, const std::string& reason) override;
+  void startIdentification(const std::vector<CapturedSample>& samples) override;
+
+  void advanceClock(std::int64_t t);
+  void maybeStart();
+  void collectIdentification(bool wait);
+  void publishStatus(const std::string& message);
+  void publishParams();
+  void setParams(const Geometry& g, bool identified, const CalibrationResult* r);
+  std::string reportExtra() const;
+
+  CalibrationSetup setup_;
+  MessageOut& out_;
+  std::unique_ptr<ScheduleRunner> runner_;
+  std::unique_ptr<PassiveCapture> passive_;
+  Journal journal_;
+  std::vector<CapturedSample> loaded_;
+  std::vector<SkipRecord> loaded_skips_;
+  std::int64_t resume_after_ = -1;  ///< utime of the journal's last entry (resume)
+  std::string calibration_id_;
+  std::int64_t now_ = 0;
+  bool have_clock_ = false;
+  bool start_pending_ = false;
+  std::int64_t next_status_ = 0;
+  ScheduleState passive_state_ = ScheduleState::Idle;
+  int current_index_ = -1;
+  int skipped_ = 0;
+  std::string last_message_;
+  LoopCounters counters_;
+  stewart::kinematic_params_t params_;
+  std::optional<CalibrationResult> result_;
+
+  // Phase timing (utime of the records): schedule start → identification start → result.
+  std::int64_t schedule_start_ = -1, identification_start_ = -1, identification_end_ = -1;
+  double identification_wall_s_ = 0;
+
+  // Background identification: one at a time; the result is picked up by tick().
+  std::thread worker_;
+  std::mutex result_mutex_;
+  std::optional<CalibrationResult> pending_result_;
+  double pending_wall_s_ = 0;
+  std::atomic<bool> identifying_{false};
+  std::vector<CapturedSample> identification_samples_;
+};
+
+/// "cal-YYYYMMDDTHHMMSSZ" of a utime (µs since the epoch).
+std::string calibrationIdFor(std::int64_t utime);
+
+}  // namespace stewart::daemon

@@ -1,0 +1,296 @@
+#include "daemon/replay.hpp"
+
+#include "daemon/daemon.hpp"
+#include "daemon/image_decode.hpp"
+#include "daemon/image_view.hpp"
+#include "daemon/leg_buffer.hpp"
+#include "daemon/message_out.hpp"
+
+#include <bot_core/images_t.hpp>
+#include <lcm/lcm-cpp.hpp>
+#include <spdlog/spdlog.h>
+#include <stewart/command_t.hpp>
+#include <stewart/leg_readings_t.hpp>
+#include <stewart/measured_pose_t.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace stewart::daemon {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double wallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string stem(const std::string& path) {
+  std::string s = fs::path(path).filename().string();
+  for (const char* ext : {".lcm", ".log"})
+    if (s.size() > std::strlen(ext) && s.compare(s.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
+      s.resize(s.size() - std::strlen(ext));
+  return s;
+}
+
+struct PendingPair {
+  std::int64_t utime = 0, seq = 0;
+  cv::Mat left, right;
+};
+
+/// One log through the pipeline.
+class LogReplay {
+ public:
+  LogReplay(const DaemonConfig& cfg, const CalibrationSetup& setup, const StageFactory& factory,
+            const ReplayOptions& opt, const std::string& log, const std::string& session_dir,
+            const std::optional<std::string>& out_log)
+      : cfg_(cfg), opt_(opt), log_path_(log), legs_(cfg.leg_buffer_capacity), stage_(factory()) {
+    res_.log = log;
+    res_.session_dir = session_dir;
+    if (out_log) {
+      out_file_ = std::make_unique<lcm::LogFile>(*out_log, "w");
+      if (!out_file_->good()) {
+        res_.message = "cannot write the output log " + *out_log;
+        out_file_.reset();
+        open_error_ = true;
+      }
+    }
+    log_out_ = std::make_unique<LogOut>(out_file_.get());
+    CalibrationSetup s = setup;
+    s.session_dir = session_dir;
+    s.resume = opt.resume;
+    s.synchronous_identification = true;
+    loop_ = std::make_unique<CalibrationLoop>(s, out_file_ ? static_cast<MessageOut&>(*log_out_) : null_out_);
+    for (int i = 0; i < 4; ++i) {
+      PendingPair p;
+      p.left.create(cfg.height, cfg.width, CV_8UC1);
+      p.right.create(cfg.height, cfg.width, CV_8UC1);
+      free_.push_back(std::move(p));
+    }
+    scratch_.decoded.create(cfg.height, cfg.width, CV_8UC1);
+    m_.reason.reserve(256);
+    rec_.reason.reserve(256);
+  }
+
+  ReplayLogResult run() {
+    if (open_error_) return res_;
+    const std::string err = loop_->open();
+    if (!err.empty()) {
+      res_.message = err;
+      return res_;
+    }
+    lcm::LogFile in(log_path_, "r");
+    if (!in.good()) {
+      res_.message = "cannot open " + log_path_ + " as an LCM log (missing or unreadable)";
+      return res_;
+    }
+    struct stat st {};
+    const double size = ::stat(log_path_.c_str(), &st) == 0 ? static_cast<double>(st.st_size) : 0.0;
+    const bool tty = opt_.progress && ::isatty(STDERR_FILENO);
+    const double t0 = wallSeconds();
+    double next_progress = t0 + 0.5;
+    int next_decile = 1;
+    std::int64_t first_utime = -1, last_utime = -1;
+    while (const lcm::LogEvent* ev = in.readNextEvent()) {
+      ++res_.events;
+      if (first_utime < 0) first_utime = ev->timestamp;
+      last_utime = std::max(last_utime, ev->timestamp);
+      handle(*ev);
+      if (opt_.progress) {
+        const double done = size > 0 ? static_cast<double>(std::ftell(in.getFilePtr())) / size : 0.0;
+        const double now = wallSeconds();
+        if (tty && now >= next_progress) {
+          next_progress = now + 0.5;
+          const double rate = static_cast<double>(res_.events) / std::max(now - t0, 1e-6);
+          const double eta = done > 0 ? (now - t0) * (1 - done) / done : 0.0;
+          std::fprintf(stderr, "\r%s: %5.1f%%  %8.0f events/s  ETA %5.0f s  %-12s", log_path_.c_str(), 100 * done, rate,
+                       eta, toString(loop_->state()));
+        } else if (!tty && done * 10 >= next_decile) {
+          std::fprintf(stderr, "%s: %d%% (%s)\n", log_path_.c_str(), next_decile * 10, toString(loop_->state()));
+          ++next_decile;
+        }
+      }
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    const long pos = std::ftell(in.getFilePtr());
+    if (size > 0 && pos >= 0 && static_cast<double>(pos) < size) {
+      res_.damaged = true;
+      res_.message = "damaged or truncated at byte " + std::to_string(pos) + " of " +
+                     std::to_string(static_cast<long long>(size)) + "; processed up to there";
+    }
+    while (!pending_.empty()) emitOldest();
+    loop_->finishIdentification();
+    if (last_utime >= 0) loop_->tick(last_utime);
+    res_.wall_s = wallSeconds() - t0;
+    res_.log_s = first_utime >= 0 ? (last_utime - first_utime) * 1e-6 : 0.0;
+    res_.result = loop_->result();
+    res_.final_state = toString(loop_->state());
+    const bool done = loop_->state() == ScheduleState::Done;
+    res_.ok = done && !res_.damaged;
+    if (res_.message.empty())
+      res_.message = done ? loop_->lastMessage() : "schedule ended in " + res_.final_state + ": " + loop_->lastMessage();
+    if (out_file_) out_file_.reset();  // flush and close
+    return res_;
+  }
+
+ private:
+  void handle(const lcm::LogEvent& ev) {
+    const Channels& ch = cfg_.channels;
+    if (ev.channel == ch.legs) {
+      if (legs_msg_.decode(ev.data, 0, ev.datalen) < 0) {
+        ++res_.bad_messages;
+        return;
+      }
+      ++res_.legs;
+      LegSample s;
+      s.utime = legs_msg_.utime;
+      s.seq = legs_msg_.seq;
+      for (int i = 0; i < kLegs; ++i) s.q(i) = legs_msg_.q_mm[i];
+      legs_.push(s);
+      // Pairs whose utime this reading passed now interpolate as they did live.
+      while (!pending_.empty() && pending_.front().utime < s.utime) emitOldest();
+      // No pair for a second: the timeouts still run (as the live calibration thread does).
+      if (last_pair_utime_ >= 0 && s.utime - last_pair_utime_ > 1'000'000) loop_->tick(s.utime - 1'000'000);
+    } else if (ev.channel == ch.stereo && cfg_.input_mode == InputMode::ImagesT) {
+      onImages(ev);
+    } else if (ev.channel == ch.command) {
+      stewart::command_t c;
+      if (c.decode(ev.data, 0, ev.datalen) < 0) {
+        ++res_.bad_messages;
+        return;
+      }
+      loop_->onCommand(c.command, c.argument, c.sender, last_pair_utime_ >= 0 ? last_pair_utime_ : ev.timestamp);
+    }
+  }
+
+  void onImages(const lcm::LogEvent& ev) {
+    if (parseImagesMessage(ev.data, static_cast<std::size_t>(ev.datalen), view_) != Reason::None) {
+      ++res_.bad_messages;
+      return;
+    }
+    int li = -1, ri = -1;
+    for (int i = 0; i < view_.n_images; ++i) {
+      if (view_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) li = i;
+      if (view_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) ri = i;
+    }
+    if (li < 0 || ri < 0) {
+      ++res_.bad_messages;
+      return;
+    }
+    if (free_.empty()) emitOldest();  // legs stopped: give the oldest pair what there is
+    PendingPair p = std::move(free_.back());
+    free_.pop_back();
+    ImageDecodeResult d = decodeToGrey(view_.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, p.left, scratch_);
+    if (d.ok()) d = decodeToGrey(view_.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, p.right, scratch_);
+    if (!d.ok()) {
+      ++res_.bad_messages;
+      free_.push_back(std::move(p));
+      return;
+    }
+    ++res_.pairs;
+    p.utime = view_.utime;
+    p.seq = res_.pairs;
+    pending_.push_back(std::move(p));
+  }
+
+  /// The oldest pending pair through legs → (measurement) → calibration loop.
+  void emitOldest() {
+    PendingPair p = std::move(pending_.front());
+    pending_.pop_front();
+    const LegLookup legs = legs_.at(p.utime, cfg_.leg_hold_us);
+    rec_.utime = p.utime;
+    rec_.seq = p.seq;
+    rec_.dropped = false;
+    rec_.legs_status = legs.status;
+    rec_.q = legs.q;
+    rec_.valid = false;
+    rec_.reason.clear();
+    const bool stateful = stage_->stateful();
+    const bool wanted = loop_->onFrameLegs(rec_);
+    if (wanted || stateful || out_file_ || opt_.measure_all) {
+      stage_->measure(StereoInput{&p.left, &p.right, p.utime}, m_);
+      ++res_.measured;
+      rec_.valid = m_.status == MeasureStatus::Ok;
+      rec_.pose = m_.pose;
+      rec_.covariance = m_.covariance;
+      rec_.reason.assign(m_.reason);
+      if (out_file_) {
+        fillMeasuredPose(m_, legs, p.utime, p.seq, pose_msg_);
+        pose_msg_.stage = stage_->name();
+        log_out_->send(cfg_.channels.pose, pose_msg_, p.utime);
+      }
+    }
+    if (wanted) loop_->onFramePose(rec_);
+    loop_->tick(p.utime);
+    last_pair_utime_ = p.utime;
+    free_.push_back(std::move(p));
+  }
+
+  const DaemonConfig& cfg_;
+  const ReplayOptions& opt_;
+  std::string log_path_;
+  ReplayLogResult res_;
+  bool open_error_ = false;
+  LegBuffer legs_;
+  std::unique_ptr<MeasurementStage> stage_;
+  std::unique_ptr<lcm::LogFile> out_file_;
+  std::unique_ptr<LogOut> log_out_;
+  NullOut null_out_;
+  std::unique_ptr<CalibrationLoop> loop_;
+  std::deque<PendingPair> pending_;
+  std::vector<PendingPair> free_;
+  ImagesView view_;
+  ImageDecodeScratch scratch_;
+  stewart::leg_readings_t legs_msg_;
+  stewart::measured_pose_t pose_msg_;
+  Measurement m_;
+  FrameRecord rec_;
+  std::int64_t last_pair_utime_ = -1;
+};
+
+}  // namespace
+
+std::vector<ReplayLogResult> runReplay(const DaemonConfig& cfg, const CalibrationSetup& setup,
+                                       const StageFactory& factory, const ReplayOptions& opt) {
+  std::vector<ReplayLogResult> results;
+  const bool several = opt.logs.size() > 1;
+  for (const std::string& log : opt.logs) {
+    const std::string dir = several ? opt.out_dir + "/" + stem(log) : opt.out_dir;
+    std::optional<std::string> out_log = opt.out_log;
+    if (out_log && several) out_log = fs::path(*out_log).replace_extension().string() + "-" + stem(log) + ".lcm";
+    ReplayLogResult r;
+    try {
+      LogReplay replay(cfg, setup, factory, opt, log, dir, out_log);
+      r = replay.run();
+    } catch (const std::exception& e) {
+      r.log = log;
+      r.session_dir = dir;
+      r.ok = false;
+      r.message = std::string("internal error: ") + e.what();
+    }
+    std::string after;
+    if (r.result) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "; held-out error %.4f -> %.4f mm, %.4f -> %.4f deg (%s)",
+                    r.result->validation.before.mean_mm, r.result->validation.after.mean_mm,
+                    r.result->validation.before.mean_deg, r.result->validation.after.mean_deg,
+                    r.result->accepted ? "accepted" : "not accepted");
+      after = buf;
+    }
+    std::fprintf(stdout, "%s: %s — %lld events, %lld pairs (%lld measured), %.1f s of log in %.1f s (%.1fx real time), "
+                         "state %s%s; %s\n",
+                 log.c_str(), r.ok ? "OK" : "FAILED", static_cast<long long>(r.events), static_cast<long long>(r.pairs),
+                 static_cast<long long>(r.measured), r.log_s, r.wall_s, r.wall_s > 0 ? r.log_s / r.wall_s : 0.0,
+                 r.final_state.empty() ? "-" : r.final_state.c_str(), after.c_str(), r.message.c_str());
+    std::fflush(stdout);
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+}  // namespace stewart::daemon

@@ -1,0 +1,265 @@
+// The calibration loop of stewart-calibd ([D2]) in simulated time: the
+// simulated controller of sim/ obeys the loop's pose requests, a pair record
+// every 50 ms carries its leg readings and the true pose + noise. Covers the
+// whole schedule through journal, identification, gate and session files; the
+// latched parameters; commands; determinism; and kill/resume at 20 random points.
+#include "daemon/calibration_loop.hpp"
+
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/schedule_io.hpp"
+#include "sim/controller.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <stewart/command_t.hpp>
+#include <stewart/pose_request_t.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+using namespace stewart;
+using namespace stewart::daemon;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSrc = STEWART_SOURCE_DIR;
+const bool kQuiet = [] {
+  spdlog::set_level(spdlog::level::warn);  // the loop logs every transition at info
+  return true;
+}();
+
+struct Outbox : MessageOut {
+  sim::SimulatedController* ctrl = nullptr;  ///< obeys the requests when set
+  Channels ch;
+  int requests = 0, statuses = 0;
+  std::vector<stewart::kinematic_params_t> params;
+  std::vector<stewart::schedule_status_t> status;
+  void publish(const std::string& channel, const std::vector<std::uint8_t>& b, std::int64_t) override {
+    if (channel == ch.pose_request) {
+      stewart::pose_request_t m;
+      REQUIRE(m.decode(b.data(), 0, static_cast<int>(b.size())) > 0);
+      ++requests;
+      if (ctrl) {
+        Pose p;
+        p.t = Vec3(m.t_mm[0], m.t_mm[1], m.t_mm[2]);
+        p.angles = Vec3(m.angles_rad[0], m.angles_rad[1], m.angles_rad[2]);
+        ctrl->requestPose(p);
+      }
+    } else if (channel == ch.params) {
+      stewart::kinematic_params_t m;
+      REQUIRE(m.decode(b.data(), 0, static_cast<int>(b.size())) > 0);
+      params.push_back(m);
+    } else if (channel == ch.schedule_status) {
+      stewart::schedule_status_t m;
+      REQUIRE(m.decode(b.data(), 0, static_cast<int>(b.size())) > 0);
+      status.push_back(m);
+    }
+  }
+};
+
+std::string freshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("stewart-test-loop-" + name);
+  fs::remove_all(d);
+  return d.string();
+}
+
+CalibrationSetup setupFor(const Geometry& g, const std::string& dir) {
+  CalibrationSetup s;
+  s.nominal = g;
+  s.current = g;
+  s.params_source = "reference.yaml";
+  s.schedule_path = kSrc + "/config/schedules/quick.yaml";
+  s.schedule = loadSchedule(s.schedule_path);
+  s.config.autostart = true;
+  s.session_dir = dir;
+  s.synchronous_identification = true;
+  return s;
+}
+
+/// Runs the reactive simulated rig against `loop` until it finishes (plus
+/// `after_us`), returning every record it gave the loop.
+std::vector<FrameRecord> runRig(CalibrationLoop& loop, sim::SimulatedController& ctrl, std::int64_t after_us = 0) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0, 1);
+  std::vector<FrameRecord> frames;
+  const std::int64_t t0 = 1'765'000'000'000'000LL;
+  std::int64_t done_at = -1;
+  for (std::int64_t t = t0; t < t0 + 2'000'000'000LL; t += 2000) {
+    ctrl.step(0.002);
+    if ((t - t0) % 50000 != 0) continue;
+    FrameRecord r;
+    r.utime = t;
+    r.seq = static_cast<std::int64_t>(frames.size()) + 1;
+    r.legs_status = LegLookupStatus::Interpolated;
+    r.q = ctrl.readings();
+    const FkResult real = ctrl.truePose();
+    r.valid = real.ok();
+    r.pose = real.pose;
+    for (int k = 0; k < 3; ++k) r.pose.t[k] += 0.01 * n(rng);
+    for (int k = 0; k < 3; ++k) r.pose.angles[k] += 5e-5 * n(rng);
+    Vec6 v;
+    v << Vec3::Constant(1e-4), Vec3::Constant(2.5e-9);
+    r.covariance = v.asDiagonal();
+    frames.push_back(r);
+    loop.onFrame(r);
+    if (done_at < 0 && loop.finished()) done_at = t;
+    if (done_at >= 0 && t - done_at >= after_us) break;
+  }
+  return frames;
+}
+
+int lines(const std::string& path) {
+  std::ifstream in(path);
+  int n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("calibration loop: a whole schedule through journal, identification, gate and session files") {
+  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  sim::SimulatedController ctrl(g, truth);
+  Outbox out;
+  out.ctrl = &ctrl;
+  const std::string dir = freshDir("whole");
+  CalibrationLoop loop(setupFor(g, dir), out);
+  REQUIRE(loop.open().empty());
+  // Nominal parameters are latched from the first tick on.
+  runRig(loop, ctrl, 3'000'000);
+  REQUIRE(loop.state() == ScheduleState::Done);
+  REQUIRE(loop.result());
+  const CalibrationResult& r = *loop.result();
+  CHECK(r.accepted);
+  CHECK(r.n_calibration == 16);
+  CHECK(r.n_validation == 8);
+  CHECK(r.validation.after.mean_mm < 0.1 * r.validation.before.mean_mm);
+  CHECK(out.requests == 24);
+  // Journal: header + one line per captured sample.
+  CHECK(lines(dir + "/journal.jsonl") == 1 + 24);
+  for (const char* f : {"geometry.yaml", "report.json", "report.txt", "samples.csv"}) CHECK(fs::exists(dir + "/" + f));
+  const Geometry identified = loadGeometry(dir + "/geometry.yaml");
+  CHECK((identified.parameters() - r.summary.identified.parameters()).cwiseAbs().maxCoeff() < 1e-9);
+  std::ifstream rj(dir + "/report.json");
+  const auto j = nlohmann::json::parse(rj);
+  for (const char* k : {"before_mean_mm", "before_max_mm", "after_mean_mm", "after_max_mm", "before_mean_deg",
+                        "before_max_deg", "after_mean_deg", "after_max_deg", "improvement_position_pct",
+                        "improvement_orientation_pct", "identified_params", "iterations", "condition_number",
+                        "n_poses", "schedule_s", "identification_s", "frames_dropped"})
+    CHECK(j.contains(k));
+  CHECK(j["schedule_s"].get<double>() > 10.0);
+  // Parameters: nominal first, then identified, latched (several identical messages after DONE).
+  REQUIRE(!out.params.empty());
+  CHECK(out.params.front().source == stewart::kinematic_params_t::SOURCE_NOMINAL);
+  int identified_msgs = 0;
+  for (const auto& p : out.params)
+    if (p.source == stewart::kinematic_params_t::SOURCE_IDENTIFIED) {
+      ++identified_msgs;
+      CHECK(p.delta_zeta_mm[0] == Approx(r.summary.delta_zeta[0]).margin(1e-12));
+      CHECK(p.n_poses == 16);
+    }
+  CHECK(identified_msgs >= 3);
+  CHECK(out.params.back().after_mean_mm == Approx(r.validation.after.mean_mm));
+  // Status messages walk through the states.
+  bool saw_capturing = false, saw_done = false;
+  for (const auto& s : out.status) {
+    saw_capturing = saw_capturing || s.state == stewart::schedule_status_t::STATE_CAPTURING;
+    saw_done = saw_done || s.state == stewart::schedule_status_t::STATE_DONE;
+  }
+  CHECK(saw_capturing);
+  CHECK(saw_done);
+}
+
+TEST_CASE("calibration loop: same records give the same parameters, and a kill at 20 random points and resume, bit-identical") {
+  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  sim::SimulatedController ctrl(g, truth);
+  Outbox live_out;
+  live_out.ctrl = &ctrl;
+  std::vector<FrameRecord> frames;
+  Vec42 reference = Vec42::Zero();
+  {
+    CalibrationLoop live(setupFor(g, freshDir("live")), live_out);
+    REQUIRE(live.open().empty());
+    frames = runRig(live, ctrl);
+    REQUIRE(live.result());
+    REQUIRE(live.result()->accepted);
+    reference = live.result()->summary.delta_zeta;
+  }
+  // The recorded input again (a replay): bit-identical.
+  {
+    Outbox o;
+    CalibrationLoop again(setupFor(g, freshDir("again")), o);
+    REQUIRE(again.open().empty());
+    for (const auto& f : frames) again.onFrame(f);
+    REQUIRE(again.result());
+    CHECK((again.result()->summary.delta_zeta.array() == reference.array()).all());
+  }
+  // Killed after k records (the journal is all that survives), resumed on the same input.
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<std::size_t> at(1, frames.size() - 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::size_t k = at(rng);
+    const std::string dir = freshDir("kill");
+    {
+      Outbox o;
+      CalibrationLoop first(setupFor(g, dir), o);
+      REQUIRE(first.open().empty());
+      for (std::size_t i = 0; i < k; ++i) first.onFrame(frames[i]);
+    }  // gone: nothing but the fsync'ed journal is kept
+    Outbox o;
+    CalibrationSetup s = setupFor(g, dir);
+    s.resume = true;
+    CalibrationLoop second(s, o);
+    REQUIRE(second.open().empty());
+    for (const auto& f : frames) second.onFrame(f);
+    INFO("killed after record " << k << " of " << frames.size());
+    REQUIRE(second.result());
+    CHECK((second.result()->summary.delta_zeta.array() == reference.array()).all());
+    CHECK(second.samples().size() == 24);
+  }
+}
+
+TEST_CASE("calibration loop: start by command, abort, reset, and a used session is refused without --resume") {
+  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  sim::SimulatedController ctrl(g, truth);
+  Outbox out;
+  out.ctrl = &ctrl;
+  const std::string dir = freshDir("commands");
+  CalibrationSetup s = setupFor(g, dir);
+  s.config.autostart = false;
+  CalibrationLoop loop(s, out);
+  REQUIRE(loop.open().empty());
+  FrameRecord r;
+  r.utime = 1'765'000'000'000'000LL;
+  r.legs_status = LegLookupStatus::Interpolated;
+  r.q = ctrl.readings();
+  for (int i = 0; i < 10; ++i, r.utime += 50000) loop.onFrame(r);
+  CHECK(loop.state() == ScheduleState::Idle);
+  CHECK(out.requests == 0);
+  loop.onCommand(stewart::command_t::COMMAND_START, "", "test", r.utime);
+  CHECK(loop.state() == ScheduleState::Moving);
+  CHECK(out.requests == 1);
+  loop.onCommand(stewart::command_t::COMMAND_SKIP_POSE, "", "test", r.utime);
+  CHECK(out.requests == 2);
+  loop.onCommand(stewart::command_t::COMMAND_ABORT, "operator stop", "test", r.utime);
+  CHECK(loop.state() == ScheduleState::Aborted);
+  CHECK(out.status.back().message == "operator stop");
+  loop.onCommand(stewart::command_t::COMMAND_RESET, "", "test", r.utime);
+  CHECK(loop.state() == ScheduleState::Idle);
+  loop.onCommand(stewart::command_t::COMMAND_IDENTIFY_NOW, "", "test", r.utime);
+  CHECK(loop.state() == ScheduleState::Idle);  // refused: no samples
+  loop.onCommand(42, "", "test", r.utime);
+  CHECK(out.status.back().message.find("unknown command 42") != std::string::npos);
+
+  // The skip went into the journal: a new loop on the same directory without resume is refused.
+  Outbox o2;
+  CalibrationLoop other(setupFor(g, dir), o2);
+  const std::string err = other.open();
+  CHECK(err.find("--resume") != std::string::npos);
+}
