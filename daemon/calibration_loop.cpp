@@ -72,6 +72,17 @@ CalibrationLoop::~CalibrationLoop() {
 }
 
 std::string CalibrationLoop::open() {
+  // Waiting for a START command: the session directory is made when the schedule starts
+  // (an idle daemon leaves no traces); started at once or resuming: now, so errors stop the start-up.
+  if (!start_pending_ && !setup_.resume) {
+    journal_deferred_ = true;
+    return {};
+  }
+  return openJournal();
+}
+
+std::string CalibrationLoop::openJournal() {
+  journal_deferred_ = false;
   std::string err = makeDirectories(setup_.session_dir);
   if (!err.empty()) return err + " — choose another session directory (--session / calibration.session_root)";
   JournalHeader h;
@@ -114,6 +125,15 @@ void CalibrationLoop::advanceClock(std::int64_t t) {
 void CalibrationLoop::maybeStart() {
   if (!start_pending_) return;
   start_pending_ = false;
+  if (journal_deferred_) {
+    const std::string err = openJournal();
+    if (!err.empty()) {
+      spdlog::error("cannot start the schedule: {}", err);
+      publishStatus("cannot start the schedule: " + err);
+      journal_deferred_ = true;
+      return;
+    }
+  }
   const std::int64_t last = resume_after_;
   if (passive_) {
     passive_->preload(loaded_);

@@ -129,6 +129,7 @@ class CalibrationLoop : public ScheduleSink {
   void poseSkipped(const PoseTarget& target, const std::string& reason) override;
   void startIdentification(const std::vector<CapturedSample>& samples) override;
 
+  std::string openJournal();
   void advanceClock(std::int64_t t);
   void maybeStart();
   void collectIdentification(bool wait);
@@ -142,6 +143,7 @@ class CalibrationLoop : public ScheduleSink {
   std::unique_ptr<ScheduleRunner> runner_;
   std::unique_ptr<PassiveCapture> passive_;
   Journal journal_;
+  bool journal_deferred_ = false;
   std::vector<CapturedSample> loaded_;
   std::vector<SkipRecord> loaded_skips_;
   std::int64_t resume_after_ = -1;  ///< utime of the journal's last entry (resume)
