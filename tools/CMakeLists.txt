@@ -2,6 +2,7 @@ add_executable(stewart
   main.cpp
   common.cpp
   cmd_fk.cpp
+  cmd_evaluate.cpp
   cmd_identify.cpp
   cmd_ik.cpp
   cmd_schedule.cpp

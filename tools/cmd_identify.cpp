@@ -13,22 +13,14 @@ namespace stewart::cli {
 
 namespace {
 
-/// Table 4 on held-out samples: nominal vs identified model against the measurement.
+/// Table 4 on held-out samples: nominal vs identified model against the measurement
+/// (a sample whose FK fails with either model counts once in `failures`).
 AccuracyTable validate(const Geometry& nominal, const Geometry& identified, const std::vector<Sample>& v,
                        int& failures) {
-  std::vector<PoseError> before, after;
-  FkWorkspace ws;
-  failures = 0;
-  for (const Sample& s : v) {
-    const FkResult a = forwardKinematics(nominal, s.q, s.measured, ws);
-    const FkResult b = forwardKinematics(identified, s.q, s.measured, ws);
-    if (!a.ok() || !b.ok()) {
-      ++failures;
-      continue;
-    }
-    before.push_back(poseError(s.measured, a.pose));
-    after.push_back(poseError(s.measured, b.pose));
-  }
+  int fa = 0, fb = 0;
+  const std::vector<PoseError> before = sampleErrors(nominal, v, fa);
+  const std::vector<PoseError> after = sampleErrors(identified, v, fb);
+  failures = std::max(fa, fb);
   return {errorStats(before), errorStats(after)};
 }
 

@@ -98,4 +98,19 @@ void writeOutput(const std::string& path, const std::string& content) {
   if (!err.empty()) throw Exit{1, err};
 }
 
+std::vector<PoseError> sampleErrors(const Geometry& g, const std::vector<Sample>& samples, int& failures) {
+  std::vector<PoseError> e;
+  FkWorkspace ws;
+  failures = 0;
+  for (const Sample& s : samples) {
+    const FkResult r = forwardKinematics(g, s.q, s.measured, ws);
+    if (!r.ok()) {
+      ++failures;
+      continue;
+    }
+    e.push_back(poseError(s.measured, r.pose));
+  }
+  return e;
+}
+
 }  // namespace stewart::cli

@@ -41,6 +41,10 @@ nlohmann::json parameterOrder();                   ///< names in Eq. 11 order (J
 nlohmann::json historyToJson(const IdentificationSummary& s);
 nlohmann::json toJson(const IdentificationSummary& s);
 
+/// dP, dΦ of each sample: FK of its legs with `g` (from the measured pose) vs the
+/// measured pose; samples whose FK fails are counted in `failures` and left out.
+std::vector<PoseError> sampleErrors(const Geometry& g, const std::vector<Sample>& samples, int& failures);
+
 /// Writes atomically or throws Exit{1} naming the file.
 void writeOutput(const std::string& path, const std::string& content);
 
@@ -49,6 +53,7 @@ void registerIk(CLI::App& app);
 void registerFk(CLI::App& app);
 void registerSchedule(CLI::App& app);
 void registerIdentify(CLI::App& app);
+void registerEvaluate(CLI::App& app);
 void registerSimulate(CLI::App& app);
 void registerTargets(CLI::App& app);
 // [V2] stereo and metrology (tools/stereo_common.hpp)

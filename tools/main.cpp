@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   stewart::cli::registerFk(app);
   stewart::cli::registerSchedule(app);
   stewart::cli::registerIdentify(app);
+  stewart::cli::registerEvaluate(app);
   stewart::cli::registerSimulate(app);
   stewart::cli::registerTargets(app);
   stewart::cli::registerStereoCalibrate(app);
