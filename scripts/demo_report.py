@@ -1,0 +1,260 @@
+#!/usr/bin/env python3
+"""The report of a demo run on the simulated rig ([E1]): paper Tables 2, 3, 4, the oracle, figures.
+
+  .venv/bin/python scripts/demo_report.py DIR
+
+Reads what scripts/demo_rig.py left in DIR (session/report.json, session/samples.csv, truth.yaml,
+repeatability.json, phases.json, rig.yaml) and the per-pose errors from `stewart evaluate`; writes
+DIR/report.md, DIR/report.json and the figures fig2_pose_set.png, fig3a_parameters.png,
+fig3b_convergence.png, fig5_validation_errors.png; prints the tables.
+"""
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+LEG_PARAMS = ["B.x", "B.y", "B.z", "A.x", "A.y", "A.z", "S"]
+
+
+def read_schedule(path):
+    sets = {"calibration_poses": [], "validation_poses": []}
+    cur = None
+    for line in open(path):
+        m = re.match(r"^(\w+):", line)
+        if m:
+            cur = m.group(1) if m.group(1) in sets else None
+            continue
+        m = re.match(r"^\s*-\s*\[(.*)\]", line)
+        if cur and m:
+            sets[cur].append([float(x) for x in m.group(1).split(",")])
+    return np.array(sets["calibration_poses"]), np.array(sets["validation_poses"])
+
+
+def read_truth(path):
+    text = open(path).read()
+    m = re.search(r"delta_zeta_mm:\s*\[([^\]]*)\]", text)
+    if not m:
+        raise SystemExit(f"{path}: no truth.delta_zeta_mm")
+    return np.array([float(x) for x in m.group(1).split(",")])
+
+
+def evaluate(stewart, samples, geometries, out):
+    r = subprocess.run([stewart, "evaluate", "--data", samples, "--out", out] +
+                       sum((["--geometry", g] for g in geometries), []), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"stewart evaluate failed: {r.stderr.strip()}")
+    return json.load(open(out))
+
+
+def fig2(cal, val, out):
+    fig = plt.figure(figsize=(10, 4.5))
+    for k, (cols, labels, title) in enumerate([((0, 1, 2), ("x (mm)", "y (mm)", "z (mm)"), "position"),
+                                              ((3, 4, 5), ("alpha (deg)", "beta (deg)", "gamma (deg)"), "orientation")]):
+        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+        ax.scatter(*(cal[:, c] for c in cols), c="tab:blue", s=22, label=f"calibration ({len(cal)})")
+        if len(val):
+            ax.scatter(*(val[:, c] for c in cols), c="tab:red", marker="^", s=22, label=f"validation ({len(val)})")
+        ax.set_xlabel(labels[0]), ax.set_ylabel(labels[1]), ax.set_zlabel(labels[2])
+        ax.set_title(f"({'ab'[k]}) {title} of the requested poses")
+        ax.legend(loc="upper left", fontsize=8)
+    fig.suptitle("Measurement pose set of the run (paper Fig. 2)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig2_pose_set.png"), dpi=110)
+    plt.close(fig)
+
+
+def fig3a(names, identified, truth, sd, out):
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(13, 4.5))
+    ax.bar(x - 0.2, truth, 0.4, label="true (simulated rig)", color="tab:gray")
+    ax.bar(x + 0.2, identified, 0.4, yerr=2 * sd if sd is not None else None, capsize=2,
+           label="identified (error bars: 2 sigma)", color="tab:blue")
+    ax.set_xticks(x)
+    ax.set_xticklabels(names, rotation=90, fontsize=7)
+    ax.set_ylabel("parameter error (mm)")
+    ax.set_title("Identified vs true parameter errors, Eq. 11 order (paper Fig. 3a / Table 3)")
+    ax.legend()
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig3a_parameters.png"), dpi=110)
+    plt.close(fig)
+
+
+def fig3b(history, out):
+    it = [h["iteration"] for h in history]
+    fig, ax1 = plt.subplots(figsize=(7, 4))
+    ax1.semilogy(it, [h["mean_position_mm"] for h in history], "o-", color="tab:blue", label="mean dP (mm)")
+    ax1.semilogy(it, [h["mean_orientation_deg"] for h in history], "s--", color="tab:orange", label="mean dPhi (deg)")
+    ax1.set_xlabel("iteration")
+    ax1.set_ylabel("mean residual on the calibration poses")
+    ax1.set_title("Identification convergence (paper Fig. 3b)")
+    ax1.grid(alpha=0.3, which="both")
+    ax1.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig3b_convergence.png"), dpi=110)
+    plt.close(fig)
+
+
+def fig5(before, after, oracle, out):
+    fig, axs = plt.subplots(1, 2, figsize=(12, 4.2))
+    for ax, key, unit, title in ((axs[0], "dP_mm", "mm", "position error dP"),
+                                 (axs[1], "dPhi_deg", "deg", "orientation error dPhi")):
+        n = np.arange(1, len(before[key]) + 1)
+        ax.plot(n, before[key], "o-", color="tab:red", label="before (nominal parameters)")
+        ax.plot(n, after[key], "s-", color="tab:blue", label="after (identified)")
+        ax.plot(n, oracle[key], "^:", color="tab:green", label="oracle (true geometry)")
+        ax.set_yscale("log")
+        ax.set_xlabel("validation pose")
+        ax.set_ylabel(f"{title} ({unit})")
+        ax.set_title(f"{title} per validation pose (paper Fig. 5)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig5_validation_errors.png"), dpi=110)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        raise SystemExit(__doc__)
+    d = os.path.abspath(sys.argv[1])
+    src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    stewart = os.path.join(src, "build", "bin", "stewart")
+    rep = json.load(open(os.path.join(d, "session", "report.json")))
+    phases = json.load(open(os.path.join(d, "phases.json")))
+    rpt = json.load(open(os.path.join(d, "repeatability.json")))
+    names = rep["parameter_order"]
+    identified = np.array([rep["identified_params"][n] for n in names])
+    sd = np.array([rep["std_dev_mm"][n] for n in names]) if "std_dev_mm" in rep else None
+    truth = read_truth(os.path.join(d, "truth.yaml"))
+    cal, val = read_schedule(phases["schedule_file"])
+    platform = re.search(r"^platform: (\S+)", open(os.path.join(d, "rig.yaml")).read(), re.M).group(1)
+    ev = evaluate(stewart, os.path.join(d, "session", "samples.csv"),
+                  [platform, os.path.join(d, "session", "geometry.yaml"), os.path.join(d, "truth.yaml")],
+                  os.path.join(d, "validation_errors.json"))
+    before, after, oracle = ev["results"]
+
+    # Table 2: repeatability (mean of 10 pairs per visit; spread over the visits).
+    means = np.array([v["mean"] for v in rpt["visits"]])
+    frame_sd = np.array([v["frame_sd"] for v in rpt["visits"]]).mean(axis=0)
+    rep_sd = means.std(axis=0, ddof=1)
+    rep_range = means.max(axis=0) - means.min(axis=0)
+    frames = rpt["visits"][0]["frames"]
+    # The noise a visit's mean carries: the per-frame scatter over sqrt(frames), plus the
+    # encoder (0.5 um) and the 1 um quantisation, which the average does not remove.
+    expected_sd = np.sqrt((frame_sd / math.sqrt(frames)) ** 2 + np.array([0.0005 ** 2 + 0.001 ** 2 / 12] * 3 + [0.0] * 3))
+    ratio = rep_sd / np.maximum(expected_sd, 1e-12)
+
+    # Table 4 and the oracle.
+    t4 = {k: rep[k] for k in ("before_mean_mm", "before_max_mm", "after_mean_mm", "after_max_mm", "before_mean_deg",
+                              "before_max_deg", "after_mean_deg", "after_max_deg", "improvement_position_pct",
+                              "improvement_orientation_pct")}
+    oracle_mean_mm, oracle_mean_deg = oracle["stats"]["mean_mm"], oracle["stats"]["mean_deg"]
+    after_over_oracle = rep["after_mean_mm"] / oracle_mean_mm if oracle_mean_mm > 0 else float("inf")
+    param_err = identified - truth
+
+    fig2(cal, val, d)
+    fig3a(names, identified, truth, sd, d)
+    fig3b(rep["residual_history"], d)
+    fig5(before, after, oracle, d)
+
+    report = dict(t4)
+    report.update({
+        "identified_params": rep["identified_params"], "iterations": rep["iterations"],
+        "condition_number": rep["condition_number"], "n_poses": rep["n_poses"], "n_validation": rep["n_validation"],
+        "true_params": {n: float(v) for n, v in zip(names, truth)},
+        "max_abs_param_error_mm": float(np.abs(param_err).max()), "rms_param_error_mm": float(np.sqrt((param_err ** 2).mean())),
+        "oracle_mean_mm": oracle_mean_mm, "oracle_mean_deg": oracle_mean_deg, "oracle_max_mm": oracle["stats"]["max_mm"],
+        "oracle_max_deg": oracle["stats"]["max_deg"], "after_over_oracle_position": after_over_oracle,
+        "after_over_oracle_orientation": rep["after_mean_deg"] / oracle_mean_deg if oracle_mean_deg > 0 else None,
+        "repeatability_sd": rep_sd.tolist(), "repeatability_range": rep_range.tolist(),
+        "repeatability_frame_sd": frame_sd.tolist(), "repeatability_expected_sd": expected_sd.tolist(),
+        "repeatability_ratio": ratio.tolist(), "repeatability_visits": len(means),
+        "schedule_s": rep.get("schedule_s"), "identification_s": rep.get("identification_s"),
+        "frames": rep.get("frames"), "frames_dropped": rep.get("frames_dropped"), "poses_skipped": rep.get("poses_skipped"),
+        "daemon": phases.get("daemon"), "calibration_wall_s": phases.get("calibration_wall_s"),
+        "repeatability_wall_s": phases.get("repeatability_wall_s"), "total_wall_s": phases.get("total_wall_s"),
+        "quick": phases.get("quick"), "images_hz": phases.get("images_hz"), "seed": phases.get("seed"),
+        "log_bytes": phases.get("log_bytes"), "log_images": phases.get("log_images"),
+    })
+    json.dump(report, open(os.path.join(d, "report.json"), "w"), indent=2)
+
+    axes = ["x (mm)", "y (mm)", "z (mm)", "alpha (deg)", "beta (deg)", "gamma (deg)"]
+    t2 = ["| visit | " + " | ".join(axes) + " |", "|---" * 7 + "|"]
+    for v in rpt["visits"]:
+        t2.append(f"| {v['visit']} | " + " | ".join(f"{x:.4f}" for x in v["mean"]) + " |")
+    t2.append("| std. dev. | " + " | ".join(f"{x:.5f}" for x in rep_sd) + " |")
+    t2.append("| range | " + " | ".join(f"{x:.5f}" for x in rep_range) + " |")
+    t2.append("| expected std. dev. | " + " | ".join(f"{x:.5f}" for x in expected_sd) + " |")
+    t3 = ["| leg | " + " | ".join(LEG_PARAMS) + " |", "|---" * 8 + "|"]
+    for leg in range(6):
+        cells = [f"{identified[7 * leg + k]:+.4f} ({truth[7 * leg + k]:+.4f})" for k in range(7)]
+        t3.append(f"| {leg + 1} | " + " | ".join(cells) + " |")
+    pct = lambda b, a: 100 * (b - a) / b if b else 0.0  # noqa: E731
+    t4md = f"""| | before | after | improvement | oracle (true geometry) |
+|---|---|---|---|---|
+| max dP (mm) | {t4['before_max_mm']:.4f} | {t4['after_max_mm']:.4f} | {pct(t4['before_max_mm'], t4['after_max_mm']):.2f} % | {oracle['stats']['max_mm']:.4f} |
+| mean dP (mm) | {t4['before_mean_mm']:.4f} | {t4['after_mean_mm']:.4f} | {t4['improvement_position_pct']:.2f} % | {oracle_mean_mm:.4f} |
+| max dPhi (deg) | {t4['before_max_deg']:.4f} | {t4['after_max_deg']:.4f} | {pct(t4['before_max_deg'], t4['after_max_deg']):.2f} % | {oracle['stats']['max_deg']:.4f} |
+| mean dPhi (deg) | {t4['before_mean_deg']:.4f} | {t4['after_mean_deg']:.4f} | {t4['improvement_orientation_pct']:.2f} % | {oracle_mean_deg:.4f} |"""
+    dm = phases.get("daemon") or {}
+    md = f"""# stewart-calib demo on the simulated rig{' (--quick)' if phases.get('quick') else ''}
+
+Seed {phases.get('seed')}; schedule `{os.path.basename(phases['schedule_file'])}` ({len(cal)} calibration + {len(val)} validation
+poses); {phases.get('images_hz')} stereo pairs/s of 2 x 2048x1536 GRAY, leg readings at 500 Hz.
+
+## Table 2 — repeatability ({len(means)} visits of t = [62, 57, -6] mm, (-14, 12, 1) deg; each the mean of {frames} pairs)
+
+{chr(10).join(t2)}
+
+Spread over the visits / expected from the per-frame scatter and the encoders:
+{', '.join(f'{a.split()[0]} {r:.2f}x' for a, r in zip(axes, ratio))}.
+
+## Table 3 — identified parameter errors (mm), true values in parentheses
+
+{chr(10).join(t3)}
+
+Largest |identified - true|: {np.abs(param_err).max():.4f} mm; RMS {np.sqrt((param_err ** 2).mean()):.4f} mm;
+{rep['iterations']} iterations; cond(J_Sr^-1 J_Pr) stacked = {rep['condition_number']:.4g}.
+
+## Table 4 — accuracy on the {rep['n_validation']} held-out validation poses
+
+{t4md}
+
+After / oracle (mean dP): **{after_over_oracle:.3f}**. Paper §5 (real prototype): mean dP 2.539 -> 0.261 mm
+(89.7 %), mean dPhi 0.228 -> 0.022 deg (90.4 %).
+
+## Run
+
+- schedule phase (log time): {rep.get('schedule_s', 0):.1f} s; identification: {rep.get('identification_s', 0) * 1000:.1f} ms;
+  calibration wall time {phases.get('calibration_wall_s', 0):.1f} s; repeatability {phases.get('repeatability_wall_s', 0):.1f} s;
+  total {phases.get('total_wall_s', 0):.1f} s
+- pairs seen by the calibration loop: {rep.get('frames')}, dropped by the daemon's queue: {rep.get('frames_dropped')};
+  daemon: {dm.get('frames_in')} pairs in, {dm.get('frames_dropped')} dropped, {dm.get('frames_invalid')} not measured;
+  poses skipped: {rep.get('poses_skipped')}
+- LCM log: run.lcm, {phases.get('log_bytes', 0) / 1e6:.1f} MB ({'with' if phases.get('log_images') else 'without'} the images)
+
+![pose set](fig2_pose_set.png)
+![parameters](fig3a_parameters.png)
+![convergence](fig3b_convergence.png)
+![validation](fig5_validation_errors.png)
+"""
+    open(os.path.join(d, "report.md"), "w").write(md)
+    print(md.split("\n## Run")[0].split("\n", 2)[2])
+    print(f"schedule {rep.get('schedule_s', 0):.1f} s, identification {rep.get('identification_s', 0) * 1000:.1f} ms, "
+          f"frames dropped {rep.get('frames_dropped')}, total {phases.get('total_wall_s', 0):.0f} s")
+    print(f"wrote {d}/report.md, report.json, fig2_pose_set.png, fig3a_parameters.png, fig3b_convergence.png, "
+          f"fig5_validation_errors.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,288 @@
+#!/usr/bin/env python3
+"""The end-to-end demo on the simulated rig ([E1]); run only inside scripts/netns-run (scripts/demo does).
+
+  scripts/netns-run .venv/bin/python scripts/demo_rig.py --out DIR [--quick] [--seed S] [--log-images]
+
+Phases:
+  1. truth      stewart-sim --write-truth: the real geometry (nominal + delta zeta, Table 4-like errors)
+  2. calibrate  lcm-logger + stewart-calibd --start + stewart-sim: the schedule (72 + 30 poses, or the quick one),
+                identification, the parameters published; progress from the schedule status
+  3. repeat     Table 2: 15 visits of the pose t = [62, 57, -6] mm, (-14, 12, 1) deg from home, each measured
+                as the mean of 10 pairs once the legs hold
+  4. stop       SIGINT to everything, exit codes checked
+Writes DIR/: rig.yaml (the configuration used), truth.yaml, session/ (the daemon's journal, report.json,
+geometry.yaml, samples.csv), run.lcm (every channel but the images unless --log-images), repeatability.json,
+phases.json, and the processes' logs.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"  # = lcm_url of config/rig.yaml
+REPEAT_POSE = ([62.0, 57.0, 514.0], [-14.0, 12.0, 1.0])  # z: home 520 - 6 mm (paper §5)
+IMAGE_CHANNELS = "STEWART_STEREO|STEWART_CAM_LEFT|STEWART_CAM_RIGHT"
+
+
+def fail(msg):
+    print(f"demo: FAILED: {msg}", file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
+class Procs:
+    def __init__(self):
+        self.items = []
+
+    def start(self, name, args, log_path, env=None):
+        f = open(log_path, "w")
+        p = subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT, env=env)
+        self.items.append((name, p, f))
+        return p
+
+    def stop_all(self):
+        codes = {}
+        for name, p, f in reversed(self.items):
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+                try:
+                    p.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+            codes[name] = p.returncode
+            f.close()
+        self.items = []
+        return codes
+
+
+def write_config(src, out, quick):
+    text = open(os.path.join(src, "config", "rig.yaml")).read()
+    cfgdir = os.path.join(src, "config")
+    text = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
+                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", text, flags=re.M)
+    sched = "schedules/quick.yaml" if quick else "schedules/reference.yaml"
+    text = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, sched), text, flags=re.M)
+    text = re.sub(r"^(  stage: )dots", r"\1coded_targets", text, flags=re.M)
+    path = os.path.join(out, "rig.yaml")
+    open(path, "w").write(text)
+    return path, os.path.join(cfgdir, sched)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--quick", action="store_true", help="16 + 8 poses, 10 pairs/s, 5 repeats")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--log-images", action="store_true",
+                    help="also log the stereo images (about 126 MB/s at 20 pairs/s)")
+    ap.add_argument("--timeout-s", type=float, default=0, help="give up after this long (default 8 or 20 min)")
+    a = ap.parse_args()
+    if os.environ.get("STEWART_IN_NETNS") != "1":
+        fail("run me inside scripts/netns-run (udpm multicast must stay on a private loopback)")
+    src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    build = os.path.join(src, "build")
+    venv_bin = os.path.join(src, ".venv", "bin")
+    sys.path.insert(0, os.path.join(build, "lcmtypes", "python"))
+    import lcm  # noqa: E402
+    from stewart import (kinematic_params_t, leg_readings_t, measured_pose_t, pose_request_t,  # noqa: E402
+                         schedule_status_t, daemon_status_t)
+
+    out = os.path.abspath(a.out)
+    os.makedirs(out, exist_ok=True)
+    cfg, sched = write_config(src, out, a.quick)
+    images_hz = 10 if a.quick else 20
+    repeats = 5 if a.quick else 15
+    timeout = a.timeout_s or (8 * 60 if a.quick else 20 * 60)
+    phases = {"quick": a.quick, "seed": a.seed, "images_hz": images_hz, "schedule_file": sched}
+    t_begin = time.monotonic()
+
+    # 1. truth
+    truth = os.path.join(out, "truth.yaml")
+    r = subprocess.run([os.path.join(build, "bin", "stewart-sim"), "--config", cfg, "--write-truth", truth,
+                        "--seed", str(a.seed)], capture_output=True, text=True)
+    if r.returncode != 0:
+        fail(f"stewart-sim --write-truth: {r.stderr.strip() or r.stdout.strip()}")
+    print("== 1/4  truth:", (r.stdout.strip() or r.stderr.strip()).splitlines()[-1], flush=True)
+
+    # 2. calibrate
+    procs = Procs()
+    lc = lcm.LCM(URL)
+    state = {"status": None, "params": None, "daemon": None, "legs": None, "poses": [], "collect": False,
+             "truth_params": None}
+
+    def on_status(ch, data):
+        state["status"] = schedule_status_t.decode(data)
+
+    def on_params(ch, data):
+        state["params"] = kinematic_params_t.decode(data)
+
+    def on_daemon(ch, data):
+        state["daemon"] = daemon_status_t.decode(data)
+
+    def on_legs(ch, data):
+        state["legs"] = leg_readings_t.decode(data)
+
+    def on_pose(ch, data):
+        if state["collect"]:
+            m = measured_pose_t.decode(data)
+            if m.status == measured_pose_t.STATUS_OK:
+                state["poses"].append(m)
+
+    lc.subscribe("STEWART_SCHEDULE_STATUS", on_status)
+    lc.subscribe("STEWART_KINEMATIC_PARAMS", on_params)
+    lc.subscribe("STEWART_DAEMON_STATUS", on_daemon)
+    lc.subscribe("STEWART_LEGS", on_legs)
+    lc.subscribe("STEWART_MEASURED_POSE", on_pose)
+
+    def pump(seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            lc.handle_timeout(max(1, int(1000 * min(0.1, end - time.monotonic()))))
+
+    interrupted = {"sig": None}
+
+    def on_signal(sig, frame):
+        interrupted["sig"] = sig
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+
+    log = os.path.join(out, "run.lcm")
+    logger_args = [os.path.join(venv_bin, "lcm-logger"), "-f", f"--lcm-url={URL}", "-q", "--disk-quota=10GB", log]
+    if not a.log_images:
+        logger_args[1:1] = ["-v", "-c", IMAGE_CHANNELS]  # every channel but the images
+    procs.start("lcm-logger", logger_args, os.path.join(out, "lcm-logger.log"))
+    session = os.path.join(out, "session")
+    daemon = procs.start("stewart-calibd", [os.path.join(build, "bin", "stewart-calibd"), "--config", cfg, "--start",
+                                            "--session", session], os.path.join(out, "stewart-calibd.log"))
+    time.sleep(0.5)
+    sim = procs.start("stewart-sim", [os.path.join(build, "bin", "stewart-sim"), "--config", cfg, "--truth", truth,
+                                      "--seed", str(a.seed), "--images-hz", str(images_hz), "--survey-s", "2"],
+                      os.path.join(out, "stewart-sim.log"))
+    print(f"== 2/4  calibrate: {os.path.basename(sched)}, {images_hz} pairs/s; logs in {out}", flush=True)
+    t_cal = time.monotonic()
+    last_line = ""
+    identified = None
+    while True:
+        pump(0.5)
+        if interrupted["sig"]:
+            procs.stop_all()
+            fail("interrupted; partial results in " + out)
+        for name, p in (("stewart-calibd", daemon), ("stewart-sim", sim)):
+            if p.poll() is not None:
+                procs.stop_all()
+                fail(f"{name} exited with {p.returncode}; see {out}/{name}.log")
+        s = state["status"]
+        if s is not None:
+            line = (f"pose {s.index + 1 if s.index >= 0 else '-'}/{s.total} {s.state_name:<11} captured "
+                    f"{s.captured_calibration}+{s.captured_validation} skipped {s.skipped}")
+            if line != last_line:
+                print(f"  [{time.monotonic() - t_cal:6.1f} s] {line}", flush=True)
+                last_line = line
+            if s.state in (schedule_status_t.STATE_FAULT, schedule_status_t.STATE_ABORTED):
+                procs.stop_all()
+                fail(f"schedule ended in {s.state_name}: {s.message}")
+        p = state["params"]
+        if p is not None and p.source == kinematic_params_t.SOURCE_IDENTIFIED:
+            identified = p
+            break
+        if time.monotonic() - t_begin > timeout:
+            procs.stop_all()
+            fail(f"no identified parameters after {timeout:.0f} s; see {out}/stewart-calibd.log")
+    phases["calibration_wall_s"] = time.monotonic() - t_cal
+    print(f"  parameters identified ({identified.calibration_id}): held-out mean error "
+          f"{identified.before_mean_mm:.4f} -> {identified.after_mean_mm:.4f} mm, "
+          f"{identified.before_mean_deg:.4f} -> {identified.after_mean_deg:.4f} deg", flush=True)
+
+    # 3. Table 2: repeatability
+    print(f"== 3/4  repeatability: {repeats} visits of t = [62, 57, -6] mm, (-14, 12, 1) deg", flush=True)
+    t_rep = time.monotonic()
+
+    def request(t_mm, angles_deg, index):
+        m = pose_request_t()
+        m.utime = int(time.time() * 1e6)
+        m.calibration_id = "demo-repeatability"
+        m.index = index
+        m.total = repeats
+        m.validation = False
+        m.t_mm = list(t_mm)
+        m.angles_rad = [math.radians(x) for x in angles_deg]
+        m.q_expected_mm = [0.0] * 6
+        m.leg_tolerance_mm = 1.0
+        lc.publish("STEWART_POSE_REQUEST", m.encode())
+
+    def wait_holding(limit_s=30):
+        end = time.monotonic() + limit_s
+        pump(0.3)
+        held_since = None
+        while time.monotonic() < end:
+            pump(0.05)
+            g = state["legs"]
+            if g is not None and g.controller_state == leg_readings_t.STATE_HOLDING:
+                held_since = held_since or time.monotonic()
+                if time.monotonic() - held_since > 0.5:
+                    return True
+            else:
+                held_since = None
+        return False
+
+    home = ([0.0, 0.0, 520.0], [0.0, 0.0, 0.0])
+    visits = []
+    for k in range(repeats):
+        request(*home, index=k)
+        if not wait_holding():
+            procs.stop_all()
+            fail("the platform did not reach home")
+        request(*REPEAT_POSE, index=k)
+        if not wait_holding():
+            procs.stop_all()
+            fail("the platform did not reach the repeatability pose")
+        state["poses"] = []
+        state["collect"] = True
+        end = time.monotonic() + 10
+        while len(state["poses"]) < 10 and time.monotonic() < end:
+            pump(0.05)
+        state["collect"] = False
+        got = state["poses"][:10]
+        if len(got) < 3:
+            procs.stop_all()
+            fail(f"visit {k + 1}: only {len(got)} valid measured poses")
+        mean = [sum(m.t_mm[i] for m in got) / len(got) for i in range(3)] + \
+               [math.degrees(sum(m.angles_rad[i] for m in got) / len(got)) for i in range(3)]
+        frame_sd = [math.sqrt(sum((m.t_mm[i] - mean[i]) ** 2 for m in got) / max(1, len(got) - 1)) for i in range(3)] + \
+                   [math.sqrt(sum((math.degrees(m.angles_rad[i]) - mean[3 + i]) ** 2 for m in got) / max(1, len(got) - 1))
+                    for i in range(3)]
+        visits.append({"visit": k + 1, "frames": len(got), "mean": mean, "frame_sd": frame_sd})
+        print(f"  visit {k + 1:2d}: x {mean[0]:9.4f} y {mean[1]:9.4f} z {mean[2]:9.4f} mm   "
+              f"a {mean[3]:8.4f} b {mean[4]:8.4f} g {mean[5]:8.4f} deg", flush=True)
+    phases["repeatability_wall_s"] = time.monotonic() - t_rep
+    json.dump({"pose_t_mm": REPEAT_POSE[0], "pose_angles_deg": REPEAT_POSE[1], "visits": visits},
+              open(os.path.join(out, "repeatability.json"), "w"), indent=2)
+
+    # 4. stop
+    d = state["daemon"]
+    if d is not None:
+        phases["daemon"] = {"frames_in": d.frames_in, "frames_dropped": d.frames_dropped,
+                            "frames_measured": d.frames_measured, "frames_invalid": d.frames_invalid,
+                            "decode_errors": d.decode_errors,
+                            "reasons": {d.reason[i]: d.reason_count[i] for i in range(d.n_reasons) if d.reason_count[i]}}
+    codes = procs.stop_all()
+    phases["exit_codes"] = codes
+    phases["total_wall_s"] = time.monotonic() - t_begin
+    phases["log_bytes"] = os.path.getsize(log) if os.path.exists(log) else 0
+    phases["log_images"] = a.log_images
+    json.dump(phases, open(os.path.join(out, "phases.json"), "w"), indent=2)
+    print(f"== 4/4  stopped: exit codes {codes}; {phases['total_wall_s']:.0f} s in all", flush=True)
+    bad = {k: v for k, v in codes.items() if v not in (0, None)}
+    if bad:
+        fail(f"non-zero exit codes: {bad}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
