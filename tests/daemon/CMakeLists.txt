@@ -14,5 +14,5 @@ stewart_add_test(test_daemon_pipeline LABELS integration
 stewart_add_test(test_daemon_coded_targets LABELS integration
   SOURCES test_coded_target_stage.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
           ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
-  LIBS stewart_daemon)
+  LIBS stewart_daemon stewart_sim)
 target_include_directories(test_daemon_coded_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)

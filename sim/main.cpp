@@ -1,0 +1,196 @@
+// stewart-sim: the simulated rig of [E1] — a platform controller that obeys
+// the daemon's pose requests and two cameras that see the coded targets —
+// on LCM in real time, or straight into an LCM log on a simulated clock.
+//   stewart-sim --config config/rig.yaml --truth truth.yaml [--seed S] [--lcm-url URL]
+//   stewart-sim --config config/rig.yaml --truth truth.yaml --log OUT.lcm --schedule S.yaml --dwell-s 1
+//   stewart-sim --config config/rig.yaml --write-truth truth.yaml [--seed S]
+// Exit codes: 0 done, 2 bad command line or configuration, 3 LCM or log could not be opened,
+// 4 refused for network safety. See sim/README.md.
+#include "kinematics/config_error.hpp"
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/schedule_io.hpp"
+#include "sim/simulator.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void onSignal(int) { g_stop.store(true); }
+
+// "x,y,z,a,b,c" (mm, deg) → Pose.
+bool parseOffset(const std::string& s, stewart::Pose& p) {
+  std::stringstream ss(s);
+  double v[6];
+  char c = 0;
+  for (int i = 0; i < 6; ++i) {
+    if (!(ss >> v[i])) return false;
+    if (i < 5 && !(ss >> c && c == ',')) return false;
+  }
+  p.t = stewart::Vec3(v[0], v[1], v[2]);
+  p.angles = stewart::Vec3(v[3], v[4], v[5]) * (M_PI / 180.0);
+  return true;
+}
+
+// Network safety (DESIGN.md): udpm only inside scripts/netns-run, never with ttl > 0.
+std::string networkRefusal(const std::string& url, bool allow_host) {
+  if (url.rfind("udpm", 0) != 0) return "";
+  const auto k = url.find("ttl=");
+  if (k != std::string::npos && std::atoi(url.c_str() + k + 4) != 0)
+    return "refusing udpm with ttl > 0 ('" + url + "'): messages must not leave this machine — use ttl=0";
+  const char* ns = std::getenv("STEWART_IN_NETNS");
+  if (!allow_host && !(ns && std::string(ns) == "1"))
+    return "refusing udpm outside a private network namespace — run inside scripts/netns-run, use --log OUT.lcm "
+           "or a memq:// URL (or pass --allow-host-network on a rig whose multicast stays on loopback)";
+  return "";
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace stewart;
+  CLI::App app{"stewart-sim: simulated Stewart platform controller and stereo cameras (LCM or an LCM log)"};
+  std::string config_path, truth_path, write_truth, lcm_url, log_path, schedule_path, bb_offset, aa_offset;
+  std::uint64_t seed = 1;
+  double images_hz = 0, legs_hz = 0, duration_s = 0, dwell_s = 2.0;
+  std::optional<double> backlash, scale_ppm, base_sigma, platform_sigma, blur, noise, truth_mean;
+  bool no_occlusion = false, no_clutter = false, quiet = false, allow_host = false;
+  app.add_option("--config", config_path, "the daemon's configuration (platform, cameras, targets, channels, sim:)")->required();
+  app.add_option("--truth", truth_path, "truth file: the real geometry (written by --write-truth)");
+  app.add_option("--write-truth", write_truth, "draw the default truth (Table 4-like errors) into FILE and exit");
+  app.add_option("--seed", seed, "seed of the truth draw, noise, textures and target errors");
+  app.add_option("--truth-mean-mm", truth_mean, "--write-truth: mean position error before calibration (mm)");
+  app.add_option("--lcm-url", lcm_url, "LCM URL (default: the config's lcm_url)");
+  app.add_option("--log", log_path, "write into this LCM log file on a simulated clock (no network)");
+  app.add_option("--images-hz", images_hz, "stereo pairs per second (default sim.images_hz, 20)")->check(CLI::Range(0.1, 200.0));
+  app.add_option("--legs-hz", legs_hz, "leg readings per second (default sim.legs_hz, 500)")->check(CLI::Range(1.0, 5000.0));
+  app.add_option("--duration-s", duration_s, "stop after this many simulated seconds (0: schedule end or signal)")->check(CLI::Range(0.0, 1e7));
+  app.add_option("--schedule", schedule_path, "visit every pose of this schedule (stewart schedule generate) in turn");
+  app.add_option("--dwell-s", dwell_s, "seconds at each schedule pose after the actuators stop")->check(CLI::Range(0.0, 1e5));
+  app.add_option("--backlash-mm", backlash, "effect: backlash of every actuator (mm; overrides the truth file)")->check(CLI::Range(0.0, 10.0));
+  app.add_option("--actuator-scale-ppm", scale_ppm, "effect: actuator scale errors drawn uniform in +-PPM (overrides the truth file)")->check(CLI::Range(0.0, 1e5));
+  app.add_option("--base-target-sigma-mm", base_sigma, "effect: installation error of the base targets (sigma per axis, mm)")->check(CLI::Range(0.0, 10.0));
+  app.add_option("--platform-target-sigma-mm", platform_sigma, "effect: installation error of the platform targets (sigma per axis, mm)")->check(CLI::Range(0.0, 10.0));
+  app.add_option("--bb-offset", bb_offset, "effect: true B_T_bb = layout's · this offset, \"x,y,z,alpha,beta,gamma\" (mm, deg)");
+  app.add_option("--aa-offset", aa_offset, "effect: true A_T_aa = layout's · this offset, \"x,y,z,alpha,beta,gamma\" (mm, deg)");
+  app.add_option("--blur-px", blur, "defocus blur sigma (px)")->check(CLI::Range(0.0, 10.0));
+  app.add_option("--noise-grey", noise, "sensor noise sigma (grey levels)")->check(CLI::Range(0.0, 50.0));
+  app.add_flag("--no-occlusion", no_occlusion, "do not draw the plate and legs; never hide base targets");
+  app.add_flag("--no-clutter", no_clutter, "no boxes and screw heads in the background");
+  app.add_flag("--allow-host-network", allow_host, "allow udpm (ttl=0) outside scripts/netns-run");
+  app.add_flag("--quiet", quiet, "only warnings and the summary");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ stewart-sim: %v");
+  if (quiet) spdlog::set_level(spdlog::level::warn);
+
+  try {
+    sim::SimConfig cfg = sim::loadSimConfig(config_path);
+    const Geometry nominal = loadGeometry(cfg.files.platform);
+    if (truth_mean) cfg.truth_mean_position_mm = *truth_mean;
+
+    if (!write_truth.empty()) {
+      sim::TruthOptions to;
+      to.seed = seed;
+      to.target_mean_position_mm = cfg.truth_mean_position_mm;
+      ErrorStats before;
+      sim::Truth t = sim::drawTruth(nominal, to, &before);
+      std::mt19937_64 rng(seed ^ 0xac7ULL);
+      std::uniform_real_distribution<double> u(-1, 1);
+      if (scale_ppm)
+        for (auto& s : t.effects.actuator_scale) s = 1.0 + *scale_ppm * 1e-6 * u(rng);
+      if (backlash) t.effects.backlash_mm = *backlash;
+      const std::string err = sim::saveTruth(write_truth, t);
+      if (!err.empty()) {
+        spdlog::error("{}", err);
+        return 2;
+      }
+      spdlog::warn("truth written to {} (seed {}): before calibration mean {:.3f} mm / max {:.3f} mm, mean {:.3f} deg / max {:.3f} deg",
+                   write_truth, seed, before.mean_mm, before.max_mm, before.mean_deg, before.max_deg);
+      return 0;
+    }
+    if (truth_path.empty()) {
+      spdlog::error("--truth FILE is required (make one with --write-truth FILE)");
+      return 2;
+    }
+    sim::Truth truth = sim::loadTruth(truth_path, nominal);
+    if (backlash) truth.effects.backlash_mm = *backlash;
+    if (scale_ppm) {
+      std::mt19937_64 rng(seed ^ 0xac7ULL);
+      std::uniform_real_distribution<double> u(-1, 1);
+      for (auto& s : truth.effects.actuator_scale) s = 1.0 + *scale_ppm * 1e-6 * u(rng);
+    }
+    if (images_hz > 0) cfg.images_hz = images_hz;
+    if (legs_hz > 0) cfg.legs_hz = legs_hz;
+    if (base_sigma) cfg.effects.base_target_sigma_mm = *base_sigma;
+    if (platform_sigma) cfg.effects.platform_target_sigma_mm = *platform_sigma;
+    if (!bb_offset.empty() && !parseOffset(bb_offset, cfg.effects.bb_offset)) {
+      spdlog::error("--bb-offset: expected \"x,y,z,alpha,beta,gamma\" (mm, deg), got '{}'", bb_offset);
+      return 2;
+    }
+    if (!aa_offset.empty() && !parseOffset(aa_offset, cfg.effects.aa_offset)) {
+      spdlog::error("--aa-offset: expected \"x,y,z,alpha,beta,gamma\" (mm, deg), got '{}'", aa_offset);
+      return 2;
+    }
+    if (blur) cfg.render.blur_sigma_px = *blur;
+    if (noise) cfg.render.noise_sigma = *noise;
+    if (no_occlusion) cfg.render.occlusion = false;
+    if (no_clutter) cfg.render.clutter = false;
+
+    Schedule schedule;
+    sim::RunOptions ro;
+    ro.duration_s = duration_s;
+    ro.dwell_s = dwell_s;
+    ro.quiet = quiet;
+    if (!schedule_path.empty()) {
+      schedule = loadSchedule(schedule_path);
+      ro.schedule = &schedule;
+    }
+    if (!log_path.empty() && duration_s <= 0 && schedule_path.empty()) {
+      spdlog::error("--log needs --duration-s or --schedule (nothing else would stop it)");
+      return 2;
+    }
+
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+
+    spdlog::info("config {}; truth {}; seed {}; rendering the static scene", cfg.source, truth_path, seed);
+    sim::Simulator simulator(cfg, nominal, truth, seed);
+    std::unique_ptr<sim::Transport> out;
+    std::string err;
+    if (!log_path.empty()) {
+      out = sim::makeLogTransport(log_path, &err);
+    } else {
+      const std::string url = lcm_url.empty() ? cfg.lcm_url : lcm_url;
+      std::string refusal = networkRefusal(url, allow_host);
+      if (refusal.empty() && cfg.lcm_url_legs && lcm_url.empty()) refusal = networkRefusal(*cfg.lcm_url_legs, allow_host);
+      if (!refusal.empty()) {
+        spdlog::error("{}", refusal);
+        return 4;
+      }
+      out = sim::makeLcmTransport(url, lcm_url.empty() ? cfg.lcm_url_legs : std::nullopt, cfg.ch_legs, cfg.ch_pose_request,
+                                  [&](const void* d, int n) { simulator.onPoseRequestMessage(d, n); }, &err);
+    }
+    if (!out) {
+      spdlog::error("{}", err);
+      return 3;
+    }
+    spdlog::info("{} at {:.1f} Hz pairs / {:.0f} Hz legs", log_path.empty() ? "live" : "writing " + log_path, cfg.images_hz,
+                 cfg.legs_hz);
+    const sim::RunStats s = simulator.run(*out, ro, g_stop);
+    spdlog::warn("stopped by {} after {:.2f} s simulated ({:.2f} s wall): {} pairs, {} leg readings, {} poses visited, "
+                 "{} requests ({} refused); rendering {:.1f} ms per pair (max {:.1f})",
+                 s.stopped_by, s.sim_seconds, s.wall_seconds, s.pairs, s.legs, s.poses_visited, s.requests, s.refused,
+                 s.render_ms_mean, s.render_ms_max);
+    return 0;
+  } catch (const ConfigError& e) {
+    spdlog::error("configuration: {}", e.what());
+    return 2;
+  }
+}

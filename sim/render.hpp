@@ -1,0 +1,85 @@
+// The simulated cameras of [E1]: both images of the scene (sim/scene.hpp) for a
+// platform pose, fast enough for 20 stereo pairs per second.
+//
+// What is modelled: perspective and the lens distortion of the calibration
+// file (every point through vision::projectPoint), the coded targets of the
+// base, the platform and the auxiliary tool on black backing discs (painted
+// with the [V1] renderer, area-averaged), a textured background (base plate,
+// floor tiles, wall, boxes and bright screw heads as clutter, the tool's bar),
+// the moving platform body (a textured plate with a darker rim) and the six
+// legs, occlusion (a base target whose view is crossed by the plate or a leg,
+// even partly, is not painted), defocus blur (Gaussian σ) and sensor noise
+// (Gaussian σ, 8-bit quantisation).
+//
+// How it is fast: everything static is rendered once per camera, blurred, and
+// kept in 12.4 fixed point; per frame the static image is copied, the visible
+// base targets' blurred patches are pasted, and only the region of the platform
+// body and legs is painted, blurred and written back. The noise comes from a
+// pre-drawn Gaussian table (twice the image) read from a seeded random offset
+// per frame. No allocation per frame after the first.
+#pragma once
+
+#include "sim/scene.hpp"
+#include "vision/targets/ring_code.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace stewart::sim {
+
+struct RenderOptions {
+  double blur_sigma_px = 0.8;  ///< defocus (Gaussian σ, px)
+  double noise_sigma = 2.0;    ///< sensor noise (grey levels)
+  double ink = 230.0;          ///< target grey level (retro-reflective: light on dark)
+  double backing = 22.0;       ///< grey level of the black disc behind each target
+  double backing_radius_factor = 3.6;  ///< backing disc radius / dot radius
+  int supersample = 8;         ///< sub-samples per axis at target edges
+  bool occlusion = true;       ///< plate and legs hide base targets (and are drawn)
+  bool clutter = true;         ///< boxes and bright screw heads in the background
+  std::uint64_t seed = 1;      ///< background texture and noise table
+};
+
+/// What one camera's image shows.
+struct ViewInfo {
+  std::vector<int> painted;  ///< target IDs painted
+  std::vector<int> hidden;   ///< target IDs hidden by the plate or a leg
+  std::vector<int> outside;  ///< target IDs (partly) outside the image or behind the camera
+  cv::Rect dynamic;          ///< region repainted this frame
+  double ms_static = 0, ms_paint = 0, ms_blur = 0, ms_noise = 0;  ///< time per stage
+};
+
+class CameraView;
+
+/// Both cameras of a scene.
+class StereoRenderer {
+ public:
+  StereoRenderer(const Scene& scene, const RenderOptions& opt = {});
+  ~StereoRenderer();
+  StereoRenderer(const StereoRenderer&) = delete;
+  StereoRenderer& operator=(const StereoRenderer&) = delete;
+
+  /// Renders the pair for the platform pose B_T_A (true pose). `frame` selects
+  /// the noise (same scene, options, pose and frame ⇒ identical images).
+  /// `left`/`right` are (re)used CV_8UC1 images of the calibrated size.
+  void render(const Pose& platform, std::uint64_t frame, cv::Mat& left, cv::Mat& right, ViewInfo* left_info = nullptr,
+              ViewInfo* right_info = nullptr);
+
+  const Scene& scene() const { return scene_; }
+
+ private:
+  Scene scene_;
+  RenderOptions opt_;
+  std::unique_ptr<vision::targets::RingCodebook> book_;
+  std::array<std::unique_ptr<CameraView>, 2> views_;
+};
+
+/// Is the straight segment from `from` to `to` (in {B}) blocked by the
+/// platform plate at `platform` or by one of the legs (true geometry)?
+bool segmentBlocked(const Scene& scene, const Eigen::Isometry3d& B_T_A, const Eigen::Vector3d& from,
+                    const Eigen::Vector3d& to);
+
+}  // namespace stewart::sim
