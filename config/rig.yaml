@@ -89,3 +89,33 @@ measurement:
       - [-27.362, 75.175, 0]
       - [-75.175, -27.362, 0]
       - [27.362, -75.175, 0]
+
+# stewart-sim ([E1], sim/README.md): the simulated rig's own settings. The daemon ignores this section.
+sim:
+  truth_channel: STEWART_SIM_TRUTH  # out: stewart.measured_pose_t with STATUS_TRUTH, the true pose at each exposure
+  images_hz: 20                     # stereo pairs per second (--images-hz)
+  legs_hz: 500                      # leg readings per second (--legs-hz)
+  epoch_us: 1700000000000000        # --log mode: utime of simulated time 0 (2023-11-14T22:13:20Z)
+  # Left camera in {B} (look-at, image up toward +z); the right camera follows from stereo_calibration's R, T.
+  # 45 deg elevation, 1700 mm from (0, 0, 250): the platform targets stay readable over the +-10 deg workspace.
+  camera_position_mm: [-400, -1202.082, 1452.082]
+  camera_look_at_mm: [0, 0, 250]
+  tool_pose: {t_mm: [-300, -450, 420], angles_deg: [0, 0, 0]}   # B_T_ee: the auxiliary tool, in front of the platform
+  plate_radius_mm: 250              # platform plate (occludes): radius, top surface = z 0 of {A}
+  plate_thickness_mm: 25
+  truth_mean_position_mm: 2.5       # --write-truth: mean position error before calibration (Table 4: 2.539)
+  render:
+    blur_sigma_px: 0.8              # defocus (Gaussian sigma, px)
+    noise_sigma: 2.0                # sensor noise (grey levels)
+    ink: 230                        # grey level of the (retro-reflective) targets
+    supersample: 8                  # sub-samples per axis at target edges
+    occlusion: true                 # draw plate and legs; they hide base targets
+    clutter: true                   # boxes and bright screw heads in the background
+  actuators: {v_max_mm_s: 50, a_max_mm_s2: 200}      # trapezoidal profile of each leg
+  encoder: {resolution_mm: 0.001, noise_mm: 0.0005}  # quantisation and Gaussian noise of the readings
+  effects:                          # outside the 42-parameter model; all off (0) by default
+    base_target_sigma_mm: 0         # installation error of each base target (sigma per axis)
+    platform_target_sigma_mm: 0     # installation error of each platform target
+    bb_offset: {t_mm: [0, 0, 0], angles_deg: [0, 0, 0]}  # true B_T_bb = layout's B_T_bb * this
+    aa_offset: {t_mm: [0, 0, 0], angles_deg: [0, 0, 0]}  # true A_T_aa = layout's A_T_aa * this
+    # actuator scale error and backlash live in the truth file (--write-truth --actuator-scale-ppm P --backlash-mm B)

@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   CLI::App app{"stewart-sim: simulated Stewart platform controller and stereo cameras (LCM or an LCM log)"};
   std::string config_path, truth_path, write_truth, lcm_url, log_path, schedule_path, bb_offset, aa_offset;
   std::uint64_t seed = 1;
-  double images_hz = 0, legs_hz = 0, duration_s = 0, dwell_s = 2.0;
+  double images_hz = 0, legs_hz = 0, duration_s = 0, dwell_s = 2.0, survey_s = 0;
   std::optional<double> backlash, scale_ppm, base_sigma, platform_sigma, blur, noise, truth_mean;
   bool no_occlusion = false, no_clutter = false, quiet = false, allow_host = false;
   app.add_option("--config", config_path, "the daemon's configuration (platform, cameras, targets, channels, sim:)")->required();
@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration-s", duration_s, "stop after this many simulated seconds (0: schedule end or signal)")->check(CLI::Range(0.0, 1e7));
   app.add_option("--schedule", schedule_path, "visit every pose of this schedule (stewart schedule generate) in turn");
   app.add_option("--dwell-s", dwell_s, "seconds at each schedule pose after the actuators stop")->check(CLI::Range(0.0, 1e5));
+  app.add_option("--survey-s", survey_s, "the first S seconds without the platform in the images (bb_T_ee survey)")->check(CLI::Range(0.0, 1e5));
   app.add_option("--backlash-mm", backlash, "effect: backlash of every actuator (mm; overrides the truth file)")->check(CLI::Range(0.0, 10.0));
   app.add_option("--actuator-scale-ppm", scale_ppm, "effect: actuator scale errors drawn uniform in +-PPM (overrides the truth file)")->check(CLI::Range(0.0, 1e5));
   app.add_option("--base-target-sigma-mm", base_sigma, "effect: installation error of the base targets (sigma per axis, mm)")->check(CLI::Range(0.0, 10.0));
@@ -144,6 +145,7 @@ int main(int argc, char** argv) {
     sim::RunOptions ro;
     ro.duration_s = duration_s;
     ro.dwell_s = dwell_s;
+    ro.survey_s = survey_s;
     ro.quiet = quiet;
     if (!schedule_path.empty()) {
       schedule = loadSchedule(schedule_path);

@@ -94,14 +94,19 @@ bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& fro
     const Eigen::Vector2d axy = a.head<2>(), dxy = d.head<2>();
     double t = dxy.squaredNorm() > 1e-12 ? -axy.dot(dxy) / dxy.squaredNorm() : t0;
     t = std::clamp(t, t0, t1);
-    if ((axy + t * dxy).squaredNorm() <= s.plate_radius_mm * s.plate_radius_mm) return true;
+    if ((axy + t * dxy).squaredNorm() <= s.plate_radius_mm * s.plate_radius_mm) {
+      if (std::getenv("SIM_DEBUG_OCC")) std::fprintf(stderr, "plate\n");
+      return true;
+    }
   }
   // Legs: cylinders between the base and platform joints.
   const double r = 0.5 * s.leg_diameter_mm;
   for (int i = 0; i < kLegs; ++i)
     if (segmentDistance(from, to, s.geometry.B[static_cast<std::size_t>(i)],
-                        B_T_A * s.geometry.A[static_cast<std::size_t>(i)]) < r)
+                        B_T_A * s.geometry.A[static_cast<std::size_t>(i)]) < r) {
+      if (std::getenv("SIM_DEBUG_OCC")) std::fprintf(stderr, "leg %d\n", i + 1);
       return true;
+    }
   return false;
 }
 
@@ -111,12 +116,13 @@ bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& fro
 class CameraView {
  public:
   CameraView(const Scene& s, int which, const RenderOptions& o, const tg::RingCodebook& book);
-  void render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info);
+  void render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info, bool present);
 
  private:
   struct BaseTarget {
     int id = 0;
     bool inside = false;
+    bool behind_tool = false;  // partly covered by the tool bar (static)
     std::array<Vector3d, 9> samples;  // centre and 8 points just outside the backing disc, in {B}
     cv::Rect box, box_q;              // painted pixels; plus the blur's reach
   };
@@ -125,6 +131,8 @@ class CameraView {
   bool paintTarget(cv::Mat& canvas, const cv::Point& origin, const Isometry3d& cam_T_target, int id,
                    cv::Rect* box, int ss) const;
   std::vector<cv::Point2f> projectCircle(const Isometry3d& cam_T_frame, double radius, double z, int n) const;
+  // Does the tool (static, in front of everything) cover part of the target's code ring?
+  bool behindTool(const Isometry3d& cam_T_target) const;
   void makeBackground();
 
   const Scene& s_;
@@ -175,6 +183,18 @@ std::vector<cv::Point2f> CameraView::projectCircle(const Isometry3d& cam_T_frame
     if (X.z() > 1.0) pts.push_back(toCv(vision::projectPoint(cam_, X)));
   }
   return pts;
+}
+
+bool CameraView::behindTool(const Isometry3d& cam_T_target) const {
+  const Isometry3d T = vision::facingCamera(cam_T_target);
+  std::vector<cv::Point2f> pts = projectCircle(T, 3.3 * r_, 0.0, 24);
+  const Vector3d c = T.translation();
+  if (c.z() > 1) pts.push_back(toCv(vision::projectPoint(cam_, c)));
+  for (const auto& p : pts) {
+    const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
+    if (x >= 0 && y >= 0 && x < W_ && y < H_ && tool_mask_.at<std::uint8_t>(y, x)) return true;
+  }
+  return false;
 }
 
 bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Isometry3d& cam_T_target, int id,
@@ -310,7 +330,7 @@ void CameraView::makeBackground() {
   // 4. The base targets: in all_f_ only (they can be hidden).
   all_f_ = bg_f_.clone();
   const Isometry3d B_T_bbt = s_.layout.B_T_bb * s_.bb_offset;
-  const double rs = 1.1 * o_.backing_radius_factor * r_;
+  const double rs = 3.15 * r_;  // just outside the code ring
   for (std::size_t k = 0; k < s_.layout.bb.ids.size(); ++k) {
     BaseTarget b;
     b.id = s_.layout.bb.ids[k];
@@ -320,6 +340,7 @@ void CameraView::makeBackground() {
     for (int j = 0; j < 8; ++j)
       b.samples[static_cast<std::size_t>(j + 1)] =
           B_T_t * Vector3d(rs * std::cos(M_PI * j / 4), rs * std::sin(M_PI * j / 4), 0);
+    b.behind_tool = behindTool(cam_T_B_ * B_T_t);
     b.inside = paintTarget(all_f_, {0, 0}, cam_T_B_ * B_T_t, b.id, &b.box, o_.supersample);
     if (b.inside)
       b.box_q = cv::Rect(b.box.x - margin_, b.box.y - margin_, b.box.width + 2 * margin_, b.box.height + 2 * margin_) &
@@ -355,7 +376,8 @@ void CameraView::makeBackground() {
     }
 }
 
-void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info) {
+void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info, bool present) {
+  const bool body = o_.occlusion && present;
   const Isometry3d B_T_A = toIsometry(platform);
   const Isometry3d cam_T_A = cam_T_B_ * B_T_A;
   const cv::Rect image(0, 0, W_, H_);
@@ -372,8 +394,8 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
       if (info) info->outside.push_back(b.id);
       continue;
     }
-    bool blocked = false;
-    if (o_.occlusion)
+    bool blocked = b.behind_tool;
+    if (body && !blocked)
       for (const Vector3d& p : b.samples)
         if ((blocked = segmentBlocked(s_, B_T_A, C_B_, p))) break;
     visible[k] = !blocked;
@@ -383,7 +405,7 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
   std::vector<cv::Point2f> top, rim, pts;
   std::array<std::array<cv::Point2f, 4>, kLegs> legs{};
   std::array<bool, kLegs> leg_ok{};
-  if (o_.occlusion) {
+  if (body) {
     top = projectCircle(cam_T_A, s_.plate_radius_mm, 0.0, 72);
     rim = top;
     const auto bottom = projectCircle(cam_T_A, s_.plate_radius_mm, -s_.plate_thickness_mm, 72);
@@ -403,7 +425,7 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
       pts.insert(pts.end(), legs[static_cast<std::size_t>(i)].begin(), legs[static_cast<std::size_t>(i)].end());
     }
   }
-  for (std::size_t k = 0; k < s_.layout.aa.ids.size(); ++k) {
+  for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
     const Vector3d X = cam_T_A * (s_.layout.A_T_aa * s_.aa_offset * s_.trueInCluster(Scene::Cluster::aa, k));
     if (X.z() <= 1) continue;
     const vision::Vec2 p = vision::projectPoint(cam_, X);
@@ -443,7 +465,7 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
       for (const auto& p : v) r.emplace_back(static_cast<int>(std::lround(p.x - o.x)), static_cast<int>(std::lround(p.y - o.y)));
       return r;
     };
-    if (o_.occlusion) {
+    if (body) {
       // Legs (below the plate), then the plate's rim and its textured top.
       for (int i = 0; i < kLegs; ++i) {
         if (!leg_ok[static_cast<std::size_t>(i)]) continue;
@@ -492,9 +514,13 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
     }
     const auto tt = Clock::now();
     // Platform targets.
-    for (std::size_t k = 0; k < s_.layout.aa.ids.size(); ++k) {
+    for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
       Isometry3d T = cam_T_A * s_.layout.A_T_aa * s_.aa_offset;
       T.translate(s_.trueInCluster(Scene::Cluster::aa, k));
+      if (behindTool(T)) {
+        if (info) info->hidden.push_back(s_.layout.aa.ids[k]);
+        continue;
+      }
       const bool ok = paintTarget(roi, F.tl(), T, s_.layout.aa.ids[k], nullptr, o_.supersample);
       if (info) (ok ? info->painted : info->outside).push_back(s_.layout.aa.ids[k]);
     }
@@ -508,7 +534,7 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
     else
       roi.copyTo(blurred);
     blur_f_(E).convertTo(frame_q_(E), CV_16UC1, 16.0);
-  } else if (info) {
+  } else if (info && present) {
     for (int id : s_.layout.aa.ids) info->outside.push_back(id);
   }
   if (info)
@@ -549,9 +575,9 @@ StereoRenderer::StereoRenderer(const Scene& scene, const RenderOptions& opt) : s
 StereoRenderer::~StereoRenderer() = default;
 
 void StereoRenderer::render(const Pose& platform, std::uint64_t frame, cv::Mat& left, cv::Mat& right,
-                            ViewInfo* left_info, ViewInfo* right_info) {
-  views_[0]->render(platform, frame, left, left_info);
-  views_[1]->render(platform, frame, right, right_info);
+                            ViewInfo* left_info, ViewInfo* right_info, bool platform_present) {
+  views_[0]->render(platform, frame, left, left_info, platform_present);
+  views_[1]->render(platform, frame, right, right_info, platform_present);
 }
 
 }  // namespace stewart::sim

@@ -65,8 +65,10 @@ class StereoRenderer {
   /// Renders the pair for the platform pose B_T_A (true pose). `frame` selects
   /// the noise (same scene, options, pose and frame ⇒ identical images).
   /// `left`/`right` are (re)used CV_8UC1 images of the calibrated size.
+  /// `platform_present` false: the platform (plate, legs, its targets) is not in
+  /// the images, as when it is removed to survey bb_T_ee (Eq. 15).
   void render(const Pose& platform, std::uint64_t frame, cv::Mat& left, cv::Mat& right, ViewInfo* left_info = nullptr,
-              ViewInfo* right_info = nullptr);
+              ViewInfo* right_info = nullptr, bool platform_present = true);
 
   const Scene& scene() const { return scene_; }
 

@@ -287,10 +287,10 @@ void Simulator::publishLegs(Transport& out, std::int64_t utime) {
   out.publish(cfg_.ch_legs, buf_.data(), n, utime);
 }
 
-void Simulator::publishPair(Transport& out, std::int64_t utime, RunStats& st) {
+void Simulator::publishPair(Transport& out, std::int64_t utime, RunStats& st, bool platform_present) {
   const FkResult truth = controller_.truePose();
   const auto t0 = std::chrono::steady_clock::now();
-  renderer_.render(truth.pose, static_cast<std::uint64_t>(pair_seq_), left_, right_);
+  renderer_.render(truth.pose, static_cast<std::uint64_t>(pair_seq_), left_, right_, nullptr, nullptr, platform_present);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   st.render_ms_mean += ms;
   st.render_ms_max = std::max(st.render_ms_max, ms);
@@ -359,6 +359,7 @@ RunStats Simulator::run(Transport& out, const RunOptions& o, const std::atomic<b
   const std::int64_t img_dt = std::max<std::int64_t>(1, std::llround(1e6 / cfg_.images_hz));
   const std::int64_t end = o.duration_s > 0 ? std::llround(o.duration_s * 1e6) : INT64_MAX;
   const bool live = out.realTime();
+  const std::int64_t survey_end = std::llround(o.survey_s * 1e6);
   const std::int64_t epoch = live ? wallMicros() : cfg_.epoch_us;
   const auto wall0 = std::chrono::steady_clock::now();
 
@@ -437,7 +438,7 @@ RunStats Simulator::run(Transport& out, const RunOptions& o, const std::atomic<b
       ++st.legs;
       next_leg += leg_dt;
     } else {
-      publishPair(out, utime, st);
+      publishPair(out, utime, st, t >= survey_end);
       next_img += img_dt;
     }
   }

@@ -56,6 +56,9 @@ struct RunOptions {
   double duration_s = 0;        ///< simulated seconds; 0 = until the schedule ends or a signal
   const Schedule* schedule = nullptr;  ///< visit its calibration then validation poses
   double dwell_s = 2.0;         ///< at each schedule pose once the actuators have stopped
+  /// The first survey_s seconds the platform is not in the images (removed, so that the
+  /// daemon can measure bb_T_ee, Eq. 15, from frames that see {bb} and {ee}).
+  double survey_s = 0;
   bool quiet = false;
 };
 
@@ -83,7 +86,7 @@ class Simulator {
 
  private:
   void publishLegs(Transport& out, std::int64_t utime);
-  void publishPair(Transport& out, std::int64_t utime, RunStats& st);
+  void publishPair(Transport& out, std::int64_t utime, RunStats& st, bool platform_present);
 
   SimConfig cfg_;
   Geometry nominal_;

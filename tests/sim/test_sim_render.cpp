@@ -1,0 +1,202 @@
+// The simulated cameras of stewart-sim ([E1]): rendered pairs go through the
+// [V1] detector and the [V2] pose measurement and give back the true pose;
+// the platform body hides base targets where it stands in their line of sight.
+#include "kinematics/geometry_yaml.hpp"
+#include "kinematics/pose_set.hpp"
+#include "sim/render.hpp"
+#include "sim/simulator.hpp"
+#include "vision/stereo/pose_measurement.hpp"
+#include "vision/targets/detector.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+
+using namespace stewart;
+using namespace stewart::sim;
+
+namespace {
+
+struct Rig {
+  SimConfig cfg = loadSimConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
+  Geometry nominal = loadGeometry(cfg.files.platform);
+  Scene scene = makeScene(cfg.files, cfg.scene, &nominal);
+};
+
+vision::PoseMeasurementModel modelOf(const Scene& s) {
+  vision::PoseMeasurementModel m;
+  m.rig = s.rig;
+  m.layout = s.layout;
+  m.bb = vision::nominalSurvey(s.layout.bb);
+  m.aa = vision::nominalSurvey(s.layout.aa);
+  m.ee = vision::nominalSurvey(s.layout.ee);
+  // bb_T_ee as the survey would find it: the true relative pose (Eq. 15).
+  m.bb_T_ee.ok = true;
+  m.bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
+  m.chain = vision::PoseMeasurementModel::Chain::ViaEe;
+  return m;
+}
+
+vision::targets::DetectorOptions detectorOptions(const Scene& s) {
+  vision::targets::DetectorOptions o;
+  o.bits = s.layout.bits;
+  o.polarity = vision::targets::Polarity::Light;
+  return o;
+}
+
+bool has(const vision::Detections& d, int id) {
+  return std::any_of(d.begin(), d.end(), [&](const auto& t) { return t.id == id; });
+}
+
+}  // namespace
+
+TEST_CASE("sim cameras: detector finds every visible target and the pose measurement recovers the true pose") {
+  Rig r;
+  StereoRenderer renderer(r.scene, r.cfg.render);
+  vision::targets::RingTargetDetector dl(detectorOptions(r.scene)), dr(detectorOptions(r.scene));
+  const vision::PoseMeasurementModel model = modelOf(r.scene);
+  vision::PoseMeasurementData data;
+  std::mt19937_64 rng(11);
+  std::vector<Pose> poses{r.scene.home};
+  PoseSetSpec box;  // the [V2] accuracy range: ±30 mm, ±5°
+  box.position_half_range = Vec3(30, 30, 30);
+  box.orientation_half_range = Vec3::Constant(deg2rad(5.0));
+  for (const Pose& p : randomWorkspacePoses(r.nominal, box, 5, rng)) poses.push_back(p);
+  cv::Mat l, rt;
+  double worst_mm = 0, worst_deg = 0;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    ViewInfo li, ri;
+    renderer.render(poses[k], k, l, rt, &li, &ri);
+    const vision::Detections L = dl.detect(l), R = dr.detect(rt);
+    for (int id : li.painted) {
+      INFO("left, pose " << k << ", target " << id);
+      CHECK(has(L, id));
+    }
+    for (int id : ri.painted) {
+      INFO("right, pose " << k << ", target " << id);
+      CHECK(has(R, id));
+    }
+    for (const auto& d : L) CHECK(std::find(li.painted.begin(), li.painted.end(), d.id) != li.painted.end());
+    const vision::PoseMeasurement m = vision::measurePose(model, data, L, R);
+    INFO("pose " << k << ": " << vision::toString(m.status));
+    REQUIRE(m.ok());
+    const Vec6 d = poseDifference(m.pose, poses[k]);
+    worst_mm = std::max(worst_mm, d.head<3>().norm());
+    worst_deg = std::max(worst_deg, rad2deg(d.tail<3>().norm()));
+  }
+  INFO("worst " << worst_mm << " mm, " << worst_deg << " deg");
+  // The rendered-rig accuracy of [V2] (test_daemon_coded_targets: 0.08 mm / 0.01° over
+  // ±25 mm, ±4°), here with clutter, plate texture, legs and occlusion.
+  CHECK(worst_mm < 0.08);
+  CHECK(worst_deg < 0.01);
+  WARN("sim pose measurement: worst " << worst_mm << " mm, " << worst_deg << " deg over " << poses.size() << " poses");
+}
+
+TEST_CASE("sim cameras: the platform body hides base targets in some poses, and they are not detected") {
+  Rig r;
+  StereoRenderer renderer(r.scene, r.cfg.render);
+  // Over the paper's 72-pose grid, find a pose where a base target is hidden in the left view.
+  const PoseSet set = gridPoseSet(r.nominal, PoseSetSpec{});
+  ViewInfo li, ri;
+  cv::Mat l, rt;
+  bool found = false;
+  Pose hidden_pose;
+  int hidden_id = -1;
+  for (const Pose& p : set.poses) {
+    // Visibility alone (cheap): segments from the left camera centre to the base targets.
+    const Eigen::Vector3d C = r.scene.B_T_cam.translation();
+    for (std::size_t k = 0; k < r.scene.layout.bb.ids.size() && !found; ++k) {
+      if (r.scene.layout.bb.ids[k] != 53) continue;  // the one behind the platform: hidden by the plate in some poses
+      const Eigen::Vector3d X = r.scene.layout.B_T_bb * r.scene.trueInCluster(Scene::Cluster::bb, k);
+      if (segmentBlocked(r.scene, toIsometry(p), C, X)) {
+        found = true;
+        hidden_pose = p;
+        hidden_id = r.scene.layout.bb.ids[k];
+      }
+    }
+    if (found) break;
+  }
+  REQUIRE(found);
+  renderer.render(hidden_pose, 1, l, rt, &li, &ri);
+  CHECK(std::find(li.hidden.begin(), li.hidden.end(), hidden_id) != li.hidden.end());
+  vision::targets::RingTargetDetector det(detectorOptions(r.scene));
+  const vision::Detections L = det.detect(l);
+  CHECK_FALSE(has(L, hidden_id));
+  // The platform and tool targets are still all there: the pose goes through {ee}.
+  INFO("hidden " << hidden_id << " at " << hidden_pose.t.transpose() << " / " << hidden_pose.angles.transpose());
+  for (int id : r.scene.layout.aa.ids) CHECK(has(L, id));
+  for (int id : r.scene.layout.ee.ids) CHECK(has(L, id));
+  // With the platform removed (the bb_T_ee survey) every base target is seen.
+  renderer.render(hidden_pose, 2, l, rt, &li, &ri, false);
+  INFO("without the platform, hidden " << (li.hidden.empty() ? -1 : li.hidden[0]) << " / " << (ri.hidden.empty() ? -1 : ri.hidden[0]));
+  CHECK(li.hidden.empty());
+  CHECK(ri.hidden.empty());
+  const vision::Detections L2 = det.detect(l);
+  for (int id : r.scene.layout.bb.ids) CHECK(has(L2, id));
+  for (int id : r.scene.layout.aa.ids) CHECK_FALSE(has(L2, id));
+}
+
+TEST_CASE("sim cameras: same seed and frame give the same images, another frame other noise") {
+  Rig r;
+  StereoRenderer a(r.scene, r.cfg.render), b(r.scene, r.cfg.render);
+  cv::Mat l1, r1, l2, r2, l3, r3;
+  a.render(r.scene.home, 5, l1, r1);
+  b.render(r.scene.home, 5, l2, r2);
+  a.render(r.scene.home, 6, l3, r3);
+  CHECK(cv::norm(l1, l2, cv::NORM_INF) == 0);
+  CHECK(cv::norm(r1, r2, cv::NORM_INF) == 0);
+  CHECK(cv::norm(l1, l3, cv::NORM_INF) > 0);
+}
+
+TEST_CASE("sim cameras: write the pairs of the accuracy test as PNG", "[.debug]") {
+  Rig r;
+  StereoRenderer renderer(r.scene, r.cfg.render);
+  std::mt19937_64 rng(11);
+  std::vector<Pose> poses{r.scene.home};
+  for (const Pose& p : randomWorkspacePoses(r.nominal, PoseSetSpec{}, 5, rng)) poses.push_back(p);
+  cv::Mat l, rt;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    renderer.render(poses[k], k, l, rt);
+    cv::imwrite("/tmp/simpng/pose" + std::to_string(k) + "_l.png", l);
+    cv::imwrite("/tmp/simpng/pose" + std::to_string(k) + "_r.png", rt);
+    std::printf("pose %zu: %.1f %.1f %.1f mm, %.2f %.2f %.2f deg\n", k, poses[k].t.x(), poses[k].t.y(), poses[k].t.z(),
+                rad2deg(poses[k].angles.x()), rad2deg(poses[k].angles.y()), rad2deg(poses[k].angles.z()));
+  }
+}
+
+TEST_CASE("sim cameras: detection over the 72-pose grid", "[.debug]") {
+  Rig r;
+  if (const char* e = std::getenv("SIM_ELEV_DEG")) {  // e.g. 35: the [V2] tests' construction
+    const double el = deg2rad(std::atof(e));
+    const Eigen::Vector3d P(0, 0, 250);
+    r.scene.B_T_cam = lookAt(P + 1700.0 * Eigen::Vector3d(0, -std::cos(el), std::sin(el)) - Eigen::Vector3d(400, 0, 0), P);
+  }
+  RenderOptions ro = r.cfg.render;
+  if (const char* e = std::getenv("SIM_BACKING")) ro.backing_radius_factor = std::atof(e);
+  StereoRenderer renderer(r.scene, ro);
+  vision::targets::RingTargetDetector det(detectorOptions(r.scene));
+  const PoseSet set = gridPoseSet(r.nominal, PoseSetSpec{});
+  cv::Mat l, rt;
+  int missed = 0, hidden = 0;
+  for (std::size_t k = 0; k < set.poses.size(); ++k) {
+    ViewInfo li, ri;
+    renderer.render(set.poses[k], k, l, rt, &li, &ri);
+    for (int c = 0; c < 2; ++c) {
+      const vision::Detections D = det.detect(c == 0 ? l : rt);
+      const ViewInfo& v = c == 0 ? li : ri;
+      hidden += static_cast<int>(v.hidden.size());
+      for (int id : v.hidden) std::printf("hidden %d\n", id);
+      for (int id : v.outside) std::printf("outside %d\n", id);
+      for (int id : v.painted)
+        if (!has(D, id)) {
+          ++missed;
+          std::printf("pose %zu cam %d: missed %d (angles %.1f %.1f %.1f)\n", k, c, id, rad2deg(set.poses[k].angles.x()),
+                      rad2deg(set.poses[k].angles.y()), rad2deg(set.poses[k].angles.z()));
+        }
+    }
+  }
+  std::printf("missed %d, hidden %d over %zu poses\n", missed, hidden, set.poses.size());
+}
