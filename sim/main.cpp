@@ -113,6 +113,14 @@ int main(int argc, char** argv) {
                    write_truth, seed, before.mean_mm, before.max_mm, before.mean_deg, before.max_deg);
       return 0;
     }
+    if (log_path.empty()) {  // network safety first, before any work
+      std::string refusal = networkRefusal(lcm_url.empty() ? cfg.lcm_url : lcm_url, allow_host);
+      if (refusal.empty() && cfg.lcm_url_legs && lcm_url.empty()) refusal = networkRefusal(*cfg.lcm_url_legs, allow_host);
+      if (!refusal.empty()) {
+        spdlog::error("{}", refusal);
+        return 4;
+      }
+    }
     if (truth_path.empty()) {
       spdlog::error("--truth FILE is required (make one with --write-truth FILE)");
       return 2;
@@ -170,12 +178,6 @@ int main(int argc, char** argv) {
       out = sim::makeLogTransport(log_path, &err);
     } else {
       const std::string url = lcm_url.empty() ? cfg.lcm_url : lcm_url;
-      std::string refusal = networkRefusal(url, allow_host);
-      if (refusal.empty() && cfg.lcm_url_legs && lcm_url.empty()) refusal = networkRefusal(*cfg.lcm_url_legs, allow_host);
-      if (!refusal.empty()) {
-        spdlog::error("{}", refusal);
-        return 4;
-      }
       out = sim::makeLcmTransport(url, lcm_url.empty() ? cfg.lcm_url_legs : std::nullopt, cfg.ch_legs, cfg.ch_pose_request,
                                   [&](const void* d, int n) { simulator.onPoseRequestMessage(d, n); }, &err);
     }

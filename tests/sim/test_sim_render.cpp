@@ -88,9 +88,9 @@ TEST_CASE("sim cameras: detector finds every visible target and the pose measure
     worst_deg = std::max(worst_deg, rad2deg(d.tail<3>().norm()));
   }
   INFO("worst " << worst_mm << " mm, " << worst_deg << " deg");
-  // The rendered-rig accuracy of [V2] (test_daemon_coded_targets: 0.08 mm / 0.01° over
-  // ±25 mm, ±4°), here with clutter, plate texture, legs and occlusion.
-  CHECK(worst_mm < 0.08);
+  // Bound 0.05 mm / 0.01° (measured: 0.014 mm / 0.003°), ±30 mm, ±5° about home, with
+  // clutter, plate texture, legs and occlusion; bb_T_ee exact (the survey's job).
+  CHECK(worst_mm < 0.05);
   CHECK(worst_deg < 0.01);
   WARN("sim pose measurement: worst " << worst_mm << " mm, " << worst_deg << " deg over " << poses.size() << " poses");
 }
