@@ -95,8 +95,8 @@ std::string CalibrationLoop::openJournal() {
   for (const auto& w : warnings) spdlog::warn("{}", w);
   if (!err.empty()) return err;
   if (!setup_.resume && (!loaded_.empty() || !loaded_skips_.empty()))
-    return path + " already holds " + std::to_string(loaded_.size()) +
-           " samples: continue it with --resume " + setup_.session_dir + " or use another session directory";
+    return path + " already holds " + std::to_string(loaded_.size()) + " samples and " +
+           std::to_string(loaded_skips_.size()) + " skipped poses: continue it with --resume " + setup_.session_dir + " or use another session directory";
   for (const auto& x : loaded_) resume_after_ = std::max(resume_after_, x.utime);
   for (const auto& k : loaded_skips_) resume_after_ = std::max(resume_after_, k.utime);
   if (setup_.resume)

@@ -13,6 +13,8 @@ vision::targets::DetectorOptions detectorOptions(const vision::TargetLayout& lay
   o.scheme = layout.family == vision::TargetFamily::RingCodeCctDecode ? vision::targets::RingScheme::CctDecode
                                                                        : vision::targets::RingScheme::Schneider;
   o.polarity = cfg.polarity;
+  if (cfg.threshold_offset > 0) o.threshold_offset = cfg.threshold_offset;
+  if (cfg.min_dot_diameter_px > 0) o.min_dot_diameter_px = cfg.min_dot_diameter_px;
   return o;
 }
 

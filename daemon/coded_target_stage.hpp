@@ -20,6 +20,8 @@ struct CodedTargetStageConfig {
   int bb_T_ee_frames = 20;                  ///< frames averaged when measured online
   vision::targets::Polarity polarity = vision::targets::Polarity::Light;
   int reference_window = 1;                 ///< PoseMeasurementModel::reference_window
+  double threshold_offset = 0;              ///< DetectorOptions::threshold_offset (0: automatic)
+  double min_dot_diameter_px = 0;           ///< DetectorOptions::min_dot_diameter_px (0: its default)
 };
 
 class CodedTargetStage : public MeasurementStage {

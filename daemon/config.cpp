@@ -250,6 +250,10 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
       ct.polarity = stringOr(c, "polarity", ct.polarity);
       if (!vision::targets::parsePolarity(ct.polarity)) c.child("polarity").fail("must be light, dark or auto");
       ct.reference_window = static_cast<int>(intOr(c, "reference_window", ct.reference_window, 1, 256));
+      ct.threshold_offset = c.numberOr("threshold_offset", ct.threshold_offset);
+      if (!(ct.threshold_offset >= 0 && ct.threshold_offset < 255)) c.child("threshold_offset").fail("must be in [0, 255)");
+      ct.min_dot_diameter_px = c.numberOr("min_dot_diameter_px", ct.min_dot_diameter_px);
+      if (!(ct.min_dot_diameter_px >= 0)) c.child("min_dot_diameter_px").fail("must be >= 0");
     }
     return cfg;
   }

@@ -63,6 +63,8 @@ struct CodedTargetsConfig {
   int bb_T_ee_frames = 20;
   std::string polarity = "light";           ///< light | dark | auto
   int reference_window = 1;
+  double threshold_offset = 0;              ///< detector: grey levels above the local mean (0: automatic)
+  double min_dot_diameter_px = 0;           ///< detector: smallest centre dot (0: the detector's default)
 };
 
 struct MeasurementConfig {
