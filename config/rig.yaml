@@ -62,6 +62,7 @@ measurement:
     threshold_offset: 20            # detector: a candidate pixel is this many grey levels above its local mean (0: auto)
     min_dot_diameter_px: 14         # detector: smallest centre dot (major axis); >= 14 lets the candidate search run on
                                     # a half-size image: 4.4x faster on the simulated rig with the same poses (daemon/README)
+    parallel_cameras: true          # the left and right images of a pair are detected on two threads
     # bb_T_ee: bb_T_ee.yaml         # from `stewart survey`
   min_targets: 4
   min_sigma_mm: 0.005               # floor of the per-coordinate σ of the pose covariance

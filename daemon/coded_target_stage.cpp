@@ -40,6 +40,31 @@ CodedTargetStage::CodedTargetStage(const vision::StereoRig& rig, const vision::T
   model_.chain = model_.bb_T_ee.ok ? vision::PoseMeasurementModel::Chain::ViaEe
                                    : vision::PoseMeasurementModel::Chain::Direct;
   warmup_.reserve(static_cast<std::size_t>(cfg.bb_T_ee_frames));
+  if (cfg.parallel_cameras) right_thread_ = std::thread([this] { rightLoop(); });
+}
+
+CodedTargetStage::~CodedTargetStage() {
+  if (!right_thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(right_mutex_);
+    right_stop_ = true;
+  }
+  right_cv_.notify_all();
+  right_thread_.join();
+}
+
+void CodedTargetStage::rightLoop() {
+  std::unique_lock<std::mutex> lock(right_mutex_);
+  for (;;) {
+    right_cv_.wait(lock, [&] { return right_job_ || right_stop_; });
+    if (right_stop_) return;
+    lock.unlock();
+    *right_out_ = right_.detect(*right_image_);
+    lock.lock();
+    right_job_ = false;
+    right_done_ = true;
+    right_cv_.notify_all();
+  }
 }
 
 void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
@@ -54,8 +79,22 @@ void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
     out.reason.assign("images are not two 8-bit grey images of the calibrated size");
     return;
   }
-  out.detections[0] = left_.detect(*in.left);
-  out.detections[1] = right_.detect(*in.right);
+  if (right_thread_.joinable()) {  // both cameras at once: the pair takes as long as the slower image
+    {
+      std::lock_guard<std::mutex> lock(right_mutex_);
+      right_image_ = in.right;
+      right_out_ = &out.detections[1];
+      right_done_ = false;
+      right_job_ = true;
+    }
+    right_cv_.notify_all();
+    out.detections[0] = left_.detect(*in.left);
+    std::unique_lock<std::mutex> lock(right_mutex_);
+    right_cv_.wait(lock, [&] { return right_done_; });
+  } else {
+    out.detections[0] = left_.detect(*in.left);
+    out.detections[1] = right_.detect(*in.right);
+  }
   const vision::PoseMeasurement m = vision::measurePose(model_, data_, out.detections[0], out.detections[1]);
   for (const auto& p : data_.points)
     if (p.ok() && out.n_targets < kMaxTargets) out.target_ids[static_cast<std::size_t>(out.n_targets++)] = p.id;

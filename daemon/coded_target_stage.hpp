@@ -10,7 +10,10 @@
 #include "vision/stereo/pose_measurement.hpp"
 #include "vision/targets/detector.hpp"
 
+#include <condition_variable>
+#include <mutex>
 #include <optional>
+#include <thread>
 #include <vector>
 
 namespace stewart::daemon {
@@ -22,12 +25,14 @@ struct CodedTargetStageConfig {
   int reference_window = 1;                 ///< PoseMeasurementModel::reference_window
   double threshold_offset = 0;              ///< DetectorOptions::threshold_offset (0: automatic)
   double min_dot_diameter_px = 0;           ///< DetectorOptions::min_dot_diameter_px (0: its default)
+  bool parallel_cameras = true;             ///< detect the right image on a second thread of the stage
 };
 
 class CodedTargetStage : public MeasurementStage {
  public:
   CodedTargetStage(const vision::StereoRig& rig, const vision::TargetLayout& layout,
                    const CodedTargetStageConfig& cfg);
+  ~CodedTargetStage() override;
   const char* name() const override { return "coded_targets"; }
   void measure(const StereoInput& in, Measurement& out) override;
   bool haveBbTee() const { return model_.bb_T_ee.ok; }
@@ -40,6 +45,15 @@ class CodedTargetStage : public MeasurementStage {
   vision::targets::RingTargetDetector left_, right_;
   CodedTargetStageConfig cfg_;
   std::vector<std::vector<vision::TriangulatedPoint>> warmup_;  ///< frames for bb_T_ee (start-up only)
+
+  // The right camera's detection thread (parallel_cameras): one job at a time.
+  void rightLoop();
+  std::thread right_thread_;
+  std::mutex right_mutex_;
+  std::condition_variable right_cv_;
+  const cv::Mat* right_image_ = nullptr;
+  vision::Detections* right_out_ = nullptr;
+  bool right_job_ = false, right_done_ = false, right_stop_ = false;
 };
 
 }  // namespace stewart::daemon

@@ -253,6 +253,7 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
       ct.threshold_offset = c.numberOr("threshold_offset", ct.threshold_offset);
       if (!(ct.threshold_offset >= 0 && ct.threshold_offset < 255)) c.child("threshold_offset").fail("must be in [0, 255)");
       ct.min_dot_diameter_px = c.numberOr("min_dot_diameter_px", ct.min_dot_diameter_px);
+      ct.parallel_cameras = boolOr(c, "parallel_cameras", ct.parallel_cameras);
       if (!(ct.min_dot_diameter_px >= 0)) c.child("min_dot_diameter_px").fail("must be >= 0");
     }
     return cfg;

@@ -65,6 +65,7 @@ struct CodedTargetsConfig {
   int reference_window = 1;
   double threshold_offset = 0;              ///< detector: grey levels above the local mean (0: automatic)
   double min_dot_diameter_px = 0;           ///< detector: smallest centre dot (0: the detector's default)
+  bool parallel_cameras = true;             ///< the two images of a pair detected on two threads
 };
 
 struct MeasurementConfig {

@@ -136,6 +136,10 @@ int main(int argc, char** argv) {
     }
 
     if (replay) {
+      // Replay reads each multi-megabyte event into a fresh malloc() buffer: keep those on the
+      // heap (reused) instead of the live path's mmap threshold, which costs a page fault per 4 KiB.
+      mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+      mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
       stewart::daemon::ReplayOptions ro;
       ro.logs = replay_logs;
       ro.out_dir = out_dir;

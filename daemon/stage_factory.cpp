@@ -26,6 +26,7 @@ StageFactory makeStageFactory(const DaemonConfig& cfg) {
     c.reference_window = cfg.measurement.coded_targets.reference_window;
     c.threshold_offset = cfg.measurement.coded_targets.threshold_offset;
     c.min_dot_diameter_px = cfg.measurement.coded_targets.min_dot_diameter_px;
+    c.parallel_cameras = cfg.measurement.coded_targets.parallel_cameras;
     if (c.bb_T_ee_path) (void)vision::loadBbTee(*c.bb_T_ee_path);  // fail at start-up, not in a worker
     return [rig, layout, c] { return std::make_unique<CodedTargetStage>(rig, layout, c); };
   }
