@@ -26,6 +26,10 @@ for mode in lazy all; do
   "$bin/stewart-calibd" --config "$tmp/rig.yaml" --replay "$tmp/run.lcm" --out "$tmp/out-$mode" --start --no-progress \
     "${extra[@]}" 2>/dev/null | grep -o 'OK.*real time)\|FAILED.*real time)' | sed "s/^/$mode: /"
 done
-cmp -s <(grep -o '"identified_params": {[^}]*}' "$tmp/out-lazy/report.json") \
-       <(grep -o '"identified_params": {[^}]*}' "$tmp/out-all/report.json") \
-  && echo "lazy and --measure-all: identical parameters" || echo "lazy and --measure-all DIFFER"
+python3 - "$tmp" <<'PY'
+import json, sys
+a, b = (json.load(open(f"{sys.argv[1]}/out-{m}/report.json")) for m in ("lazy", "all"))
+same = a["identified_params"] == b["identified_params"]
+print(f"lazy and --measure-all: {'identical' if same else 'DIFFERENT'} parameters; held-out mean error "
+      f"{a['before_mean_mm']:.4f} -> {a['after_mean_mm']:.4f} mm ({'accepted' if a['accepted'] else 'not accepted'})")
+PY

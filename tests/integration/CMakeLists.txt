@@ -7,3 +7,9 @@ foreach(mode session bad-inputs)
                    --mode ${mode} --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
   set_tests_properties(integration_netns_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
+# [D2] the calibration loop across processes: live run with stewart-sim, late controller, replay of the
+# logger's log, lcm-logplayer into a second daemon, 20 kill -9 / --resume points (calibration_netns.py).
+add_test(NAME integration_netns_calibration
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/calibration_netns.py
+                 --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration_netns_calibration PROPERTIES LABELS "integration;slow" TIMEOUT 1200 RUN_SERIAL TRUE)

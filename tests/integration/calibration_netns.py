@@ -1,0 +1,236 @@
+#!/usr/bin/env python3
+"""Multi-process test of the calibration loop ([D2] acceptance 2, 3, 4), only inside scripts/netns-run.
+
+  scripts/netns-run .venv/bin/python tests/integration/calibration_netns.py --build build [--keep]
+
+1. live:      lcm-logger (every channel) + stewart-calibd --start + stewart-sim (10 pairs/s) run a 10 + 3 pose
+              schedule; the identified parameters are published and written (session A).
+2. late:      a controller process started after the identification still receives them (latched).
+3. replay:    stewart-calibd --replay of the logger's log gives A's parameters bit for bit (session R).
+4. logplayer: lcm-logplayer plays the log into a second live daemon (session B): same parameters within 1e-9 mm.
+5. kill -9:   20 replays killed at random moments and continued with --replay --resume: R's parameters bit for bit.
+A live daemon that lost pairs to the network (udpm) cannot be reproduced exactly by anything; the test then
+says so and compares with a tolerance instead of failing for the network's sake.
+"""
+import argparse
+import json
+import os
+import random
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+
+
+def fail(msg):
+    print("FAIL:", msg, file=sys.stderr, flush=True)
+    sys.exit(1)
+
+
+def params(report_path):
+    j = json.load(open(report_path))
+    if not j.get("accepted"):
+        fail(f"{report_path}: not accepted: {j.get('reason')}")
+    return [j["identified_params"][n] for n in j["parameter_order"]], j
+
+
+def max_diff(a, b):
+    return max(abs(x - y) for x, y in zip(a, b))
+
+
+def stop(p, sig=signal.SIGINT, timeout=10):
+    if p.poll() is None:
+        p.send_signal(sig)
+        try:
+            p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+    return p.returncode
+
+
+def wait_file(path, seconds, procs=()):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if os.path.exists(path):
+            return True
+        for name, p in procs:
+            if p.poll() is not None:
+                fail(f"{name} exited with {p.returncode}")
+        time.sleep(0.2)
+    return False
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", required=True)
+    ap.add_argument("--source", default=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    ap.add_argument("--kills", type=int, default=20)
+    ap.add_argument("--keep", action="store_true")
+    a = ap.parse_args()
+    if os.environ.get("STEWART_IN_NETNS") != "1":
+        fail("run me inside scripts/netns-run (udpm multicast must stay on a private loopback)")
+    build, src = os.path.abspath(a.build), os.path.abspath(a.source)
+    bin_ = os.path.join(build, "bin")
+    venv_bin = os.path.join(src, ".venv", "bin")
+    env = dict(os.environ, PYTHONPATH=os.path.join(build, "lcmtypes", "python"))
+    tmp = tempfile.mkdtemp(prefix="stewart-calibration-")
+    cfgdir = os.path.join(src, "config")
+
+    # Configuration: rig.yaml with absolute paths, the coded-target stage, a short schedule.
+    sched = os.path.join(tmp, "schedule.yaml")
+    subprocess.run([os.path.join(bin_, "stewart"), "schedule", "generate", "--poses", "10", "--validation", "3",
+                    "--position-range", "40", "40", "25", "--orientation-range-deg", "8", "8", "8", "--out", sched],
+                   check=True, capture_output=True)
+    rig = open(os.path.join(cfgdir, "rig.yaml")).read()
+    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
+                 lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
+    rig = re.sub(r"^(  stage: )dots", r"\1coded_targets", rig, flags=re.M)
+    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + sched, rig, flags=re.M)
+    rig = rig.replace("status_period_ms: 1000", "status_period_ms: 500")
+    cfg = os.path.join(tmp, "rig.yaml")
+    open(cfg, "w").write(rig)
+    truth = os.path.join(tmp, "truth.yaml")
+    subprocess.run([os.path.join(bin_, "stewart-sim"), "--config", cfg, "--write-truth", truth, "--seed", "3"],
+                   check=True, capture_output=True)
+
+    # 1. live
+    log = os.path.join(tmp, "live.lcm")
+    logger = subprocess.Popen([os.path.join(venv_bin, "lcm-logger"), "-f", "-q", f"--lcm-url={URL}", log])
+    A = os.path.join(tmp, "A")
+    daemon_log = open(os.path.join(tmp, "daemon-A.log"), "w")
+    daemon = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
+                               "--session", A], stdout=daemon_log, stderr=subprocess.STDOUT)
+    time.sleep(0.5)
+    sim_log = open(os.path.join(tmp, "sim.log"), "w")
+    sim = subprocess.Popen([os.path.join(bin_, "stewart-sim"), "--config", cfg, "--truth", truth, "--seed", "3",
+                            "--lcm-url", URL, "--images-hz", "10", "--survey-s", "2"],
+                           stdout=sim_log, stderr=subprocess.STDOUT)
+    t0 = time.monotonic()
+    if not wait_file(os.path.join(A, "report.json"), 240, [("stewart-calibd", daemon), ("stewart-sim", sim)]):
+        fail(f"no report.json in {A} after 240 s; see {tmp}/daemon-A.log")
+    time.sleep(0.5)
+    live, jA = params(os.path.join(A, "report.json"))
+    print(f"1. live: schedule and identification in {time.monotonic() - t0:.0f} s; held-out error "
+          f"{jA['before_mean_mm']:.4f} -> {jA['after_mean_mm']:.4f} mm; pairs {jA['frames']}, dropped "
+          f"{jA['frames_dropped']}", flush=True)
+    if not os.path.exists(os.path.join(A, "geometry.yaml")):
+        fail("geometry.yaml not written")
+
+    # 2. a controller that starts after the identification
+    late = subprocess.run([os.path.join(venv_bin, "python"), "-c", f"""
+import lcm, sys, time
+from stewart import kinematic_params_t
+lc = lcm.LCM("{URL}")
+got = []
+lc.subscribe("STEWART_KINEMATIC_PARAMS", lambda ch, d: got.append(kinematic_params_t.decode(d)))
+end = time.time() + 5
+while not got and time.time() < end:
+    lc.handle_timeout(100)
+if not got:
+    sys.exit(3)
+p = got[0]
+print(p.source, p.calibration_id, repr(p.delta_zeta_mm[0]))
+"""], env=env, capture_output=True, text=True, timeout=30)
+    if late.returncode != 0:
+        fail(f"a late controller received no parameters (exit {late.returncode}): {late.stderr}")
+    source, cal_id, dz0 = late.stdout.split()
+    if int(source) != 1 or abs(float(dz0) - live[0]) > 1e-12:
+        fail(f"the late controller got {late.stdout!r}, expected the identified parameters (B1.x = {live[0]!r})")
+    print(f"2. late controller: identified parameters of {cal_id} received (latched)", flush=True)
+    for name, p in (("stewart-sim", sim), ("stewart-calibd", daemon), ("lcm-logger", logger)):
+        rc = stop(p)
+        if rc != 0:
+            fail(f"{name} exit code {rc} on SIGINT")
+    status = subprocess.run([os.path.join(venv_bin, "python"), "-c", f"""
+import lcm
+from stewart import daemon_status_t
+last = None
+for ev in lcm.EventLog("{log}", "r"):
+    if ev.channel == "STEWART_DAEMON_STATUS":
+        last = daemon_status_t.decode(ev.data)
+print(last.frames_in, last.frames_dropped, last.image_messages_in)
+"""], env=env, capture_output=True, text=True)
+    frames_in, dropped, _ = (int(x) for x in status.stdout.split())
+    count = subprocess.run([os.path.join(venv_bin, "python"), "-c", f"""
+import lcm
+print(sum(1 for ev in lcm.EventLog("{log}", "r") if ev.channel == "STEWART_STEREO"))
+"""], env=env, capture_output=True, text=True)
+    logged_pairs = int(count.stdout)
+    exact = dropped == 0 and frames_in == logged_pairs
+    print(f"   log {os.path.getsize(log) / 1e9:.2f} GB: {logged_pairs} pairs logged, the daemon received "
+          f"{frames_in}, dropped {dropped} -> {'exact comparison' if exact else 'the network lost pairs: tolerance'}")
+
+    # 3. replay
+    R = os.path.join(tmp, "R")
+    t = time.monotonic()
+    r = subprocess.run([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--out", R, "--start",
+                        "--no-progress"], capture_output=True, text=True, timeout=600)
+    print("3. replay:", r.stdout.strip()[:300], flush=True)
+    if r.returncode != 0:
+        fail(f"replay exit {r.returncode}: {r.stderr[-2000:]}")
+    replayed, _ = params(os.path.join(R, "report.json"))
+    d = max_diff(replayed, live)
+    print(f"   replay vs live: max |difference| {d:.3g} mm ({time.monotonic() - t:.1f} s)")
+    if exact and replayed != live:
+        fail("replay of the log differs from the live run that made it")
+    if not exact and d > 0.05:
+        fail(f"replay differs from the live run by {d} mm")
+
+    # 4. lcm-logplayer into a second live daemon
+    B = os.path.join(tmp, "B")
+    daemon_b = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
+                                 "--session", B], stdout=open(os.path.join(tmp, "daemon-B.log"), "w"),
+                                stderr=subprocess.STDOUT)
+    time.sleep(0.5)
+    player = subprocess.Popen([os.path.join(venv_bin, "lcm-logplayer"), f"--lcm-url={URL}", log],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if not wait_file(os.path.join(B, "report.json"), 300, [("stewart-calibd B", daemon_b)]):
+        fail("the second daemon produced no report.json")
+    time.sleep(0.3)
+    stop(player)
+    stop(daemon_b)
+    played, _ = params(os.path.join(B, "report.json"))
+    d = max_diff(played, replayed)
+    print(f"4. lcm-logplayer -> second daemon: max |difference| to the replay {d:.3g} mm", flush=True)
+    if d > 1e-9:
+        print("   (the second daemon received", json.load(open(os.path.join(B, "report.json")))["frames"],
+              "pairs over udpm)")
+        fail(f"the second live daemon differs by {d} mm (> 1e-9 mm)")
+
+    # 5. kill -9 at random moments, then --resume
+    rng = random.Random(2024)
+    replay_s = max(1.0, time.monotonic() - t)
+    for k in range(a.kills):
+        K = os.path.join(tmp, f"K{k}")
+        p = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--out", K,
+                              "--start", "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(0.05, 1.2 * replay_s))
+        killed = p.poll() is None
+        if killed:
+            p.send_signal(signal.SIGKILL)
+        p.wait()
+        n = sum(1 for _ in open(os.path.join(K, "journal.jsonl"))) - 1 if os.path.exists(os.path.join(K, "journal.jsonl")) else 0
+        r = subprocess.run([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--resume", K,
+                            "--start", "--no-progress"], capture_output=True, text=True, timeout=600)
+        if r.returncode != 0:
+            fail(f"kill {k + 1}: resume exit {r.returncode}: {r.stdout[-500:]} {r.stderr[-1500:]}")
+        resumed, _ = params(os.path.join(K, "report.json"))
+        if resumed != replayed:
+            fail(f"kill {k + 1} (journal entries {n}): resumed parameters differ by {max_diff(resumed, replayed)} mm")
+        print(f"5. kill {k + 1:2d}: {'killed' if killed else 'finished'} with {n:2d} journal entries; resumed: identical",
+              flush=True)
+        shutil.rmtree(K)
+    if not a.keep:
+        shutil.rmtree(tmp)
+    print("PASS" + (f"; files in {tmp}" if a.keep else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
