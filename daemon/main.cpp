@@ -121,7 +121,9 @@ int main(int argc, char** argv) {
       s.schedule = stewart::loadSchedule(s.schedule_path);
       s.config = cfg.calibration;
       s.status_period_us = cfg.status_period_us;
-      if (!resume_dir.empty()) {
+      if (replay) {
+        s.session_dir = out_dir;  // per log: runReplay
+      } else if (!resume_dir.empty()) {
         s.session_dir = resume_dir;
         s.resume = true;
         s.config.autostart = true;

@@ -13,3 +13,6 @@ add_test(NAME integration_netns_calibration
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/calibration_netns.py
                  --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_netns_calibration PROPERTIES LABELS "integration;slow" TIMEOUT 1200 RUN_SERIAL TRUE)
+# [E1] scripts/demo --quick (without its setup) and its report.json against the issue's bounds.
+add_test(NAME integration_demo_quick COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/demo_quick.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration_demo_quick PROPERTIES LABELS "integration;slow" TIMEOUT 900 RUN_SERIAL TRUE)

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The CI run of the demo ([E1] acceptance 5): scripts/demo --quick without its setup step (ctest runs on
+# the built tree), then report.json checked against [E1] acceptance 2 and 3:
+#   after-calibration mean position error <= 0.05 mm, mean orientation error <= 0.01 deg,
+#   improvement >= 97 % in both, after / oracle (mean position error) <= 1.3,
+#   repeatability spread over the visits <= 2x the expected noise on every axis.
+# --quick has 16 calibration + 8 validation poses and 5 repeatability visits; the bounds are those of the
+# full demo (the quick schedule meets them: see the numbers this test prints).
+set -euo pipefail
+src="$1"
+out="$(mktemp -d /tmp/stewart-demo-quick-XXXX)"
+cd "$src"
+scripts/netns-run .venv/bin/python scripts/demo_rig.py --quick --out "$out" --seed 1
+.venv/bin/python scripts/demo_report.py "$out" > "$out/report.txt"
+.venv/bin/python - "$out" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+r = json.load(open(os.path.join(d, "report.json")))
+checks = [
+    ("after_mean_mm <= 0.05", r["after_mean_mm"] <= 0.05, r["after_mean_mm"]),
+    ("after_mean_deg <= 0.01", r["after_mean_deg"] <= 0.01, r["after_mean_deg"]),
+    ("improvement_position_pct >= 97", r["improvement_position_pct"] >= 97, r["improvement_position_pct"]),
+    ("improvement_orientation_pct >= 97", r["improvement_orientation_pct"] >= 97, r["improvement_orientation_pct"]),
+    ("after_over_oracle_position <= 1.3", r["after_over_oracle_position"] <= 1.3, r["after_over_oracle_position"]),
+    ("repeatability ratio <= 2 on every axis", max(r["repeatability_ratio"]) <= 2.0, r["repeatability_ratio"]),
+]
+for f in ("fig2_pose_set.png", "fig3a_parameters.png", "fig3b_convergence.png", "fig5_validation_errors.png",
+          "report.md", "run.lcm", "session/geometry.yaml"):
+    checks.append((f"{f} written", os.path.getsize(os.path.join(d, f)) > 0, os.path.getsize(os.path.join(d, f))))
+bad = 0
+for name, ok, value in checks:
+    print(f"{'ok  ' if ok else 'FAIL'} {name}: {value}")
+    bad += not ok
+print(f"schedule {r['schedule_s']:.1f} s, identification {r['identification_s'] * 1000:.1f} ms, frames dropped "
+      f"{r['frames_dropped']}, total {r['total_wall_s']:.0f} s")
+sys.exit(1 if bad else 0)
+PY
+rm -rf "$out"
