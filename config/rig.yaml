@@ -111,6 +111,7 @@ sim:
     supersample: 8                  # sub-samples per axis at target edges
     occlusion: true                 # draw plate and legs; they hide base targets
     clutter: true                   # boxes and bright screw heads in the background
+    threads: 2                      # 2: left and right camera render in parallel (same images as 1)
   actuators: {v_max_mm_s: 50, a_max_mm_s2: 200}      # trapezoidal profile of each leg
   encoder: {resolution_mm: 0.001, noise_mm: 0.0005}  # quantisation and Gaussian noise of the readings
   effects:                          # outside the 42-parameter model; all off (0) by default

@@ -5,7 +5,8 @@
 find_package(spdlog REQUIRED)
 add_library(stewart_sim STATIC actuator.cpp controller.cpp truth.cpp scene.cpp render.cpp)
 target_include_directories(stewart_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stewart_sim PUBLIC stewart_kinematics stewart_vision)
+find_package(Threads REQUIRED)
+target_link_libraries(stewart_sim PUBLIC stewart_kinematics stewart_vision Threads::Threads)
 stewart_target_defaults(stewart_sim)
 
 add_library(stewart_sim_run STATIC simulator.cpp)

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 
@@ -94,19 +95,14 @@ bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& fro
     const Eigen::Vector2d axy = a.head<2>(), dxy = d.head<2>();
     double t = dxy.squaredNorm() > 1e-12 ? -axy.dot(dxy) / dxy.squaredNorm() : t0;
     t = std::clamp(t, t0, t1);
-    if ((axy + t * dxy).squaredNorm() <= s.plate_radius_mm * s.plate_radius_mm) {
-      if (std::getenv("SIM_DEBUG_OCC")) std::fprintf(stderr, "plate\n");
-      return true;
-    }
+    if ((axy + t * dxy).squaredNorm() <= s.plate_radius_mm * s.plate_radius_mm) return true;
   }
   // Legs: cylinders between the base and platform joints.
   const double r = 0.5 * s.leg_diameter_mm;
   for (int i = 0; i < kLegs; ++i)
     if (segmentDistance(from, to, s.geometry.B[static_cast<std::size_t>(i)],
-                        B_T_A * s.geometry.A[static_cast<std::size_t>(i)]) < r) {
-      if (std::getenv("SIM_DEBUG_OCC")) std::fprintf(stderr, "leg %d\n", i + 1);
+                        B_T_A * s.geometry.A[static_cast<std::size_t>(i)]) < r)
       return true;
-    }
   return false;
 }
 
@@ -117,6 +113,9 @@ class CameraView {
  public:
   CameraView(const Scene& s, int which, const RenderOptions& o, const tg::RingCodebook& book);
   void render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info, bool present);
+  void paintDynamic(const Pose& platform, bool present, std::chrono::steady_clock::time_point& t1,
+                    std::chrono::steady_clock::time_point& t2);
+  void applyNoise(const cv::Mat& src, const cv::Rect& r, std::size_t off, cv::Mat& out) const;
 
  private:
   struct BaseTarget {
@@ -146,7 +145,13 @@ class CameraView {
   cv::Mat bg_f_, all_f_, bg_q_, all_q_, tool_mask_, plate_tex_;
   std::vector<BaseTarget> base_;
   cv::Mat noise_;  // CV_16S, 16 × σ × N(0, 1), 2 × W × H values
-  cv::Mat frame_q_, work_f_, blur_f_, warp_f_, mask_;
+  cv::Mat frame_q_, work_f_, blur_f_, warp8_, mask_;
+  // Cache of the last dynamic region (reused while the platform stands still).
+  std::array<bool, vision::kMaxClusterTargets> visible_{};
+  cv::Rect E_;
+  ViewInfo cached_;
+  Pose last_pose_;
+  bool last_present_ = true, cache_ok_ = false;
 };
 
 CameraView::CameraView(const Scene& s, int which, const RenderOptions& o, const tg::RingCodebook& book)
@@ -165,7 +170,7 @@ CameraView::CameraView(const Scene& s, int which, const RenderOptions& o, const 
   frame_q_.create(H_, W_, CV_16UC1);
   work_f_.create(H_, W_, CV_32FC1);
   blur_f_.create(H_, W_, CV_32FC1);
-  warp_f_.create(H_, W_, CV_32FC1);
+  warp8_.create(H_, W_, CV_8UC1);
   mask_.create(H_, W_, CV_8UC1);
   cv::Mat n(1, 2 * W_ * H_, CV_32FC1);
   cv::RNG rng(splitmix(o.seed * 2 + static_cast<std::uint64_t>(which)));
@@ -360,7 +365,7 @@ void CameraView::makeBackground() {
 
   // 6. The platform plate's top: brushed metal, bolt heads, a centre bore (texture 1 px = 1 mm).
   const int n = static_cast<int>(std::ceil(2 * s_.plate_radius_mm)) + 2;
-  plate_tex_.create(n, n, CV_32FC1);
+  plate_tex_.create(n, n, CV_8UC1);
   for (int v = 0; v < n; ++v)
     for (int c = 0; c < n; ++c) {
       const double x = c - 0.5 * n, y = v - 0.5 * n;
@@ -372,11 +377,68 @@ void CameraView::makeBackground() {
         if (std::hypot(x - 225 * std::cos(a), y - 225 * std::sin(a)) < 9) val = 32;
       }
       if (rr > s_.plate_radius_mm - 4) val = 48;  // chamfer
-      plate_tex_.at<float>(v, c) = static_cast<float>(val);
+      plate_tex_.at<std::uint8_t>(v, c) = cv::saturate_cast<std::uint8_t>(val);
     }
 }
 
-void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info, bool present) {
+// dst = clamp(round((q + noise) / 16)) in 16-bit lanes (vectorised): q ≤ 16·255 plus the
+// noise (16σ·N) stays inside int16 for σ ≤ 50.
+static void noiseRow(const std::uint16_t* __restrict q, const std::int16_t* __restrict nz, std::uint8_t* __restrict dst,
+                     int n) {
+  for (int i = 0; i < n; ++i) {
+    std::int16_t v = static_cast<std::int16_t>(static_cast<std::int16_t>(q[i]) + nz[i] + 8);
+    v = std::max<std::int16_t>(v, 0);
+    v = std::min<std::int16_t>(v, 4095);
+    dst[i] = static_cast<std::uint8_t>(v >> 4);
+  }
+}
+
+void CameraView::applyNoise(const cv::Mat& src, const cv::Rect& r, std::size_t off, cv::Mat& out) const {
+  const std::int16_t* table = noise_.ptr<std::int16_t>() + off;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    noiseRow(src.ptr<std::uint16_t>(y) + r.x, table + static_cast<std::size_t>(y) * static_cast<std::size_t>(W_) + r.x,
+             out.ptr<std::uint8_t>(y) + r.x, r.width);
+}
+
+void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info_out, bool present) {
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto t0 = Clock::now();
+  auto t1 = t0, t2 = t0, t3 = t0;
+  // Only what changes is rendered: a platform standing still (a dwell) reuses the last dynamic region.
+  const bool same = cache_ok_ && present == last_present_ && platform.t == last_pose_.t &&
+                    platform.angles == last_pose_.angles;
+  if (!same) {
+    paintDynamic(platform, present, t1, t2);
+    t3 = Clock::now();
+    last_pose_ = platform;
+    last_present_ = present;
+    cache_ok_ = true;
+  }
+  // Sensor noise from the table at a seeded offset, 8 bits: the static image, the visible base
+  // targets' patches, then the dynamic region.
+  const auto t4 = Clock::now();
+  out.create(H_, W_, CV_8UC1);
+  const std::size_t N = static_cast<std::size_t>(W_) * static_cast<std::size_t>(H_);
+  const std::size_t span = static_cast<std::size_t>(noise_.cols) - N + 1;
+  const std::size_t off = static_cast<std::size_t>(splitmix(o_.seed * 0x2545f4914f6cdd1dULL + frame) % span);
+  applyNoise(bg_q_, cv::Rect(0, 0, W_, H_), off, out);
+  for (std::size_t k = 0; k < base_.size(); ++k)
+    if (visible_[k]) applyNoise(all_q_, base_[k].box_q, off, out);
+  if (E_.area() > 0) applyNoise(frame_q_, E_, off, out);
+  if (info_out) {
+    *info_out = cached_;
+    info_out->ms_static = ms(t0, t1);
+    info_out->ms_paint = ms(t1, t2);
+    info_out->ms_blur = ms(t2, t3);
+    info_out->ms_noise = ms(t4, Clock::now());
+  }
+}
+
+void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::steady_clock::time_point& t1,
+                              std::chrono::steady_clock::time_point& t2) {
+  using Clock = std::chrono::steady_clock;
+  ViewInfo* info = &cached_;
   const bool body = o_.occlusion && present;
   const Isometry3d B_T_A = toIsometry(platform);
   const Isometry3d cam_T_A = cam_T_B_ * B_T_A;
@@ -387,7 +449,8 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
     info->outside.clear();
   }
   // 1. Which base targets are seen (whole target and a rim of its backing unobstructed).
-  std::array<bool, vision::kMaxClusterTargets> visible{};
+  std::array<bool, vision::kMaxClusterTargets>& visible = visible_;
+  visible.fill(false);
   for (std::size_t k = 0; k < base_.size(); ++k) {
     const BaseTarget& b = base_[k];
     if (!b.inside) {
@@ -437,18 +500,12 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
   if (!pts.empty()) D = cv::boundingRect(pts) & image;
   if (info) info->dynamic = D;
 
-  using Clock = std::chrono::steady_clock;
-  const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  const auto t0 = Clock::now();
-  auto t1 = t0, t2 = t0;
-  // 3. Static image, visible base targets pasted in.
-  bg_q_.copyTo(frame_q_);
-  for (std::size_t k = 0; k < base_.size(); ++k)
-    if (visible[k]) all_q_(base_[k].box_q).copyTo(frame_q_(base_[k].box_q));
-
+  t1 = t2 = Clock::now();
+  E_ = cv::Rect();
   // 4. The dynamic region: paint unblurred, blur, write back.
   if (D.area() > 0) {
     const cv::Rect E = cv::Rect(D.x - margin_, D.y - margin_, D.width + 2 * margin_, D.height + 2 * margin_) & image;
+    E_ = E;
     const cv::Rect F = cv::Rect(E.x - margin_, E.y - margin_, E.width + 2 * margin_, E.height + 2 * margin_) & image;
     t1 = Clock::now();
     cv::Mat roi = work_f_(F);
@@ -501,18 +558,24 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
           const cv::Mat S = (cv::Mat_<double>(3, 3) << 1, 0, -h, 0, 1, -h, 0, 0, 1);
           const cv::Mat T = (cv::Mat_<double>(3, 3) << 1, 0, -(F.x + Tb.x), 0, 1, -(F.y + Tb.y), 0, 0, 1);
           const cv::Mat M = T * Hp * S;
-          cv::Mat warped = warp_f_(cv::Rect(0, 0, Tb.width, Tb.height));
+          cv::Mat warped = warp8_(cv::Rect(0, 0, Tb.width, Tb.height));
           cv::Mat mask = mask_(cv::Rect(0, 0, Tb.width, Tb.height));
           cv::warpPerspective(plate_tex_, warped, M, Tb.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(48));
           mask.setTo(0);
           std::vector<cv::Point> poly = shifted(top);
           for (auto& p : poly) p -= Tb.tl();
           cv::fillConvexPoly(mask, poly, cv::Scalar(255));
-          warped.copyTo(roi(Tb), mask);
+          cv::Mat dst = roi(Tb);
+          for (int y = 0; y < Tb.height; ++y) {
+            const std::uint8_t* w = warped.ptr<std::uint8_t>(y);
+            const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+            float* d = dst.ptr<float>(y);
+            for (int x = 0; x < Tb.width; ++x)
+              if (m[x]) d[x] = w[x];
+          }
         }
       }
     }
-    const auto tt = Clock::now();
     // Platform targets.
     for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
       Isometry3d T = cam_T_A * s_.layout.A_T_aa * s_.aa_offset;
@@ -524,7 +587,6 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
       const bool ok = paintTarget(roi, F.tl(), T, s_.layout.aa.ids[k], nullptr, o_.supersample);
       if (info) (ok ? info->painted : info->outside).push_back(s_.layout.aa.ids[k]);
     }
-    if (std::getenv("SIM_DEBUG_TIMES")) std::fprintf(stderr, "body %.2f targets %.2f\n", ms(t1, tt), ms(tt, Clock::now()));
     // The tool stands in front of all of it.
     bg_f_(F).copyTo(roi, tool_mask_(F));
     t2 = Clock::now();
@@ -540,27 +602,6 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
   if (info)
     for (int id : s_.layout.ee.ids) info->painted.push_back(id);
 
-  const auto t3 = Clock::now();
-  if (D.area() <= 0) t1 = t2 = t3;
-  // 5. Sensor noise from the table at a seeded offset, 8 bits.
-  out.create(H_, W_, CV_8UC1);
-  const std::size_t N = static_cast<std::size_t>(W_) * static_cast<std::size_t>(H_);
-  const std::size_t span = static_cast<std::size_t>(noise_.cols) - N + 1;
-  const std::size_t off = static_cast<std::size_t>(splitmix(o_.seed * 0x2545f4914f6cdd1dULL + frame) % span);
-  const std::uint16_t* q = frame_q_.ptr<std::uint16_t>();
-  const std::int16_t* nz = noise_.ptr<std::int16_t>() + off;
-  std::uint8_t* dst = out.ptr<std::uint8_t>();
-  for (std::size_t i = 0; i < N; ++i) {
-    int v = (static_cast<int>(q[i]) + static_cast<int>(nz[i]) + 8) >> 4;
-    v = v < 0 ? 0 : (v > 255 ? 255 : v);
-    dst[i] = static_cast<std::uint8_t>(v);
-  }
-  if (info) {
-    info->ms_static = ms(t0, t1);
-    info->ms_paint = ms(t1, t2);
-    info->ms_blur = ms(t2, t3);
-    info->ms_noise = ms(t3, Clock::now());
-  }
 }
 
 // ---------------------------------------------------------------------------
@@ -576,6 +617,12 @@ StereoRenderer::~StereoRenderer() = default;
 
 void StereoRenderer::render(const Pose& platform, std::uint64_t frame, cv::Mat& left, cv::Mat& right,
                             ViewInfo* left_info, ViewInfo* right_info, bool platform_present) {
+  if (opt_.threads >= 2) {
+    std::thread t([&] { views_[1]->render(platform, frame, right, right_info, platform_present); });
+    views_[0]->render(platform, frame, left, left_info, platform_present);
+    t.join();
+    return;
+  }
   views_[0]->render(platform, frame, left, left_info, platform_present);
   views_[1]->render(platform, frame, right, right_info, platform_present);
 }

@@ -41,6 +41,7 @@ struct RenderOptions {
   bool occlusion = true;       ///< plate and legs hide base targets (and are drawn)
   bool clutter = true;         ///< boxes and bright screw heads in the background
   std::uint64_t seed = 1;      ///< background texture and noise table
+  int threads = 1;             ///< 2: the right camera renders on a second thread (same images)
 };
 
 /// What one camera's image shows.

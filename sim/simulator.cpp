@@ -104,6 +104,7 @@ SimConfig loadSimConfig(const std::string& path) {
     cfg.render.supersample = static_cast<int>(numberIn(r, "supersample", cfg.render.supersample, 1, 16, ""));
     cfg.render.occlusion = boolOr(r, "occlusion", cfg.render.occlusion);
     cfg.render.clutter = boolOr(r, "clutter", cfg.render.clutter);
+    cfg.render.threads = static_cast<int>(numberIn(r, "threads", cfg.render.threads, 1, 2, ""));
   }
   if (s.has("actuators")) {
     const yaml::Ctx a = s.child("actuators");
