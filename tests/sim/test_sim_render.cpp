@@ -11,6 +11,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
@@ -160,8 +161,9 @@ TEST_CASE("sim cameras: write the pairs of the accuracy test as PNG", "[.debug]"
   cv::Mat l, rt;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     renderer.render(poses[k], k, l, rt);
-    cv::imwrite("/tmp/simpng/pose" + std::to_string(k) + "_l.png", l);
-    cv::imwrite("/tmp/simpng/pose" + std::to_string(k) + "_r.png", rt);
+    const std::string base = (std::filesystem::temp_directory_path() / ("sim_pose" + std::to_string(k))).string();
+    cv::imwrite(base + "_l.png", l);
+    cv::imwrite(base + "_r.png", rt);
     std::printf("pose %zu: %.1f %.1f %.1f mm, %.2f %.2f %.2f deg\n", k, poses[k].t.x(), poses[k].t.y(), poses[k].t.z(),
                 rad2deg(poses[k].angles.x()), rad2deg(poses[k].angles.y()), rad2deg(poses[k].angles.z()));
   }
@@ -199,4 +201,31 @@ TEST_CASE("sim cameras: detection over the 72-pose grid", "[.debug]") {
     }
   }
   std::printf("missed %d, hidden %d over %zu poses\n", missed, hidden, set.poses.size());
+}
+
+TEST_CASE("sim scene: effects are off by default, installation errors and frame offsets move the true targets only") {
+  Rig r;
+  Scene s = r.scene;
+  const auto before = s.targets(s.home);
+  s.applyEffects(SceneEffects{});
+  const auto same = s.targets(s.home);
+  for (std::size_t k = 0; k < before.size(); ++k) CHECK((before[k].X - same[k].X).norm() == 0.0);
+  SceneEffects e;
+  e.platform_target_sigma_mm = 0.2;
+  e.base_target_sigma_mm = 0.1;
+  e.bb_offset.t = Vec3(1, 0, 0);
+  e.aa_offset.angles = Vec3(0, 0, deg2rad(0.5));
+  s.applyEffects(e);
+  const auto moved = s.targets(s.home);
+  double aa = 0, bb = 0, ee = 0;
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    const double d = (before[k].X - moved[k].X).norm();
+    (before[k].cluster == Scene::Cluster::aa ? aa : before[k].cluster == Scene::Cluster::bb ? bb : ee) += d;
+  }
+  CHECK(aa > 0.1);
+  CHECK(bb > 3.0);  // 1 mm offset on each of 4 targets plus the installation errors
+  CHECK(ee == 0.0);
+  // What the daemon is told does not change.
+  CHECK(s.layout.bb.nominal[0] == r.scene.layout.bb.nominal[0]);
+  CHECK(s.layout.B_T_bb.isApprox(r.scene.layout.B_T_bb));
 }
