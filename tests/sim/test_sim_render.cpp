@@ -96,7 +96,7 @@ TEST_CASE("sim cameras: detector finds every visible target and the pose measure
   WARN("sim pose measurement: worst " << worst_mm << " mm, " << worst_deg << " deg over " << poses.size() << " poses");
 }
 
-TEST_CASE("sim cameras: the platform body hides base targets in some poses, and they are not detected") {
+TEST_CASE("sim cameras: the platform body hides base targets in some poses - and they are not detected") {
   Rig r;
   StereoRenderer renderer(r.scene, r.cfg.render);
   // Over the paper's 72-pose grid, find a pose where a base target is hidden in the left view.
@@ -140,7 +140,7 @@ TEST_CASE("sim cameras: the platform body hides base targets in some poses, and 
   for (int id : r.scene.layout.aa.ids) CHECK_FALSE(has(L2, id));
 }
 
-TEST_CASE("sim cameras: same seed and frame give the same images, another frame other noise") {
+TEST_CASE("sim cameras: same seed and frame give the same images - another frame other noise") {
   Rig r;
   StereoRenderer a(r.scene, r.cfg.render), b(r.scene, r.cfg.render);
   cv::Mat l1, r1, l2, r2, l3, r3;
@@ -203,7 +203,7 @@ TEST_CASE("sim cameras: detection over the 72-pose grid", "[.debug]") {
   std::printf("missed %d, hidden %d over %zu poses\n", missed, hidden, set.poses.size());
 }
 
-TEST_CASE("sim scene: effects are off by default, installation errors and frame offsets move the true targets only") {
+TEST_CASE("sim scene: effects are off by default and installation errors and frame offsets move the true targets only") {
   Rig r;
   Scene s = r.scene;
   const auto before = s.targets(s.home);

@@ -74,7 +74,7 @@ std::string fileBytes(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("sim run loop: a pose request moves the platform, the readings settle at the nominal-IK legs") {
+TEST_CASE("sim run loop: a pose request moves the platform - the readings settle at the nominal-IK legs") {
   SimConfig cfg = loadSimConfig(kConfig);
   cfg.images_hz = 2;  // few renders: this test is about the controller
   const Geometry nominal = loadGeometry(cfg.files.platform);
@@ -147,7 +147,7 @@ TEST_CASE("sim run loop: a pose request moves the platform, the readings settle 
   CHECK(off < 10.0);
 }
 
-TEST_CASE("stewart-sim --log: a log with the expected channels and counts, deterministic with the seed") {
+TEST_CASE("stewart-sim --log: a log with the expected channels and counts - deterministic with the seed") {
   const fs::path d = tmpDir();
   const std::string truth = (d / "truth.yaml").string();
   REQUIRE(run("--write-truth " + truth + " --seed 3") == 0);
@@ -181,7 +181,7 @@ TEST_CASE("stewart-sim --log: a log with the expected channels and counts, deter
   fs::remove_all(d);
 }
 
-TEST_CASE("stewart-sim --schedule: visits every pose, dwells, stops by itself at the end") {
+TEST_CASE("stewart-sim --schedule: visits every pose - dwells - stops by itself at the end") {
   const fs::path d = tmpDir();
   const std::string truth = (d / "truth.yaml").string(), sched = (d / "schedule.yaml").string(),
                     out = (d / "s.lcm").string();
@@ -216,4 +216,27 @@ TEST_CASE("stewart-sim refuses udpm outside a private network namespace and with
     CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=0' --duration-s 0.1") == 4);
   }
   CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=1' --duration-s 0.1") == 4);
+}
+
+TEST_CASE("stewart-sim stops cleanly within a second on SIGTERM and leaves a readable log") {
+  const fs::path d = tmpDir();
+  const std::string truth = (d / "truth.yaml").string(), out = (d / "t.lcm").string();
+  REQUIRE(run("--write-truth " + truth + " --seed 2") == 0);
+  const std::string sim = std::string(STEWART_BIN_DIR) + "/stewart-sim --config " + kConfig + " --quiet --truth " + truth +
+                          " --images-hz 2 --duration-s 100000 --log " + out;
+  // The shell reports how long the process took to exit after the signal (ms).
+  const std::string stamp = (d / "stop_ms").string();
+  const std::string cmd = "bash -c '" + sim + " & p=$!; sleep 1; t0=$(date +%s%N); kill -TERM $p; wait $p; rc=$?; "
+                          "echo $(( ($(date +%s%N) - t0) / 1000000 )) $rc > " + stamp + "'";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream f(stamp);
+  long stop_ms = -1;
+  int rc = -1;
+  f >> stop_ms >> rc;
+  CHECK(rc == 0);
+  CHECK(stop_ms >= 0);
+  CHECK(stop_ms < 1000);
+  const auto log = readLog(out);
+  CHECK(log.count("STEWART_LEGS"));
+  fs::remove_all(d);
 }
