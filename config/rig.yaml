@@ -104,6 +104,7 @@ sim:
   plate_radius_mm: 250              # platform plate (occludes): radius, top surface = z 0 of {A}
   plate_thickness_mm: 25
   truth_mean_position_mm: 2.5       # --write-truth: mean position error before calibration (Table 4: 2.539)
+  truth_mean_orientation_deg: [0.2, 0.35]  # --write-truth: draws are repeated until the mean orientation error is inside
   render:
     blur_sigma_px: 0.8              # defocus (Gaussian sigma, px)
     noise_sigma: 2.0                # sensor noise (grey levels)

@@ -94,11 +94,20 @@ int main(int argc, char** argv) {
     if (truth_mean) cfg.truth_mean_position_mm = *truth_mean;
 
     if (!write_truth.empty()) {
+      // δζ is scaled to the mean position error; the orientation error then depends on the draw.
+      // Draws are repeated (seed, seed + 1000, …: still deterministic) until the mean orientation
+      // error is inside sim.truth_mean_orientation_deg (Table 4: 0.2–0.35°), at most 100 times.
       sim::TruthOptions to;
-      to.seed = seed;
       to.target_mean_position_mm = cfg.truth_mean_position_mm;
       ErrorStats before;
-      sim::Truth t = sim::drawTruth(nominal, to, &before);
+      sim::Truth t;
+      int tries = 0;
+      for (; tries < 100; ++tries) {
+        to.seed = seed + 1000 * static_cast<std::uint64_t>(tries);
+        t = sim::drawTruth(nominal, to, &before);
+        if (before.mean_deg >= cfg.truth_mean_orientation_deg[0] && before.mean_deg <= cfg.truth_mean_orientation_deg[1]) break;
+      }
+      if (tries == 100) spdlog::warn("no draw within the orientation range after 100 tries; keeping the last");
       std::mt19937_64 rng(seed ^ 0xac7ULL);
       std::uniform_real_distribution<double> u(-1, 1);
       if (scale_ppm)
@@ -109,8 +118,8 @@ int main(int argc, char** argv) {
         spdlog::error("{}", err);
         return 2;
       }
-      spdlog::warn("truth written to {} (seed {}): before calibration mean {:.3f} mm / max {:.3f} mm, mean {:.3f} deg / max {:.3f} deg",
-                   write_truth, seed, before.mean_mm, before.max_mm, before.mean_deg, before.max_deg);
+      spdlog::warn("truth written to {} (seed {}, draw {}): before calibration mean {:.3f} mm / max {:.3f} mm, mean {:.3f} deg / max {:.3f} deg",
+                   write_truth, seed, to.seed, before.mean_mm, before.max_mm, before.mean_deg, before.max_deg);
       return 0;
     }
     if (log_path.empty()) {  // network safety first, before any work

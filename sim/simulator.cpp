@@ -124,6 +124,12 @@ SimConfig loadSimConfig(const std::string& path) {
     if (e.has("aa_offset")) cfg.effects.aa_offset = poseOf(e.child("aa_offset"));
   }
   cfg.truth_mean_position_mm = numberIn(s, "truth_mean_position_mm", cfg.truth_mean_position_mm, 0, 50, "mm");
+  if (s.has("truth_mean_orientation_deg")) {
+    const yaml::Ctx c = s.child("truth_mean_orientation_deg");
+    const auto v = c.numbers(2);
+    if (!(v[0] >= 0 && v[1] >= v[0])) c.fail("must be [low, high] with 0 <= low <= high (deg)");
+    cfg.truth_mean_orientation_deg = {v[0], v[1]};
+  }
   return cfg;
 }
 

@@ -9,6 +9,7 @@
 #include "sim/scene.hpp"
 #include "sim/truth.hpp"
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -36,6 +37,7 @@ struct SimConfig {
   ControllerOptions controller;
   SceneEffects effects;
   double truth_mean_position_mm = 2.5;
+  std::array<double, 2> truth_mean_orientation_deg{0.2, 0.35};  ///< accepted range of the draw (deg)
 };
 
 /// Throws ConfigError "FILE:LINE: KEY: what — what to do".
