@@ -197,10 +197,10 @@ int main(int argc, char** argv) {
     spdlog::info("{} at {:.1f} Hz pairs / {:.0f} Hz legs", log_path.empty() ? "live" : "writing " + log_path, cfg.images_hz,
                  cfg.legs_hz);
     const sim::RunStats s = simulator.run(*out, ro, g_stop);
-    spdlog::warn("stopped by {} after {:.2f} s simulated ({:.2f} s wall): {} pairs, {} leg readings, {} poses visited, "
-                 "{} requests ({} refused); rendering {:.1f} ms per pair (max {:.1f})",
-                 s.stopped_by, s.sim_seconds, s.wall_seconds, s.pairs, s.legs, s.poses_visited, s.requests, s.refused,
-                 s.render_ms_mean, s.render_ms_max);
+    spdlog::warn("stopped by {} after {:.2f} s simulated ({:.2f} s wall): {} pairs ({} dropped while rendering), {} leg "
+                 "readings, {} poses visited, {} requests ({} refused); rendering {:.1f} ms per pair (max {:.1f})",
+                 s.stopped_by, s.sim_seconds, s.wall_seconds, s.pairs, s.dropped, s.legs, s.poses_visited, s.requests,
+                 s.refused, s.render_ms_mean, s.render_ms_max);
     return 0;
   } catch (const ConfigError& e) {
     spdlog::error("configuration: {}", e.what());

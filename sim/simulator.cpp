@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <future>
 #include <thread>
 
 namespace stewart::sim {
@@ -294,14 +295,27 @@ void Simulator::publishLegs(Transport& out, std::int64_t utime) {
   out.publish(cfg_.ch_legs, buf_.data(), n, utime);
 }
 
-void Simulator::publishPair(Transport& out, std::int64_t utime, RunStats& st, bool platform_present) {
-  const FkResult truth = controller_.truePose();
+Simulator::Exposure Simulator::expose(std::int64_t utime, bool platform_present) {
+  Exposure e;
+  e.truth = controller_.truePose();
+  e.motors = controller_.motorPositions();
+  e.utime = utime;
+  e.frame = static_cast<std::uint64_t>(pair_seq_++);
+  e.present = platform_present;
+  return e;
+}
+
+void Simulator::renderExposure(Exposure& e) {
   const auto t0 = std::chrono::steady_clock::now();
-  renderer_.render(truth.pose, static_cast<std::uint64_t>(pair_seq_), left_, right_, nullptr, nullptr, platform_present);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  st.render_ms_mean += ms;
-  st.render_ms_max = std::max(st.render_ms_max, ms);
-  ++pair_seq_;
+  renderer_.render(e.truth.pose, e.frame, left_, right_, nullptr, nullptr, e.present);
+  e.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void Simulator::sendPair(Transport& out, const Exposure& e, RunStats& st) {
+  const std::int64_t utime = e.utime;
+  const FkResult& truth = e.truth;
+  st.render_ms_mean += e.render_ms;
+  st.render_ms_max = std::max(st.render_ms_max, e.render_ms);
 
   auto fill = [&](bot_core::image_t& img, const cv::Mat& g) {
     img.utime = utime;
@@ -339,7 +353,7 @@ void Simulator::publishPair(Transport& out, std::int64_t utime, RunStats& st, bo
   // Ground truth at the exposure (measured_pose_t with STATUS_TRUTH).
   stewart::measured_pose_t t{};
   t.utime = utime;
-  t.seq = pair_seq_;
+  t.seq = static_cast<std::int64_t>(e.frame) + 1;
   t.status = truth.ok() ? stewart::measured_pose_t::STATUS_TRUTH : stewart::measured_pose_t::STATUS_POSE_FAILED;
   t.reason = truth.ok() ? "ground truth of stewart-sim" : "true forward kinematics did not converge";
   const Eigen::Quaterniond q(rotationFromEuler(truth.pose.angles));
@@ -351,8 +365,7 @@ void Simulator::publishPair(Transport& out, std::int64_t utime, RunStats& st, bo
   t.quaternion[1] = q.x();
   t.quaternion[2] = q.y();
   t.quaternion[3] = q.z();
-  const LegVector m = controller_.motorPositions();
-  for (int i = 0; i < kLegs; ++i) t.q_mm[i] = m[i];
+  for (int i = 0; i < kLegs; ++i) t.q_mm[i] = e.motors[i];
   t.legs_status = stewart::measured_pose_t::LEGS_INTERPOLATED;
   t.n_targets = 0;
   t.stage = "truth";
@@ -398,6 +411,8 @@ RunStats Simulator::run(Transport& out, const RunOptions& o, const std::atomic<b
   }
 
   std::int64_t t = 0, next_leg = 0, next_img = 0, t_ctrl = 0;
+  Exposure job;
+  std::future<void> pending;  // live mode: the pair being rendered on a worker thread
   st.stopped_by = "signal";
   while (!stop.load()) {
     const std::int64_t next = std::min(next_leg, next_img);
@@ -445,9 +460,27 @@ RunStats Simulator::run(Transport& out, const RunOptions& o, const std::atomic<b
       ++st.legs;
       next_leg += leg_dt;
     } else {
-      publishPair(out, utime, st, t >= survey_end);
+      Exposure e = expose(utime, t >= survey_end);
+      if (!live) {
+        renderExposure(e);
+        sendPair(out, e, st);
+      } else if (pending.valid()) {
+        ++st.dropped;  // the last pair is still rendering: this exposure is lost, as a busy camera loses it
+      } else {
+        job = e;
+        pending = std::async(std::launch::async, [this, &job] { renderExposure(job); });
+      }
       next_img += img_dt;
     }
+    // Live: a finished pair goes out as soon as it is there (the legs keep their rate meanwhile).
+    if (pending.valid() && pending.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+      pending.get();
+      sendPair(out, job, st);
+    }
+  }
+  if (pending.valid()) {
+    pending.get();
+    sendPair(out, job, st);
   }
   st.requests = requests_;
   st.refused = refused_;

@@ -66,6 +66,7 @@ struct RunOptions {
 
 struct RunStats {
   std::int64_t pairs = 0, legs = 0, requests = 0, refused = 0, poses_visited = 0;
+  std::int64_t dropped = 0;  ///< live: exposures lost because the previous pair was still rendering
   double render_ms_mean = 0, render_ms_max = 0;
   double sim_seconds = 0, wall_seconds = 0;
   std::string stopped_by;  ///< "duration", "schedule", "signal", "transport"
@@ -88,7 +89,17 @@ class Simulator {
 
  private:
   void publishLegs(Transport& out, std::int64_t utime);
-  void publishPair(Transport& out, std::int64_t utime, RunStats& st, bool platform_present);
+  struct Exposure {
+    FkResult truth;
+    LegVector motors = LegVector::Zero();
+    std::int64_t utime = 0;
+    std::uint64_t frame = 0;
+    bool present = true;
+    double render_ms = 0;
+  };
+  Exposure expose(std::int64_t utime, bool platform_present);  ///< state of the rig at an exposure
+  void renderExposure(Exposure& e);                            ///< into left_, right_
+  void sendPair(Transport& out, const Exposure& e, RunStats& st);
 
   SimConfig cfg_;
   Geometry nominal_;
