@@ -73,6 +73,103 @@ double segmentDistance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q
 
 cv::Point2f toCv(const vision::Vec2& p) { return {static_cast<float>(p.x()), static_cast<float>(p.y())}; }
 
+// ---------------------------------------------------------------------------
+// The [V1] renderer's coverage model (vision/targets/renderer.cpp), for speed:
+// the same area averaging with s×s sub-samples at edge pixels, with a polynomial
+// atan2 (error < 1e-5 rad: < 0.001 px at the ring) and sqrt for hypot.
+// ---------------------------------------------------------------------------
+constexpr double kTwoPi = 6.283185307179586;
+
+double fastAtan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double mx = std::max(ax, ay);
+  if (mx == 0) return 0;
+  const double a = std::min(ax, ay) / mx, s2 = a * a;
+  // Minimax polynomial of atan on [0, 1] (max error ≈ 1e-5 rad).
+  double r = ((((0.0208351 * s2 - 0.0851330) * s2 + 0.1801410) * s2 - 0.3302995) * s2 + 0.9998660) * a;
+  if (ay > ax) r = 1.5707963267948966 - r;
+  if (x < 0) r = 3.141592653589793 - r;
+  return y < 0 ? -r : r;
+}
+
+struct FastRing {
+  double r;
+  int bits;
+  std::uint32_t segments;
+  bool ring;
+  double seg;  // 2π / bits
+
+  bool inside(double x, double y) const {
+    const double rho2 = x * x + y * y;
+    if (rho2 <= r * r) return true;
+    if (!ring || rho2 < 4 * r * r || rho2 >= 9 * r * r) return false;
+    double phi = fastAtan2(y, x);
+    if (phi < 0) phi += kTwoPi;
+    int k = static_cast<int>(phi / seg);
+    if (k >= bits) k = bits - 1;
+    return (segments >> k) & 1u;
+  }
+  double boundaryDistance(double x, double y) const {
+    const double rho = std::sqrt(x * x + y * y);
+    double d = std::abs(rho - r);
+    if (!ring) return d;
+    d = std::min({d, std::abs(rho - 2 * r), std::abs(rho - 3 * r)});
+    if (rho > 2 * r - d && rho < 3 * r + d) {
+      double phi = fastAtan2(y, x);
+      if (phi < 0) phi += kTwoPi;
+      const double f = phi / seg - std::floor(phi / seg);
+      const double dphi = std::min(f, 1.0 - f) * seg;
+      d = std::min(d, rho * std::sin(std::min(dphi, kTwoPi / 4)));
+    }
+    return d;
+  }
+};
+
+void paintFast(cv::Mat& canvas, const FastRing& shape, const Eigen::Matrix3d& H, double ink, int ss) {
+  ss = std::max(1, ss);
+  const Eigen::Matrix3d Hi = H.inverse();
+  const double outer = (shape.ring ? 3.0 : 1.0) * shape.r * 1.02;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int i = 0; i < 64; ++i) {
+    const double a = kTwoPi * i / 64;
+    const Eigen::Vector2d p = tg::applyHomography(H, {outer * 1.002 * std::cos(a), outer * 1.002 * std::sin(a)});
+    x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
+  }
+  const int c0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
+  const int c1 = std::min(canvas.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
+  const int r0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);
+  const int r1 = std::min(canvas.rows - 1, static_cast<int>(std::ceil(y1)) + 2);
+  const float inkf = static_cast<float>(ink);
+  for (int v = r0; v <= r1; ++v) {
+    float* row = canvas.ptr<float>(v);
+    for (int u = c0; u <= c1; ++u) {
+      const Eigen::Vector3d q = Hi * Eigen::Vector3d(u, v, 1.0);
+      const double x = q.x() / q.z(), y = q.y() / q.z();
+      const double w2 = q.z() * q.z();
+      const double jxu = (Hi(0, 0) * q.z() - q.x() * Hi(2, 0)) / w2, jyu = (Hi(1, 0) * q.z() - q.y() * Hi(2, 0)) / w2;
+      const double jxv = (Hi(0, 1) * q.z() - q.x() * Hi(2, 1)) / w2, jyv = (Hi(1, 1) * q.z() - q.y() * Hi(2, 1)) / w2;
+      const double footprint = 0.75 * (std::sqrt(jxu * jxu + jyu * jyu) + std::sqrt(jxv * jxv + jyv * jyv));
+      double cover;
+      if (shape.boundaryDistance(x, y) > footprint) {
+        cover = shape.inside(x, y) ? 1.0 : 0.0;
+      } else {
+        int hits = 0;
+        for (int i = 0; i < ss; ++i) {
+          const double dv = (i + 0.5) / ss - 0.5;
+          for (int j = 0; j < ss; ++j) {
+            const double du = (j + 0.5) / ss - 0.5;
+            const Eigen::Vector3d sp = Hi * Eigen::Vector3d(u + du, v + dv, 1.0);
+            hits += shape.inside(sp.x() / sp.z(), sp.y() / sp.z());
+          }
+        }
+        cover = static_cast<double>(hits) / (ss * ss);
+      }
+      if (cover > 0) row[u] = static_cast<float>(row[u] * (1.0 - cover) + inkf * cover);
+    }
+  }
+}
+
 }  // namespace
 
 bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& from, const Vector3d& to) {
@@ -212,8 +309,9 @@ bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Iso
   shift(0, 2) = -origin.x;
   shift(1, 2) = -origin.y;
   const Eigen::Matrix3d Hc = shift * H;
-  tg::paintDisc(canvas, rb, Hc, o_.backing, 2);
-  tg::paintRingTarget(canvas, tg::ringTarget(book_, id, r_), Hc, o_.ink, ss);
+  const tg::RingTarget t = tg::ringTarget(book_, id, r_);
+  paintFast(canvas, FastRing{rb, 8, 0, false, kTwoPi / 8}, Hc, o_.backing, 2);
+  paintFast(canvas, FastRing{r_, t.bits, t.segments, true, kTwoPi / t.bits}, Hc, o_.ink, ss);
   if (box) {
     double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
     for (int k = 0; k < 32; ++k) {
