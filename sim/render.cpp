@@ -76,7 +76,7 @@ cv::Point2f toCv(const vision::Vec2& p) { return {static_cast<float>(p.x()), sta
 // ---------------------------------------------------------------------------
 // The [V1] renderer's coverage model (vision/targets/renderer.cpp), for speed:
 // the same area averaging with s×s sub-samples at edge pixels, with a polynomial
-// atan2 (error < 1e-5 rad: < 0.001 px at the ring) and sqrt for hypot.
+// atan2 (error ≤ 1.2e-5 rad: < 0.001 px at the ring) and sqrt for hypot.
 // ---------------------------------------------------------------------------
 constexpr double kTwoPi = 6.283185307179586;
 
@@ -245,7 +245,8 @@ class CameraView {
   cv::Mat frame_q_, work_f_, blur_f_, warp8_, mask_;
   // Cache of the last dynamic region (reused while the platform stands still).
   std::array<bool, vision::kMaxClusterTargets> visible_{};
-  cv::Rect E_;
+  std::vector<cv::Rect> runs_;  // the refreshed runs of tiles
+  cv::Mat tiles_;
   ViewInfo cached_;
   Pose last_pose_;
   bool last_present_ = true, cache_ok_ = false;
@@ -269,6 +270,7 @@ CameraView::CameraView(const Scene& s, int which, const RenderOptions& o, const 
   blur_f_.create(H_, W_, CV_32FC1);
   warp8_.create(H_, W_, CV_8UC1);
   mask_.create(H_, W_, CV_8UC1);
+  tiles_.create((H_ + 63) / 64, (W_ + 63) / 64, CV_8UC1);
   cv::Mat n(1, 2 * W_ * H_, CV_32FC1);
   cv::RNG rng(splitmix(o.seed * 2 + static_cast<std::uint64_t>(which)));
   rng.fill(n, cv::RNG::NORMAL, 0.0, 16.0 * o.noise_sigma);
@@ -523,7 +525,7 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
   applyNoise(bg_q_, cv::Rect(0, 0, W_, H_), off, out);
   for (std::size_t k = 0; k < base_.size(); ++k)
     if (visible_[k]) applyNoise(all_q_, base_[k].box_q, off, out);
-  if (E_.area() > 0) applyNoise(frame_q_, E_, off, out);
+  for (const cv::Rect& r : runs_) applyNoise(frame_q_, r, off, out);
   if (info_out) {
     *info_out = cached_;
     info_out->ms_static = ms(t0, t1);
@@ -586,6 +588,7 @@ void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::s
       pts.insert(pts.end(), legs[static_cast<std::size_t>(i)].begin(), legs[static_cast<std::size_t>(i)].end());
     }
   }
+  const std::size_t pts_targets_from = pts.size();
   for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
     const Vector3d X = cam_T_A * (s_.layout.A_T_aa * s_.aa_offset * s_.trueInCluster(Scene::Cluster::aa, k));
     if (X.z() <= 1) continue;
@@ -599,20 +602,52 @@ void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::s
   if (info) info->dynamic = D;
 
   t1 = t2 = Clock::now();
-  E_ = cv::Rect();
+  runs_.clear();
   // 4. The dynamic region: paint unblurred, blur, write back.
   if (D.area() > 0) {
-    const cv::Rect E = cv::Rect(D.x - margin_, D.y - margin_, D.width + 2 * margin_, D.height + 2 * margin_) & image;
-    E_ = E;
-    const cv::Rect F = cv::Rect(E.x - margin_, E.y - margin_, E.width + 2 * margin_, E.height + 2 * margin_) & image;
     t1 = Clock::now();
-    cv::Mat roi = work_f_(F);
-    bg_f_(F).copyTo(roi);
-    for (std::size_t k = 0; k < base_.size(); ++k)
-      if (visible[k]) {
-        const cv::Rect r = base_[k].box & F;
-        if (r.area() > 0) all_f_(r).copyTo(work_f_(r));
+    // The 64-px tiles the moving content touches (the convex hulls of each shape's corner tiles,
+    // dilated by one tile), merged into horizontal runs: only they are refreshed from the static
+    // background, blurred and written back.
+    constexpr int kTile = 64;
+    tiles_.setTo(0);
+    auto mark = [&](const cv::Point2f* p, std::size_t n) {
+      std::vector<cv::Point> c, h;
+      for (std::size_t i = 0; i < n; ++i)
+        c.emplace_back(static_cast<int>(std::floor(p[i].x / kTile)), static_cast<int>(std::floor(p[i].y / kTile)));
+      cv::convexHull(c, h);
+      cv::fillConvexPoly(tiles_, h, cv::Scalar(255));
+    };
+    if (body) {
+      if (!rim.empty()) mark(rim.data(), rim.size());
+      for (int i = 0; i < kLegs; ++i)
+        if (leg_ok[static_cast<std::size_t>(i)]) mark(legs[static_cast<std::size_t>(i)].data(), 4);
+    }
+    for (std::size_t k = pts_targets_from; k + 1 < pts.size(); k += 2) {
+      const cv::Point2f q[4] = {pts[k], {pts[k + 1].x, pts[k].y}, pts[k + 1], {pts[k].x, pts[k + 1].y}};
+      mark(q, 4);
+    }
+    cv::dilate(tiles_, tiles_, cv::Mat::ones(3, 3, CV_8U));
+    runs_.clear();
+    for (int r = 0; r < tiles_.rows; ++r) {
+      const std::uint8_t* row = tiles_.ptr<std::uint8_t>(r);
+      for (int c = 0; c < tiles_.cols;) {
+        if (!row[c]) { ++c; continue; }
+        int e = c;
+        while (e + 1 < tiles_.cols && row[e + 1]) ++e;
+        const cv::Rect run = cv::Rect(c * kTile, r * kTile, (e - c + 1) * kTile, kTile) & image;
+        if (run.area() > 0) runs_.push_back(run);
+        c = e + 1;
       }
+    }
+    auto grown = [&](const cv::Rect& r) {
+      return cv::Rect(r.x - margin_, r.y - margin_, r.width + 2 * margin_, r.height + 2 * margin_) & image;
+    };
+    for (const cv::Rect& r : runs_) bg_f_(grown(r)).copyTo(work_f_(grown(r)));
+    for (std::size_t k = 0; k < base_.size(); ++k)
+      if (visible[k]) all_f_(base_[k].box).copyTo(work_f_(base_[k].box));
+    const cv::Rect F = image;  // painting in image coordinates
+    cv::Mat roi = work_f_;
     const cv::Point2f o(static_cast<float>(F.x), static_cast<float>(F.y));
     auto shifted = [&](const std::vector<cv::Point2f>& v) {
       std::vector<cv::Point> r;
@@ -686,14 +721,17 @@ void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::s
       if (info) (ok ? info->painted : info->outside).push_back(s_.layout.aa.ids[k]);
     }
     // The tool stands in front of all of it.
-    bg_f_(F).copyTo(roi, tool_mask_(F));
+    for (const cv::Rect& r : runs_) bg_f_(grown(r)).copyTo(work_f_(grown(r)), tool_mask_(grown(r)));
     t2 = Clock::now();
-    cv::Mat blurred = blur_f_(F);
-    if (o_.blur_sigma_px > 0)
-      cv::GaussianBlur(roi, blurred, cv::Size(ksize_, ksize_), o_.blur_sigma_px, o_.blur_sigma_px, cv::BORDER_REPLICATE);
-    else
-      roi.copyTo(blurred);
-    blur_f_(E).convertTo(frame_q_(E), CV_16UC1, 16.0);
+    for (const cv::Rect& r : runs_) {
+      // The blur reads the refreshed margin around the run (not BORDER_ISOLATED).
+      if (o_.blur_sigma_px > 0)
+        cv::GaussianBlur(work_f_(r), blur_f_(r), cv::Size(ksize_, ksize_), o_.blur_sigma_px, o_.blur_sigma_px,
+                         cv::BORDER_REPLICATE);
+      else
+        work_f_(r).copyTo(blur_f_(r));
+      blur_f_(r).convertTo(frame_q_(r), CV_16UC1, 16.0);
+    }
   } else if (info && present) {
     for (int id : s_.layout.aa.ids) info->outside.push_back(id);
   }
