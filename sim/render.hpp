@@ -3,8 +3,8 @@
 //
 // What is modelled: perspective and the lens distortion of the calibration
 // file (every point through vision::projectPoint), the coded targets of the
-// base, the platform and the auxiliary tool on black backing discs (painted
-// with the [V1] renderer, area-averaged), a textured background (base plate,
+// base, the platform and the auxiliary tool on black backing discs (the [V1]
+// renderer's area-averaged coverage model, with a fast atan2), a textured background (base plate,
 // floor tiles, wall, boxes and bright screw heads as clutter, the tool's bar),
 // the moving platform body (a textured plate with a darker rim) and the six
 // legs, occlusion (a base target whose view is crossed by the plate or a leg,
@@ -12,11 +12,12 @@
 // (Gaussian σ, 8-bit quantisation).
 //
 // How it is fast: everything static is rendered once per camera, blurred, and
-// kept in 12.4 fixed point; per frame the static image is copied, the visible
-// base targets' blurred patches are pasted, and only the region of the platform
-// body and legs is painted, blurred and written back. The noise comes from a
+// kept in 12.4 fixed point; per frame the visible base targets' blurred patches
+// are pasted over it, and only the 64-px tiles touched by the platform body,
+// legs and platform targets are refreshed, painted, blurred and written back
+// (and not even those while the platform stands still). The noise comes from a
 // pre-drawn Gaussian table (twice the image) read from a seeded random offset
-// per frame. No allocation per frame after the first.
+// per frame.
 #pragma once
 
 #include "sim/scene.hpp"
