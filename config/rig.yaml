@@ -131,6 +131,7 @@ sim:
   plate_radius_mm: 250              # platform plate (occludes): radius, top surface = z 0 of {A}
   plate_thickness_mm: 25
   truth_mean_position_mm: 2.5       # --write-truth: mean position error before calibration (Table 4: 2.539)
+  truth_mean_orientation_deg: [0.2, 0.35]  # --write-truth: draws are repeated until the mean orientation error is inside
   render:
     blur_sigma_px: 0.8              # defocus (Gaussian sigma, px)
     noise_sigma: 2.0                # sensor noise (grey levels)
@@ -138,6 +139,7 @@ sim:
     supersample: 8                  # sub-samples per axis at target edges
     occlusion: true                 # draw plate and legs; they hide base targets
     clutter: true                   # boxes and bright screw heads in the background
+    threads: 2                      # 2: left and right camera render in parallel (same images as 1)
   actuators: {v_max_mm_s: 50, a_max_mm_s2: 200}      # trapezoidal profile of each leg
   encoder: {resolution_mm: 0.001, noise_mm: 0.0005}  # quantisation and Gaussian noise of the readings
   effects:                          # outside the 42-parameter model; all off (0) by default

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 
@@ -72,6 +73,103 @@ double segmentDistance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q
 
 cv::Point2f toCv(const vision::Vec2& p) { return {static_cast<float>(p.x()), static_cast<float>(p.y())}; }
 
+// ---------------------------------------------------------------------------
+// The [V1] renderer's coverage model (vision/targets/renderer.cpp), for speed:
+// the same area averaging with s×s sub-samples at edge pixels, with a polynomial
+// atan2 (error ≤ 1.2e-5 rad: < 0.001 px at the ring) and sqrt for hypot.
+// ---------------------------------------------------------------------------
+constexpr double kTwoPi = 6.283185307179586;
+
+double fastAtan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double mx = std::max(ax, ay);
+  if (mx == 0) return 0;
+  const double a = std::min(ax, ay) / mx, s2 = a * a;
+  // Minimax polynomial of atan on [0, 1] (max error ≈ 1e-5 rad).
+  double r = ((((0.0208351 * s2 - 0.0851330) * s2 + 0.1801410) * s2 - 0.3302995) * s2 + 0.9998660) * a;
+  if (ay > ax) r = 1.5707963267948966 - r;
+  if (x < 0) r = 3.141592653589793 - r;
+  return y < 0 ? -r : r;
+}
+
+struct FastRing {
+  double r;
+  int bits;
+  std::uint32_t segments;
+  bool ring;
+  double seg;  // 2π / bits
+
+  bool inside(double x, double y) const {
+    const double rho2 = x * x + y * y;
+    if (rho2 <= r * r) return true;
+    if (!ring || rho2 < 4 * r * r || rho2 >= 9 * r * r) return false;
+    double phi = fastAtan2(y, x);
+    if (phi < 0) phi += kTwoPi;
+    int k = static_cast<int>(phi / seg);
+    if (k >= bits) k = bits - 1;
+    return (segments >> k) & 1u;
+  }
+  double boundaryDistance(double x, double y) const {
+    const double rho = std::sqrt(x * x + y * y);
+    double d = std::abs(rho - r);
+    if (!ring) return d;
+    d = std::min({d, std::abs(rho - 2 * r), std::abs(rho - 3 * r)});
+    if (rho > 2 * r - d && rho < 3 * r + d) {
+      double phi = fastAtan2(y, x);
+      if (phi < 0) phi += kTwoPi;
+      const double f = phi / seg - std::floor(phi / seg);
+      const double dphi = std::min(f, 1.0 - f) * seg;
+      d = std::min(d, rho * std::sin(std::min(dphi, kTwoPi / 4)));
+    }
+    return d;
+  }
+};
+
+void paintFast(cv::Mat& canvas, const FastRing& shape, const Eigen::Matrix3d& H, double ink, int ss) {
+  ss = std::max(1, ss);
+  const Eigen::Matrix3d Hi = H.inverse();
+  const double outer = (shape.ring ? 3.0 : 1.0) * shape.r * 1.02;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int i = 0; i < 64; ++i) {
+    const double a = kTwoPi * i / 64;
+    const Eigen::Vector2d p = tg::applyHomography(H, {outer * 1.002 * std::cos(a), outer * 1.002 * std::sin(a)});
+    x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
+  }
+  const int c0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
+  const int c1 = std::min(canvas.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
+  const int r0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);
+  const int r1 = std::min(canvas.rows - 1, static_cast<int>(std::ceil(y1)) + 2);
+  const float inkf = static_cast<float>(ink);
+  for (int v = r0; v <= r1; ++v) {
+    float* row = canvas.ptr<float>(v);
+    for (int u = c0; u <= c1; ++u) {
+      const Eigen::Vector3d q = Hi * Eigen::Vector3d(u, v, 1.0);
+      const double x = q.x() / q.z(), y = q.y() / q.z();
+      const double w2 = q.z() * q.z();
+      const double jxu = (Hi(0, 0) * q.z() - q.x() * Hi(2, 0)) / w2, jyu = (Hi(1, 0) * q.z() - q.y() * Hi(2, 0)) / w2;
+      const double jxv = (Hi(0, 1) * q.z() - q.x() * Hi(2, 1)) / w2, jyv = (Hi(1, 1) * q.z() - q.y() * Hi(2, 1)) / w2;
+      const double footprint = 0.75 * (std::sqrt(jxu * jxu + jyu * jyu) + std::sqrt(jxv * jxv + jyv * jyv));
+      double cover;
+      if (shape.boundaryDistance(x, y) > footprint) {
+        cover = shape.inside(x, y) ? 1.0 : 0.0;
+      } else {
+        int hits = 0;
+        for (int i = 0; i < ss; ++i) {
+          const double dv = (i + 0.5) / ss - 0.5;
+          for (int j = 0; j < ss; ++j) {
+            const double du = (j + 0.5) / ss - 0.5;
+            const Eigen::Vector3d sp = Hi * Eigen::Vector3d(u + du, v + dv, 1.0);
+            hits += shape.inside(sp.x() / sp.z(), sp.y() / sp.z());
+          }
+        }
+        cover = static_cast<double>(hits) / (ss * ss);
+      }
+      if (cover > 0) row[u] = static_cast<float>(row[u] * (1.0 - cover) + inkf * cover);
+    }
+  }
+}
+
 }  // namespace
 
 bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& from, const Vector3d& to) {
@@ -94,19 +192,14 @@ bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& fro
     const Eigen::Vector2d axy = a.head<2>(), dxy = d.head<2>();
     double t = dxy.squaredNorm() > 1e-12 ? -axy.dot(dxy) / dxy.squaredNorm() : t0;
     t = std::clamp(t, t0, t1);
-    if ((axy + t * dxy).squaredNorm() <= s.plate_radius_mm * s.plate_radius_mm) {
-      if (std::getenv("SIM_DEBUG_OCC")) std::fprintf(stderr, "plate\n");
-      return true;
-    }
+    if ((axy + t * dxy).squaredNorm() <= s.plate_radius_mm * s.plate_radius_mm) return true;
   }
   // Legs: cylinders between the base and platform joints.
   const double r = 0.5 * s.leg_diameter_mm;
   for (int i = 0; i < kLegs; ++i)
     if (segmentDistance(from, to, s.geometry.B[static_cast<std::size_t>(i)],
-                        B_T_A * s.geometry.A[static_cast<std::size_t>(i)]) < r) {
-      if (std::getenv("SIM_DEBUG_OCC")) std::fprintf(stderr, "leg %d\n", i + 1);
+                        B_T_A * s.geometry.A[static_cast<std::size_t>(i)]) < r)
       return true;
-    }
   return false;
 }
 
@@ -117,6 +210,9 @@ class CameraView {
  public:
   CameraView(const Scene& s, int which, const RenderOptions& o, const tg::RingCodebook& book);
   void render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info, bool present);
+  void paintDynamic(const Pose& platform, bool present, std::chrono::steady_clock::time_point& t1,
+                    std::chrono::steady_clock::time_point& t2);
+  void applyNoise(const cv::Mat& src, const cv::Rect& r, std::size_t off, cv::Mat& out) const;
 
  private:
   struct BaseTarget {
@@ -146,7 +242,14 @@ class CameraView {
   cv::Mat bg_f_, all_f_, bg_q_, all_q_, tool_mask_, plate_tex_;
   std::vector<BaseTarget> base_;
   cv::Mat noise_;  // CV_16S, 16 × σ × N(0, 1), 2 × W × H values
-  cv::Mat frame_q_, work_f_, blur_f_, warp_f_, mask_;
+  cv::Mat frame_q_, work_f_, blur_f_, warp8_, mask_;
+  // Cache of the last dynamic region (reused while the platform stands still).
+  std::array<bool, vision::kMaxClusterTargets> visible_{};
+  std::vector<cv::Rect> runs_;  // the refreshed runs of tiles
+  cv::Mat tiles_;
+  ViewInfo cached_;
+  Pose last_pose_;
+  bool last_present_ = true, cache_ok_ = false;
 };
 
 CameraView::CameraView(const Scene& s, int which, const RenderOptions& o, const tg::RingCodebook& book)
@@ -165,8 +268,9 @@ CameraView::CameraView(const Scene& s, int which, const RenderOptions& o, const 
   frame_q_.create(H_, W_, CV_16UC1);
   work_f_.create(H_, W_, CV_32FC1);
   blur_f_.create(H_, W_, CV_32FC1);
-  warp_f_.create(H_, W_, CV_32FC1);
+  warp8_.create(H_, W_, CV_8UC1);
   mask_.create(H_, W_, CV_8UC1);
+  tiles_.create((H_ + 63) / 64, (W_ + 63) / 64, CV_8UC1);
   cv::Mat n(1, 2 * W_ * H_, CV_32FC1);
   cv::RNG rng(splitmix(o.seed * 2 + static_cast<std::uint64_t>(which)));
   rng.fill(n, cv::RNG::NORMAL, 0.0, 16.0 * o.noise_sigma);
@@ -207,8 +311,9 @@ bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Iso
   shift(0, 2) = -origin.x;
   shift(1, 2) = -origin.y;
   const Eigen::Matrix3d Hc = shift * H;
-  tg::paintDisc(canvas, rb, Hc, o_.backing, 2);
-  tg::paintRingTarget(canvas, tg::ringTarget(book_, id, r_), Hc, o_.ink, ss);
+  const tg::RingTarget t = tg::ringTarget(book_, id, r_);
+  paintFast(canvas, FastRing{rb, 8, 0, false, kTwoPi / 8}, Hc, o_.backing, 2);
+  paintFast(canvas, FastRing{r_, t.bits, t.segments, true, kTwoPi / t.bits}, Hc, o_.ink, ss);
   if (box) {
     double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
     for (int k = 0; k < 32; ++k) {
@@ -360,7 +465,7 @@ void CameraView::makeBackground() {
 
   // 6. The platform plate's top: brushed metal, bolt heads, a centre bore (texture 1 px = 1 mm).
   const int n = static_cast<int>(std::ceil(2 * s_.plate_radius_mm)) + 2;
-  plate_tex_.create(n, n, CV_32FC1);
+  plate_tex_.create(n, n, CV_8UC1);
   for (int v = 0; v < n; ++v)
     for (int c = 0; c < n; ++c) {
       const double x = c - 0.5 * n, y = v - 0.5 * n;
@@ -372,11 +477,68 @@ void CameraView::makeBackground() {
         if (std::hypot(x - 225 * std::cos(a), y - 225 * std::sin(a)) < 9) val = 32;
       }
       if (rr > s_.plate_radius_mm - 4) val = 48;  // chamfer
-      plate_tex_.at<float>(v, c) = static_cast<float>(val);
+      plate_tex_.at<std::uint8_t>(v, c) = cv::saturate_cast<std::uint8_t>(val);
     }
 }
 
-void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info, bool present) {
+// dst = clamp(round((q + noise) / 16)) in 16-bit lanes (vectorised): q ≤ 16·255 plus the
+// noise (16σ·N) stays inside int16 for σ ≤ 50.
+static void noiseRow(const std::uint16_t* __restrict q, const std::int16_t* __restrict nz, std::uint8_t* __restrict dst,
+                     int n) {
+  for (int i = 0; i < n; ++i) {
+    std::int16_t v = static_cast<std::int16_t>(static_cast<std::int16_t>(q[i]) + nz[i] + 8);
+    v = std::max<std::int16_t>(v, 0);
+    v = std::min<std::int16_t>(v, 4095);
+    dst[i] = static_cast<std::uint8_t>(v >> 4);
+  }
+}
+
+void CameraView::applyNoise(const cv::Mat& src, const cv::Rect& r, std::size_t off, cv::Mat& out) const {
+  const std::int16_t* table = noise_.ptr<std::int16_t>() + off;
+  for (int y = r.y; y < r.y + r.height; ++y)
+    noiseRow(src.ptr<std::uint16_t>(y) + r.x, table + static_cast<std::size_t>(y) * static_cast<std::size_t>(W_) + r.x,
+             out.ptr<std::uint8_t>(y) + r.x, r.width);
+}
+
+void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out, ViewInfo* info_out, bool present) {
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto t0 = Clock::now();
+  auto t1 = t0, t2 = t0, t3 = t0;
+  // Only what changes is rendered: a platform standing still (a dwell) reuses the last dynamic region.
+  const bool same = cache_ok_ && present == last_present_ && platform.t == last_pose_.t &&
+                    platform.angles == last_pose_.angles;
+  if (!same) {
+    paintDynamic(platform, present, t1, t2);
+    t3 = Clock::now();
+    last_pose_ = platform;
+    last_present_ = present;
+    cache_ok_ = true;
+  }
+  // Sensor noise from the table at a seeded offset, 8 bits: the static image, the visible base
+  // targets' patches, then the dynamic region.
+  const auto t4 = Clock::now();
+  out.create(H_, W_, CV_8UC1);
+  const std::size_t N = static_cast<std::size_t>(W_) * static_cast<std::size_t>(H_);
+  const std::size_t span = static_cast<std::size_t>(noise_.cols) - N + 1;
+  const std::size_t off = static_cast<std::size_t>(splitmix(o_.seed * 0x2545f4914f6cdd1dULL + frame) % span);
+  applyNoise(bg_q_, cv::Rect(0, 0, W_, H_), off, out);
+  for (std::size_t k = 0; k < base_.size(); ++k)
+    if (visible_[k]) applyNoise(all_q_, base_[k].box_q, off, out);
+  for (const cv::Rect& r : runs_) applyNoise(frame_q_, r, off, out);
+  if (info_out) {
+    *info_out = cached_;
+    info_out->ms_static = ms(t0, t1);
+    info_out->ms_paint = ms(t1, t2);
+    info_out->ms_blur = ms(t2, t3);
+    info_out->ms_noise = ms(t4, Clock::now());
+  }
+}
+
+void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::steady_clock::time_point& t1,
+                              std::chrono::steady_clock::time_point& t2) {
+  using Clock = std::chrono::steady_clock;
+  ViewInfo* info = &cached_;
   const bool body = o_.occlusion && present;
   const Isometry3d B_T_A = toIsometry(platform);
   const Isometry3d cam_T_A = cam_T_B_ * B_T_A;
@@ -387,7 +549,8 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
     info->outside.clear();
   }
   // 1. Which base targets are seen (whole target and a rim of its backing unobstructed).
-  std::array<bool, vision::kMaxClusterTargets> visible{};
+  std::array<bool, vision::kMaxClusterTargets>& visible = visible_;
+  visible.fill(false);
   for (std::size_t k = 0; k < base_.size(); ++k) {
     const BaseTarget& b = base_[k];
     if (!b.inside) {
@@ -425,6 +588,7 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
       pts.insert(pts.end(), legs[static_cast<std::size_t>(i)].begin(), legs[static_cast<std::size_t>(i)].end());
     }
   }
+  const std::size_t pts_targets_from = pts.size();
   for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
     const Vector3d X = cam_T_A * (s_.layout.A_T_aa * s_.aa_offset * s_.trueInCluster(Scene::Cluster::aa, k));
     if (X.z() <= 1) continue;
@@ -437,27 +601,53 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
   if (!pts.empty()) D = cv::boundingRect(pts) & image;
   if (info) info->dynamic = D;
 
-  using Clock = std::chrono::steady_clock;
-  const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  const auto t0 = Clock::now();
-  auto t1 = t0, t2 = t0;
-  // 3. Static image, visible base targets pasted in.
-  bg_q_.copyTo(frame_q_);
-  for (std::size_t k = 0; k < base_.size(); ++k)
-    if (visible[k]) all_q_(base_[k].box_q).copyTo(frame_q_(base_[k].box_q));
-
+  t1 = t2 = Clock::now();
+  runs_.clear();
   // 4. The dynamic region: paint unblurred, blur, write back.
   if (D.area() > 0) {
-    const cv::Rect E = cv::Rect(D.x - margin_, D.y - margin_, D.width + 2 * margin_, D.height + 2 * margin_) & image;
-    const cv::Rect F = cv::Rect(E.x - margin_, E.y - margin_, E.width + 2 * margin_, E.height + 2 * margin_) & image;
     t1 = Clock::now();
-    cv::Mat roi = work_f_(F);
-    bg_f_(F).copyTo(roi);
-    for (std::size_t k = 0; k < base_.size(); ++k)
-      if (visible[k]) {
-        const cv::Rect r = base_[k].box & F;
-        if (r.area() > 0) all_f_(r).copyTo(work_f_(r));
+    // The 64-px tiles the moving content touches (the convex hulls of each shape's corner tiles,
+    // dilated by one tile), merged into horizontal runs: only they are refreshed from the static
+    // background, blurred and written back.
+    constexpr int kTile = 64;
+    tiles_.setTo(0);
+    auto mark = [&](const cv::Point2f* p, std::size_t n) {
+      std::vector<cv::Point> c, h;
+      for (std::size_t i = 0; i < n; ++i)
+        c.emplace_back(static_cast<int>(std::floor(p[i].x / kTile)), static_cast<int>(std::floor(p[i].y / kTile)));
+      cv::convexHull(c, h);
+      cv::fillConvexPoly(tiles_, h, cv::Scalar(255));
+    };
+    if (body) {
+      if (!rim.empty()) mark(rim.data(), rim.size());
+      for (int i = 0; i < kLegs; ++i)
+        if (leg_ok[static_cast<std::size_t>(i)]) mark(legs[static_cast<std::size_t>(i)].data(), 4);
+    }
+    for (std::size_t k = pts_targets_from; k + 1 < pts.size(); k += 2) {
+      const cv::Point2f q[4] = {pts[k], {pts[k + 1].x, pts[k].y}, pts[k + 1], {pts[k].x, pts[k + 1].y}};
+      mark(q, 4);
+    }
+    cv::dilate(tiles_, tiles_, cv::Mat::ones(3, 3, CV_8U));
+    runs_.clear();
+    for (int r = 0; r < tiles_.rows; ++r) {
+      const std::uint8_t* row = tiles_.ptr<std::uint8_t>(r);
+      for (int c = 0; c < tiles_.cols;) {
+        if (!row[c]) { ++c; continue; }
+        int e = c;
+        while (e + 1 < tiles_.cols && row[e + 1]) ++e;
+        const cv::Rect run = cv::Rect(c * kTile, r * kTile, (e - c + 1) * kTile, kTile) & image;
+        if (run.area() > 0) runs_.push_back(run);
+        c = e + 1;
       }
+    }
+    auto grown = [&](const cv::Rect& r) {
+      return cv::Rect(r.x - margin_, r.y - margin_, r.width + 2 * margin_, r.height + 2 * margin_) & image;
+    };
+    for (const cv::Rect& r : runs_) bg_f_(grown(r)).copyTo(work_f_(grown(r)));
+    for (std::size_t k = 0; k < base_.size(); ++k)
+      if (visible[k]) all_f_(base_[k].box).copyTo(work_f_(base_[k].box));
+    const cv::Rect F = image;  // painting in image coordinates
+    cv::Mat roi = work_f_;
     const cv::Point2f o(static_cast<float>(F.x), static_cast<float>(F.y));
     auto shifted = [&](const std::vector<cv::Point2f>& v) {
       std::vector<cv::Point> r;
@@ -501,18 +691,24 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
           const cv::Mat S = (cv::Mat_<double>(3, 3) << 1, 0, -h, 0, 1, -h, 0, 0, 1);
           const cv::Mat T = (cv::Mat_<double>(3, 3) << 1, 0, -(F.x + Tb.x), 0, 1, -(F.y + Tb.y), 0, 0, 1);
           const cv::Mat M = T * Hp * S;
-          cv::Mat warped = warp_f_(cv::Rect(0, 0, Tb.width, Tb.height));
+          cv::Mat warped = warp8_(cv::Rect(0, 0, Tb.width, Tb.height));
           cv::Mat mask = mask_(cv::Rect(0, 0, Tb.width, Tb.height));
           cv::warpPerspective(plate_tex_, warped, M, Tb.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(48));
           mask.setTo(0);
           std::vector<cv::Point> poly = shifted(top);
           for (auto& p : poly) p -= Tb.tl();
           cv::fillConvexPoly(mask, poly, cv::Scalar(255));
-          warped.copyTo(roi(Tb), mask);
+          cv::Mat dst = roi(Tb);
+          for (int y = 0; y < Tb.height; ++y) {
+            const std::uint8_t* w = warped.ptr<std::uint8_t>(y);
+            const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+            float* d = dst.ptr<float>(y);
+            for (int x = 0; x < Tb.width; ++x)
+              if (m[x]) d[x] = w[x];
+          }
         }
       }
     }
-    const auto tt = Clock::now();
     // Platform targets.
     for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
       Isometry3d T = cam_T_A * s_.layout.A_T_aa * s_.aa_offset;
@@ -524,43 +720,24 @@ void CameraView::render(const Pose& platform, std::uint64_t frame, cv::Mat& out,
       const bool ok = paintTarget(roi, F.tl(), T, s_.layout.aa.ids[k], nullptr, o_.supersample);
       if (info) (ok ? info->painted : info->outside).push_back(s_.layout.aa.ids[k]);
     }
-    if (std::getenv("SIM_DEBUG_TIMES")) std::fprintf(stderr, "body %.2f targets %.2f\n", ms(t1, tt), ms(tt, Clock::now()));
     // The tool stands in front of all of it.
-    bg_f_(F).copyTo(roi, tool_mask_(F));
+    for (const cv::Rect& r : runs_) bg_f_(grown(r)).copyTo(work_f_(grown(r)), tool_mask_(grown(r)));
     t2 = Clock::now();
-    cv::Mat blurred = blur_f_(F);
-    if (o_.blur_sigma_px > 0)
-      cv::GaussianBlur(roi, blurred, cv::Size(ksize_, ksize_), o_.blur_sigma_px, o_.blur_sigma_px, cv::BORDER_REPLICATE);
-    else
-      roi.copyTo(blurred);
-    blur_f_(E).convertTo(frame_q_(E), CV_16UC1, 16.0);
+    for (const cv::Rect& r : runs_) {
+      // The blur reads the refreshed margin around the run (not BORDER_ISOLATED).
+      if (o_.blur_sigma_px > 0)
+        cv::GaussianBlur(work_f_(r), blur_f_(r), cv::Size(ksize_, ksize_), o_.blur_sigma_px, o_.blur_sigma_px,
+                         cv::BORDER_REPLICATE);
+      else
+        work_f_(r).copyTo(blur_f_(r));
+      blur_f_(r).convertTo(frame_q_(r), CV_16UC1, 16.0);
+    }
   } else if (info && present) {
     for (int id : s_.layout.aa.ids) info->outside.push_back(id);
   }
   if (info)
     for (int id : s_.layout.ee.ids) info->painted.push_back(id);
 
-  const auto t3 = Clock::now();
-  if (D.area() <= 0) t1 = t2 = t3;
-  // 5. Sensor noise from the table at a seeded offset, 8 bits.
-  out.create(H_, W_, CV_8UC1);
-  const std::size_t N = static_cast<std::size_t>(W_) * static_cast<std::size_t>(H_);
-  const std::size_t span = static_cast<std::size_t>(noise_.cols) - N + 1;
-  const std::size_t off = static_cast<std::size_t>(splitmix(o_.seed * 0x2545f4914f6cdd1dULL + frame) % span);
-  const std::uint16_t* q = frame_q_.ptr<std::uint16_t>();
-  const std::int16_t* nz = noise_.ptr<std::int16_t>() + off;
-  std::uint8_t* dst = out.ptr<std::uint8_t>();
-  for (std::size_t i = 0; i < N; ++i) {
-    int v = (static_cast<int>(q[i]) + static_cast<int>(nz[i]) + 8) >> 4;
-    v = v < 0 ? 0 : (v > 255 ? 255 : v);
-    dst[i] = static_cast<std::uint8_t>(v);
-  }
-  if (info) {
-    info->ms_static = ms(t0, t1);
-    info->ms_paint = ms(t1, t2);
-    info->ms_blur = ms(t2, t3);
-    info->ms_noise = ms(t3, Clock::now());
-  }
 }
 
 // ---------------------------------------------------------------------------
@@ -576,6 +753,12 @@ StereoRenderer::~StereoRenderer() = default;
 
 void StereoRenderer::render(const Pose& platform, std::uint64_t frame, cv::Mat& left, cv::Mat& right,
                             ViewInfo* left_info, ViewInfo* right_info, bool platform_present) {
+  if (opt_.threads >= 2) {
+    std::thread t([&] { views_[1]->render(platform, frame, right, right_info, platform_present); });
+    views_[0]->render(platform, frame, left, left_info, platform_present);
+    t.join();
+    return;
+  }
   views_[0]->render(platform, frame, left, left_info, platform_present);
   views_[1]->render(platform, frame, right, right_info, platform_present);
 }
