@@ -191,11 +191,19 @@ void CalibrationLoop::onFrame(const FrameRecord& r) {
 
 void CalibrationLoop::onCommand(std::int8_t command, const std::string& argument, const std::string& sender,
                                 std::int64_t now) {
-  advanceClock(now);
   ++counters_.commands;
   using C = stewart::command_t;
   const std::string who = sender.empty() ? "unknown sender" : sender;
   spdlog::info("command {} from {}{}", static_cast<int>(command), who, argument.empty() ? "" : " (" + argument + ")");
+  if (now < 0 && !have_clock_) {
+    // No stereo pair yet, so no clock: a START waits for the first pair; nothing else applies in IDLE.
+    if (command == C::COMMAND_START) start_pending_ = true;
+    publishStatus(command == C::COMMAND_START ? "start requested by " + who + ": waiting for the first stereo pair"
+                                              : "command " + std::to_string(command) + " from " + who +
+                                                    " ignored: no stereo pair received yet");
+    return;
+  }
+  advanceClock(now);
   switch (command) {
     case C::COMMAND_START:
       start_pending_ = true;
@@ -243,6 +251,13 @@ void CalibrationLoop::tick(std::int64_t now) {
     publishParams();
     while (next_status_ <= now_) next_status_ += setup_.status_period_us;
   }
+}
+
+void CalibrationLoop::heartbeat(std::int64_t wall_now) {
+  if (have_clock_ || wall_now < next_heartbeat_) return;
+  next_heartbeat_ = wall_now + setup_.status_period_us;
+  publishStatus({});
+  publishParams();
 }
 
 void CalibrationLoop::finishIdentification() { collectIdentification(true); }
@@ -367,7 +382,7 @@ std::string CalibrationLoop::reportExtra() const {
 void CalibrationLoop::publishStatus(const std::string& message) {
   if (!message.empty()) last_message_ = message;
   Status m;
-  m.utime = now_;
+  m.utime = have_clock_ ? now_ : next_heartbeat_ - setup_.status_period_us;
   m.calibration_id = calibration_id_;
   const ScheduleState s = state();
   m.state = wireState(s);
@@ -384,7 +399,7 @@ void CalibrationLoop::publishStatus(const std::string& message) {
   m.captured_validation = val;
   m.skipped = runner_ ? static_cast<std::int32_t>(runner_->skipped().size()) : 0;
   m.message = message.empty() ? last_message_ : message;
-  out_.send(setup_.channels.schedule_status, m, now_);
+  out_.send(setup_.channels.schedule_status, m, m.utime);
 }
 
 void CalibrationLoop::setParams(const Geometry& g, bool identified, const CalibrationResult* r) {
@@ -422,8 +437,8 @@ void CalibrationLoop::setParams(const Geometry& g, bool identified, const Calibr
 }
 
 void CalibrationLoop::publishParams() {
-  params_.utime = now_;
-  out_.send(setup_.channels.params, params_, now_);
+  params_.utime = have_clock_ ? now_ : next_heartbeat_ - setup_.status_period_us;
+  out_.send(setup_.channels.params, params_, params_.utime);
 }
 
 }  // namespace stewart::daemon

@@ -103,7 +103,11 @@ class CalibrationLoop : public ScheduleSink {
   bool onFrameLegs(const FrameRecord& r);
   void onFramePose(const FrameRecord& r);
 
+  /// `now` < 0: no stereo pair has given the loop a clock yet (a START then waits for the first pair).
   void onCommand(std::int8_t command, const std::string& argument, const std::string& sender, std::int64_t now);
+  /// Before the first pair (no clock yet): the status and the latched parameters every status period of
+  /// the wall clock `wall_now`, so a controller sees them even while the cameras are silent.
+  void heartbeat(std::int64_t wall_now);
   /// Timeouts, the result of a finished identification, and the 1 Hz status +
   /// latched parameters. `now` never goes back (older values are ignored).
   void tick(std::int64_t now);
@@ -152,6 +156,7 @@ class CalibrationLoop : public ScheduleSink {
   bool have_clock_ = false;
   bool start_pending_ = false;
   std::int64_t next_status_ = 0;
+  std::int64_t next_heartbeat_ = 0;  ///< wall clock, before the first pair only
   ScheduleState passive_state_ = ScheduleState::Idle;
   int current_index_ = -1;
   int skipped_ = 0;

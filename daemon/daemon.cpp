@@ -337,8 +337,10 @@ void Daemon::onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channe
 }
 
 // The calibration thread: records in seq order into the loop; its clock is the
-// records' utime (as in replay); without pairs for a second the wall clock
-// (minus that second) keeps the timeouts and the status ticking.
+// records' utime (as in replay, and whatever clock the cameras keep: a log played
+// back by lcm-logplayer carries the past's utimes). Without pairs for a second that
+// clock is carried on by the steady clock (minus the second) so timeouts and the
+// status keep ticking; before the first pair only the heartbeat runs.
 void Daemon::calibrationLoop() {
   FrameReorder reorder(64);
   FeedEvent ev;
@@ -346,13 +348,15 @@ void Daemon::calibrationLoop() {
   std::int64_t last_utime = -1, last_frame_wall = steadyMicros();
   for (;;) {
     const bool got = feed_->pop(ev, 100000);
+    if (!got || last_utime < 0) calibration_->heartbeat(wallMicros());
     if (!got) {
       if (feed_->stopped()) break;
-      if (steadyMicros() - last_frame_wall > 1'000'000) calibration_->tick(wallMicros() - 1'000'000);
+      const std::int64_t silent = steadyMicros() - last_frame_wall;
+      if (last_utime >= 0 && silent > 1'000'000) calibration_->tick(last_utime + silent - 1'000'000);
       continue;
     }
     if (ev.kind == FeedEvent::Kind::Command) {
-      calibration_->onCommand(ev.command, ev.argument, ev.sender, last_utime >= 0 ? last_utime : wallMicros());
+      calibration_->onCommand(ev.command, ev.argument, ev.sender, last_utime);
       continue;
     }
     reorder.put(ev.frame, [&](const FrameRecord& r) {
