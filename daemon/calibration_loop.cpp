@@ -167,7 +167,6 @@ bool CalibrationLoop::onFrameLegs(const FrameRecord& r) {
     return false;  // replay of the input the journal already holds
   maybeStart();
   collectIdentification(setup_.synchronous_identification);
-  if (!r.valid) ++counters_.frames_invalid;
   if (r.legs_status == LegLookupStatus::Unavailable) {
     ++counters_.frames_without_legs;
   } else if (runner_) {
@@ -180,6 +179,7 @@ bool CalibrationLoop::onFrameLegs(const FrameRecord& r) {
 }
 
 void CalibrationLoop::onFramePose(const FrameRecord& r) {
+  if (!r.valid) ++counters_.frames_invalid;  // among the pairs the schedule needed (as in replay)
   if (runner_) runner_->onPose(r.utime, r.pose, r.covariance, r.valid, r.reason);
   else passive_->onPose(r.utime, r.pose, r.covariance, r.valid);
 }

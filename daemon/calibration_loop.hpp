@@ -77,7 +77,7 @@ struct CalibrationSetup {
   bool synchronous_identification = false;
 };
 
-/// Counters of the loop (status, report).
+/// Counters of the loop (frames_invalid: pairs the schedule needed that had no pose).
 struct LoopCounters {
   std::int64_t frames = 0, frames_dropped = 0, frames_without_legs = 0, frames_invalid = 0, commands = 0;
 };

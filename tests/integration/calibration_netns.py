@@ -154,17 +154,23 @@ last = None
 for ev in lcm.EventLog("{log}", "r"):
     if ev.channel == "STEWART_DAEMON_STATUS":
         last = daemon_status_t.decode(ev.data)
-print(last.frames_in, last.frames_dropped, last.image_messages_in)
+print(last.frames_in, last.frames_dropped, last.leg_messages_in)
 """], env=env, capture_output=True, text=True)
-    frames_in, dropped, _ = (int(x) for x in status.stdout.split())
+    frames_in, dropped, legs_in = (int(x) for x in status.stdout.split())
     count = subprocess.run([os.path.join(venv_bin, "python"), "-c", f"""
 import lcm
-print(sum(1 for ev in lcm.EventLog("{log}", "r") if ev.channel == "STEWART_STEREO"))
+n = {{"STEWART_STEREO": 0, "STEWART_LEGS": 0}}
+for ev in lcm.EventLog("{log}", "r"):
+    if ev.channel in n:
+        n[ev.channel] += 1
+print(n["STEWART_STEREO"], n["STEWART_LEGS"])
 """], env=env, capture_output=True, text=True)
-    logged_pairs = int(count.stdout)
-    exact = dropped == 0 and frames_in == logged_pairs
-    print(f"   log {os.path.getsize(log) / 1e9:.2f} GB: {logged_pairs} pairs logged, the daemon received "
-          f"{frames_in}, dropped {dropped} -> {'exact comparison' if exact else 'the network lost pairs: tolerance'}")
+    logged_pairs, logged_legs = (int(x) for x in count.stdout.split())
+    # udpm: the logger and the daemon have sockets of their own and may lose different datagrams.
+    exact = dropped == 0 and frames_in == logged_pairs and legs_in == logged_legs
+    print(f"   log {os.path.getsize(log) / 1e9:.2f} GB: {logged_pairs} pairs and {logged_legs} leg readings logged; "
+          f"the daemon received {frames_in} and {legs_in}, dropped {dropped} -> "
+          f"{'exact comparison' if exact else 'the network lost messages on one side: tolerance 0.05 mm'}")
 
     # 3. replay
     R = os.path.join(tmp, "R")
