@@ -180,9 +180,10 @@ print(n["STEWART_STEREO"], n["STEWART_LEGS"])
     print("3. replay:", r.stdout.strip()[:300], flush=True)
     if r.returncode != 0:
         fail(f"replay exit {r.returncode}: {r.stderr[-2000:]}")
+    replay_s = time.monotonic() - t
     replayed, _ = params(os.path.join(R, "report.json"))
     d = max_diff(replayed, live)
-    print(f"   replay vs live: max |difference| {d:.3g} mm ({time.monotonic() - t:.1f} s)")
+    print(f"   replay vs live: max |difference| {d:.3g} mm ({replay_s:.1f} s)")
     if exact and replayed != live:
         fail("replay of the log differs from the live run that made it")
     if not exact and d > 0.05:
@@ -211,12 +212,11 @@ print(n["STEWART_STEREO"], n["STEWART_LEGS"])
 
     # 5. kill -9 at random moments, then --resume
     rng = random.Random(2024)
-    replay_s = max(1.0, time.monotonic() - t)
     for k in range(a.kills):
         K = os.path.join(tmp, f"K{k}")
         p = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--out", K,
                               "--start", "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(0.05, 1.2 * replay_s))
+        time.sleep(rng.uniform(0.05, replay_s))
         killed = p.poll() is None
         if killed:
             p.send_signal(signal.SIGKILL)
