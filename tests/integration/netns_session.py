@@ -65,6 +65,7 @@ def main():
     cfgdir = os.path.join(src, "config")
     rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
+    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, m.group(2)), rig, flags=re.M)
     rig = rig.replace("publish_detections: false", "publish_detections: true")
     rig = rig.replace("camera_silent_ms: 1000", "camera_silent_ms: 500")
     cfg = os.path.join(tmp, "rig.yaml")
