@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <sys/stat.h>
@@ -36,6 +37,27 @@ std::string stem(const std::string& path) {
     if (s.size() > std::strlen(ext) && s.compare(s.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
       s.resize(s.size() - std::strlen(ext));
   return s;
+}
+
+/// Offset of the next LCM event sync word (0xEDA1DA01) at or after `from`, or -1.
+long findSync(const std::string& path, long from) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return -1;
+  std::vector<unsigned char> buf(1 << 20);
+  long base = from, found = -1;
+  static const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
+  while (found < 0 && std::fseek(f, base, SEEK_SET) == 0) {
+    const std::size_t n = std::fread(buf.data(), 1, buf.size(), f);
+    if (n < 4) break;
+    for (std::size_t i = 0; i + 4 <= n; ++i)
+      if (std::memcmp(&buf[i], sync, 4) == 0) {
+        found = base + static_cast<long>(i);
+        break;
+      }
+    base += static_cast<long>(n) - 3;
+  }
+  std::fclose(f);
+  return found;
 }
 
 struct PendingPair {
@@ -96,8 +118,35 @@ class LogReplay {
     double next_progress = t0 + 0.5;
     int next_decile = 1;
     std::int64_t first_utime = -1, last_utime = -1;
-    while (const lcm::LogEvent* ev = in.readNextEvent()) {
+    long good_end = 0;                 // file offset after the last whole event
+    std::int64_t last_eventnum = -1, lost_events = 0;
+    long first_gap_at = -1;
+    std::int64_t skipped_bytes = 0;
+    int resyncs = 0;
+    for (;;) {
+      const lcm::LogEvent* ev = in.readNextEvent();
+      if (!ev) {
+        // End of file, or damage (LCM stops at a bad header): look for the next event's sync
+        // word after the last whole event and go on from there.
+        if (size <= 0 || static_cast<double>(good_end) >= size || resyncs >= 1000) break;
+        const long next = findSync(log_path_, good_end + 1);
+        if (next < 0) break;
+        if (first_gap_at < 0) first_gap_at = good_end;
+        skipped_bytes += next - good_end;
+        ++resyncs;
+        good_end = next;
+        if (std::fseek(in.getFilePtr(), next, SEEK_SET) != 0) break;
+        continue;
+      }
       ++res_.events;
+      // LCM skips a damaged stretch by searching for the next event's sync word; the event
+      // numbers then jump: count what was lost and where.
+      if (last_eventnum >= 0 && ev->eventnum > last_eventnum + 1) {
+        lost_events += ev->eventnum - last_eventnum - 1;
+        if (first_gap_at < 0) first_gap_at = good_end;
+      }
+      last_eventnum = ev->eventnum;
+      good_end = std::ftell(in.getFilePtr());
       if (first_utime < 0) first_utime = ev->timestamp;
       last_utime = std::max(last_utime, ev->timestamp);
       handle(*ev);
@@ -117,11 +166,19 @@ class LogReplay {
       }
     }
     if (tty) std::fprintf(stderr, "\n");
-    const long pos = std::ftell(in.getFilePtr());
-    if (size > 0 && pos >= 0 && static_cast<double>(pos) < size) {
+    if (resyncs > 0) {
       res_.damaged = true;
-      res_.message = "damaged or truncated at byte " + std::to_string(pos) + " of " +
-                     std::to_string(static_cast<long long>(size)) + "; processed up to there";
+      res_.message = "damaged: " + std::to_string(skipped_bytes) + " bytes skipped in " + std::to_string(resyncs) +
+                     " place(s) from byte " + std::to_string(first_gap_at) + " on; the events after were processed";
+    }
+    if (size > 0 && static_cast<double>(good_end) < size) {
+      res_.damaged = true;
+      res_.message = "truncated or damaged at byte " + std::to_string(good_end) + " of " +
+                     std::to_string(static_cast<long long>(size)) + ": processed up to there";
+    }
+    if (lost_events > 0) {
+      res_.damaged = true;
+      res_.message += std::string(res_.message.empty() ? "" : "; ") + std::to_string(lost_events) + " events lost";
     }
     while (!pending_.empty()) emitOldest();
     loop_->finishIdentification();

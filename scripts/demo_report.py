@@ -148,9 +148,11 @@ def main():
     rep_sd = means.std(axis=0, ddof=1)
     rep_range = means.max(axis=0) - means.min(axis=0)
     frames = rpt["visits"][0]["frames"]
-    # The noise a visit's mean carries: the per-frame scatter over sqrt(frames), plus the
-    # encoder (0.5 um) and the 1 um quantisation, which the average does not remove.
-    expected_sd = np.sqrt((frame_sd / math.sqrt(frames)) ** 2 + np.array([0.0005 ** 2 + 0.001 ** 2 / 12] * 3 + [0.0] * 3))
+    # The noise a visit's mean carries: the measurement's per-frame scatter (sensor noise of the rendered images
+    # through detection, triangulation and the frames) over sqrt(frames). The simulated actuators return to the
+    # same extensions on every visit (no backlash by default), so any spread beyond that would be the rig's or the
+    # daemon's own non-repeatability.
+    expected_sd = frame_sd / math.sqrt(frames)
     ratio = rep_sd / np.maximum(expected_sd, 1e-12)
 
     # Table 4 and the oracle.

@@ -234,4 +234,42 @@ TEST_CASE("memq live: pose requests obeyed, schedule captured, parameters identi
   }
   CHECK(params_events >= 2);
   CHECK(pose_events == results[0].pairs);
+
+  // Damaged logs: truncated in the middle of an event, and an event header overwritten. Processed
+  // up to (and past) the damage, reported, never a crash.
+  const auto size = fs::file_size(log_path);
+  const std::string truncated = (dir.parent_path() / "truncated.lcm").string();
+  const std::string corrupt = (dir.parent_path() / "corrupt.lcm").string();
+  fs::copy_file(log_path, truncated, fs::copy_options::overwrite_existing);
+  fs::resize_file(truncated, size * 6 / 10 + 12345);
+  fs::copy_file(log_path, corrupt, fs::copy_options::overwrite_existing);
+  {
+    std::fstream f(corrupt, std::ios::in | std::ios::out | std::ios::binary);
+    std::vector<char> buf(1 << 20);
+    f.seekg(static_cast<std::streamoff>(size / 2));
+    f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const std::string sync("\xED\xA1\xDA\x01", 4);  // an event's sync word
+    const auto at = std::string(buf.data(), buf.size()).find(sync);
+    REQUIRE(at != std::string::npos);
+    f.seekp(static_cast<std::streamoff>(size / 2 + at));
+    const std::string junk(64, '\x55');
+    f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  ReplayOptions bad;
+  bad.logs = {truncated, corrupt, (dir.parent_path() / "missing.lcm").string()};
+  bad.out_dir = (dir.parent_path() / "damaged").string();
+  bad.progress = false;
+  const auto damaged = runReplay(cfg, rs, makeStageFactory(cfg), bad);
+  REQUIRE(damaged.size() == 3);
+  for (const auto& r : damaged) {
+    INFO(r.log << ": " << r.message);
+    CHECK_FALSE(r.ok);
+  }
+  CHECK(damaged[0].damaged);
+  CHECK(damaged[0].message.find("truncated or damaged at byte") != std::string::npos);
+  CHECK(damaged[0].pairs > 0);
+  CHECK(damaged[1].damaged);
+  CHECK(damaged[1].message.find("bytes skipped") != std::string::npos);
+  CHECK(damaged[1].pairs > damaged[0].pairs);  // went on after the damage
+  CHECK(damaged[2].message.find("cannot open") != std::string::npos);
 }
