@@ -6,6 +6,7 @@
 #include "daemon/calibration_loop.hpp"
 
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/schedule_io.hpp"
 #include "sim/controller.hpp"
 
@@ -262,4 +263,45 @@ TEST_CASE("calibration loop: start by command, abort, reset, and a used session 
   CalibrationLoop other(setupFor(g, dir), o2);
   const std::string err = other.open();
   CHECK(err.find("--resume") != std::string::npos);
+}
+
+TEST_CASE("calibration loop: --params starts from identified parameters, which the requests and messages use") {
+  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
+  Vec42 dz = Vec42::Zero();
+  dz[0] = 0.7;   // B1.x
+  dz[6] = -0.4;  // S1
+  CalibrationSetup s = setupFor(g, freshDir("params"));
+  s.current = g.perturbed(dz);
+  s.params_identified = true;
+  s.params_source = "sessions/cal-earlier/geometry.yaml";
+  std::vector<stewart::pose_request_t> requests;
+  struct Capture : Outbox {
+    std::vector<stewart::pose_request_t>* req = nullptr;
+    void publish(const std::string& channel, const std::vector<std::uint8_t>& b, std::int64_t t) override {
+      Outbox::publish(channel, b, t);
+      if (channel == ch.pose_request) {
+        stewart::pose_request_t m;
+        m.decode(b.data(), 0, static_cast<int>(b.size()));
+        req->push_back(m);
+      }
+    }
+  } cap;
+  cap.req = &requests;
+  CalibrationLoop loop(s, cap);
+  REQUIRE(loop.open().empty());
+  FrameRecord r;
+  r.utime = 1'765'000'000'000'000LL;
+  r.legs_status = LegLookupStatus::Interpolated;
+  loop.onFrame(r);
+  REQUIRE(!cap.params.empty());
+  const auto& p = cap.params.front();
+  CHECK(p.source == stewart::kinematic_params_t::SOURCE_IDENTIFIED);
+  CHECK(p.calibration_id == "sessions/cal-earlier/geometry.yaml");
+  CHECK(p.delta_zeta_mm[0] == Approx(0.7).margin(1e-12));
+  CHECK(p.delta_zeta_mm[6] == Approx(-0.4).margin(1e-12));
+  REQUIRE(requests.size() == 1);
+  const Pose target = s.schedule.calibration.front();
+  const LegVector q_current = inverseKinematics(s.current, target).q, q_nominal = inverseKinematics(g, target).q;
+  CHECK(std::abs(requests[0].q_expected_mm[0] - q_current(0)) < 1e-9);
+  CHECK(std::abs(q_current(0) - q_nominal(0)) > 0.1);  // the request really follows --params
 }
