@@ -124,10 +124,14 @@ sim:
   legs_hz: 500                      # leg readings per second (--legs-hz)
   epoch_us: 1700000000000000        # --log mode: utime of simulated time 0 (2023-11-14T22:13:20Z)
   # Left camera in {B} (look-at, image up toward +z); the right camera follows from stereo_calibration's R, T.
-  # 45 deg elevation, 1700 mm from (0, 0, 250): the platform targets stay readable over the +-10 deg workspace.
-  camera_position_mm: [-400, -1202.082, 1452.082]
-  camera_look_at_mm: [0, 0, 250]
-  tool_pose: {t_mm: [-300, -450, 420], angles_deg: [0, 0, 0]}   # B_T_ee: the auxiliary tool, in front of the platform
+  # 57.5 deg elevation, 1700 mm from (0, -50, 300) (sim/README.md, "Camera placement"): every platform target is
+  # seen at most 64 deg off its normal over the +-10 deg workspace and at the Table 2 repeatability pose
+  # (-14, 12, 1 deg), where the old 45 deg placement saw it at 74 deg and lost {aa}.
+  camera_position_mm: [-400, -963.4, 1733.8]
+  camera_look_at_mm: [0, -50, 300]
+  # B_T_ee: the auxiliary tool, in front of the platform and below the platform targets' lines of sight; moved
+  # with the cameras so that it stays in the image and in front of the plate and legs.
+  tool_pose: {t_mm: [-300, -425, 425], angles_deg: [0, 0, 0]}
   plate_radius_mm: 250              # platform plate (occludes): radius, top surface = z 0 of {A}
   plate_thickness_mm: 25
   truth_mean_position_mm: 2.5       # --write-truth: mean position error before calibration (Table 4: 2.539)

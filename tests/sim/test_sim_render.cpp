@@ -3,6 +3,7 @@
 // the platform body hides base targets where it stands in their line of sight.
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/pose_set.hpp"
+#include "kinematics/schedule_io.hpp"
 #include "sim/render.hpp"
 #include "sim/simulator.hpp"
 #include "vision/stereo/pose_measurement.hpp"
@@ -228,4 +229,99 @@ TEST_CASE("sim scene: effects are off by default and installation errors and fra
   // What the daemon is told does not change.
   CHECK(s.layout.bb.nominal[0] == r.scene.layout.bb.nominal[0]);
   CHECK(s.layout.B_T_bb.isApprox(r.scene.layout.B_T_bb));
+}
+
+namespace {
+Eigen::Vector3d envVec3(const char* name, const Eigen::Vector3d& dflt) {
+  const char* e = std::getenv(name);
+  if (!e) return dflt;
+  Eigen::Vector3d v;
+  if (std::sscanf(e, "%lf,%lf,%lf", &v.x(), &v.y(), &v.z()) != 3) return dflt;
+  return v;
+}
+}  // namespace
+
+// The poses the demo measures: the repeatability pose of Table 2, home, and every pose of
+// config/schedules/reference.yaml, through the daemon's detector settings. Env overrides to try
+// placements: SIM_CAM_POS, SIM_CAM_LOOK, SIM_TOOL ("x,y,z" in {B}), SIM_FRAMES (frames per pose).
+TEST_CASE("sim cameras: the demo's poses over the reference schedule", "[.debug]") {
+  Rig r;
+  r.scene.B_T_cam = lookAt(envVec3("SIM_CAM_POS", r.scene.B_T_cam.translation()),
+                           envVec3("SIM_CAM_LOOK", r.cfg.scene.camera_look_at));
+  r.scene.B_T_ee.translation() = envVec3("SIM_TOOL", r.scene.B_T_ee.translation());
+  const int frames = std::getenv("SIM_FRAMES") ? std::atoi(std::getenv("SIM_FRAMES")) : 1;
+  StereoRenderer renderer(r.scene, r.cfg.render);
+  vision::targets::DetectorOptions o = detectorOptions(r.scene);
+  o.threshold_offset = 20;
+  o.min_dot_diameter_px = 14;
+  vision::targets::RingTargetDetector dl(o), dr(o);
+  const vision::PoseMeasurementModel model = modelOf(r.scene);
+  vision::PoseMeasurementData data;
+  const Schedule sched = loadSchedule(std::string(STEWART_SOURCE_DIR) + "/config/schedules/reference.yaml");
+  std::vector<Pose> poses;
+  Pose rep;
+  rep.t = Vec3(62, 57, 514);
+  rep.angles = Vec3(deg2rad(-14), deg2rad(12), deg2rad(1));
+  poses.push_back(rep);
+  poses.push_back(r.scene.home);
+  for (const Pose& p : sched.calibration) poses.push_back(p);
+  for (const Pose& p : sched.validation) poses.push_back(p);
+  const Eigen::Vector3d CL = r.scene.B_T_cam.translation();
+  const Eigen::Vector3d CR = (r.scene.B_T_cam * r.scene.right_T_left().inverse()).translation();
+  int bad_poses = 0, bad_frames = 0, total = 0;
+  double worst_mm = 0, worst_angle = 0, sum_mm = 0;
+  std::size_t worst_k = 0;
+  int n_ok = 0;
+  cv::Mat l, rt;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    // Largest angle between a platform target's normal and its line of sight.
+    const Eigen::Isometry3d A = toIsometry(poses[k]) * r.scene.layout.A_T_aa;
+    double ang = 0;
+    for (const Eigen::Vector3d& X : r.scene.layout.aa.nominal)
+      for (const Eigen::Vector3d& C : {CL, CR}) {
+        const Eigen::Vector3d P = A * X;
+        ang = std::max(ang, rad2deg(std::acos((C - P).normalized().dot(A.linear().col(2)))));
+      }
+    worst_angle = std::max(worst_angle, ang);
+    // The renderer paints the tool in front of everything: it must really be in front of the plate and legs.
+    int ee_behind = 0;
+    for (std::size_t j = 0; j < r.scene.layout.ee.ids.size(); ++j)
+      for (const Eigen::Vector3d& C : {CL, CR})
+        ee_behind += segmentBlocked(r.scene, toIsometry(poses[k]), C,
+                                    r.scene.B_T_ee * r.scene.trueInCluster(Scene::Cluster::ee, j));
+    if (ee_behind) std::printf("pose %zu: %d tool target views behind the plate or a leg\n", k, ee_behind);
+    int bad = 0;
+    std::string why;
+    for (int f = 0; f < frames; ++f) {
+      ViewInfo li, ri;
+      renderer.render(poses[k], k * 100 + f, l, rt, &li, &ri);
+      const vision::Detections L = dl.detect(l), R = dr.detect(rt);
+      const vision::PoseMeasurement m = vision::measurePose(model, data, L, R);
+      ++total;
+      int naa = 0;
+      for (int id : r.scene.layout.aa.ids) naa += has(L, id) + has(R, id);
+      int nee = 0;
+      for (int id : r.scene.layout.ee.ids) nee += has(L, id) + has(R, id);
+      if (!m.ok() || naa < 8 || nee < 8) {
+        ++bad;
+        why = std::string(vision::toString(m.status)) + " aa " + std::to_string(naa) + "/8 ee " + std::to_string(nee) +
+              "/8 hidden " + std::to_string(li.hidden.size() + ri.hidden.size()) + " outside " +
+              std::to_string(li.outside.size() + ri.outside.size());
+      }
+      if (m.ok()) {
+        const double e = poseDifference(m.pose, poses[k]).head<3>().norm();
+        sum_mm += e;
+        ++n_ok;
+        if (e > worst_mm) worst_mm = e, worst_k = k;
+      }
+    }
+    bad_frames += bad;
+    if (bad) ++bad_poses;
+    if (bad || k == 0)
+      std::printf("pose %zu (%.0f %.0f %.0f, %.1f %.1f %.1f): %d/%d bad, max view angle %.1f deg %s\n", k,
+                  poses[k].t.x(), poses[k].t.y(), poses[k].t.z(), rad2deg(poses[k].angles.x()),
+                  rad2deg(poses[k].angles.y()), rad2deg(poses[k].angles.z()), bad, frames, ang, why.c_str());
+  }
+  std::printf("%zu poses: %d with a frame not fully seen (%d of %d frames); worst view angle %.1f deg, position error mean %.4f mm, worst %.4f mm (pose %zu)\n",
+              poses.size(), bad_poses, bad_frames, total, worst_angle, sum_mm / std::max(1, n_ok), worst_mm, worst_k);
 }
