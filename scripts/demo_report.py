@@ -59,7 +59,8 @@ def fig2(cal, val, out):
     for k, (cols, labels, title) in enumerate([((0, 1, 2), ("x (mm)", "y (mm)", "z (mm)"), "position"),
                                               ((3, 4, 5), ("alpha (deg)", "beta (deg)", "gamma (deg)"), "orientation")]):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        ax.scatter(*(cal[:, c] for c in cols), c="tab:blue", s=22, label=f"calibration ({len(cal)})")
+        nodes = len({tuple(np.round(r, 6)) for r in cal[:, list(cols)]})
+        ax.scatter(*(cal[:, c] for c in cols), c="tab:blue", s=22, label=f"calibration ({len(cal)} poses, {nodes} nodes)")
         if len(val):
             ax.scatter(*(val[:, c] for c in cols), c="tab:red", marker="^", s=22, label=f"validation ({len(val)})")
         ax.set_xlabel(labels[0]), ax.set_ylabel(labels[1]), ax.set_zlabel(labels[2])
@@ -217,7 +218,7 @@ poses); {phases.get('images_hz')} stereo pairs/s of 2 x 2048x1536 GRAY, leg read
 
 {chr(10).join(t2)}
 
-Spread over the visits / expected from the per-frame scatter and the encoders:
+Spread over the visits / expected from the per-frame measurement scatter (its std. dev. / sqrt(frames)):
 {', '.join(f'{a.split()[0]} {r:.2f}x' for a, r in zip(axes, ratio))}.
 
 ## Table 3 — identified parameter errors (mm), true values in parentheses

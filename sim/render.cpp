@@ -1,6 +1,8 @@
 #include "sim/render.hpp"
 
+#include "kinematics/workspace.hpp"
 #include "vision/stereo/render_view.hpp"
+#include "vision/targets/coverage_paint.hpp"
 #include "vision/targets/renderer.hpp"
 
 #include <opencv2/calib3d.hpp>
@@ -41,34 +43,6 @@ double valueNoise(double x, double y, std::uint64_t seed) {
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
   const double a = h(fx, fy), b = h(fx + 1, fy), c = h(fx, fy + 1), d = h(fx + 1, fy + 1);
   return (a + (b - a) * sx) * (1 - sy) + (c + (d - c) * sx) * sy;
-}
-
-// Closest distance between segments p0–p1 and q0–q1 (Ericson, Real-Time Collision Detection §5.1.9).
-double segmentDistance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
-  const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0, t = 0;
-  if (a <= 1e-12 && e <= 1e-12) return r.norm();
-  if (a <= 1e-12) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 1e-12) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2), den = a * e - b * b;
-      s = den > 1e-12 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0) {
-        t = 0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1) {
-        t = 1;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm();
 }
 
 cv::Point2f toCv(const vision::Vec2& p) { return {static_cast<float>(p.x()), static_cast<float>(p.y())}; }
@@ -126,48 +100,7 @@ struct FastRing {
 };
 
 void paintFast(cv::Mat& canvas, const FastRing& shape, const Eigen::Matrix3d& H, double ink, int ss) {
-  ss = std::max(1, ss);
-  const Eigen::Matrix3d Hi = H.inverse();
-  const double outer = (shape.ring ? 3.0 : 1.0) * shape.r * 1.02;
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (int i = 0; i < 64; ++i) {
-    const double a = kTwoPi * i / 64;
-    const Eigen::Vector2d p = tg::applyHomography(H, {outer * 1.002 * std::cos(a), outer * 1.002 * std::sin(a)});
-    x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
-    y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
-  }
-  const int c0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
-  const int c1 = std::min(canvas.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
-  const int r0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);
-  const int r1 = std::min(canvas.rows - 1, static_cast<int>(std::ceil(y1)) + 2);
-  const float inkf = static_cast<float>(ink);
-  for (int v = r0; v <= r1; ++v) {
-    float* row = canvas.ptr<float>(v);
-    for (int u = c0; u <= c1; ++u) {
-      const Eigen::Vector3d q = Hi * Eigen::Vector3d(u, v, 1.0);
-      const double x = q.x() / q.z(), y = q.y() / q.z();
-      const double w2 = q.z() * q.z();
-      const double jxu = (Hi(0, 0) * q.z() - q.x() * Hi(2, 0)) / w2, jyu = (Hi(1, 0) * q.z() - q.y() * Hi(2, 0)) / w2;
-      const double jxv = (Hi(0, 1) * q.z() - q.x() * Hi(2, 1)) / w2, jyv = (Hi(1, 1) * q.z() - q.y() * Hi(2, 1)) / w2;
-      const double footprint = 0.75 * (std::sqrt(jxu * jxu + jyu * jyu) + std::sqrt(jxv * jxv + jyv * jyv));
-      double cover;
-      if (shape.boundaryDistance(x, y) > footprint) {
-        cover = shape.inside(x, y) ? 1.0 : 0.0;
-      } else {
-        int hits = 0;
-        for (int i = 0; i < ss; ++i) {
-          const double dv = (i + 0.5) / ss - 0.5;
-          for (int j = 0; j < ss; ++j) {
-            const double du = (j + 0.5) / ss - 0.5;
-            const Eigen::Vector3d sp = Hi * Eigen::Vector3d(u + du, v + dv, 1.0);
-            hits += shape.inside(sp.x() / sp.z(), sp.y() / sp.z());
-          }
-        }
-        cover = static_cast<double>(hits) / (ss * ss);
-      }
-      if (cover > 0) row[u] = static_cast<float>(row[u] * (1.0 - cover) + inkf * cover);
-    }
-  }
+  vision::targets::paintCoverage(canvas, shape, (shape.ring ? 3.0 : 1.0) * shape.r * 1.02 * 1.002, H, ink, ss, 64);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "vision/targets/renderer.hpp"
 
+#include "vision/targets/coverage_paint.hpp"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -47,50 +49,7 @@ struct RingShape {
 };
 
 void paintShape(cv::Mat& canvas, const RingShape& shape, const Eigen::Matrix3d& H, double ink, int ss) {
-  CV_Assert(canvas.type() == CV_32FC1);
-  ss = std::max(1, ss);
-  const Eigen::Matrix3d Hi = H.inverse();
-  const double outer = (shape.ring ? 3.0 : 1.0) * shape.r * 1.02;
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (int i = 0; i < 128; ++i) {
-    const double a = kTwoPi * i / 128;
-    const Eigen::Vector2d p = applyHomography(H, {outer * std::cos(a), outer * std::sin(a)});
-    x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
-    y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
-  }
-  const int c0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
-  const int c1 = std::min(canvas.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
-  const int r0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);
-  const int r1 = std::min(canvas.rows - 1, static_cast<int>(std::ceil(y1)) + 2);
-  const float inkf = static_cast<float>(ink);
-  for (int v = r0; v <= r1; ++v) {
-    float* row = canvas.ptr<float>(v);
-    for (int u = c0; u <= c1; ++u) {
-      const Eigen::Vector3d q = Hi * Eigen::Vector3d(u, v, 1.0);
-      const double x = q.x() / q.z(), y = q.y() / q.z();
-      // Jacobian of the image→plane map: the pixel's footprint in the plane.
-      const double w2 = q.z() * q.z();
-      const double jxu = (Hi(0, 0) * q.z() - q.x() * Hi(2, 0)) / w2, jyu = (Hi(1, 0) * q.z() - q.y() * Hi(2, 0)) / w2;
-      const double jxv = (Hi(0, 1) * q.z() - q.x() * Hi(2, 1)) / w2, jyv = (Hi(1, 1) * q.z() - q.y() * Hi(2, 1)) / w2;
-      const double footprint = 0.75 * (std::hypot(jxu, jyu) + std::hypot(jxv, jyv));
-      double cover;
-      if (shape.boundaryDistance(x, y) > footprint) {
-        cover = shape.inside(x, y) ? 1.0 : 0.0;
-      } else {
-        int hits = 0;
-        for (int i = 0; i < ss; ++i) {
-          const double dv = (i + 0.5) / ss - 0.5;
-          for (int j = 0; j < ss; ++j) {
-            const double du = (j + 0.5) / ss - 0.5;
-            const Eigen::Vector3d s = Hi * Eigen::Vector3d(u + du, v + dv, 1.0);
-            hits += shape.inside(s.x() / s.z(), s.y() / s.z());
-          }
-        }
-        cover = static_cast<double>(hits) / (ss * ss);
-      }
-      if (cover > 0) row[u] = static_cast<float>(row[u] * (1.0 - cover) + inkf * cover);
-    }
-  }
+  paintCoverage(canvas, shape, (shape.ring ? 3.0 : 1.0) * shape.r * 1.02, H, ink, ss, 128);
 }
 
 }  // namespace
