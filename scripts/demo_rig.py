@@ -10,8 +10,8 @@ Phases:
   3. repeat     Table 2: 15 visits of the pose t = [62, 57, -6] mm, (-14, 12, 1) deg from home, each measured
                 as the mean of 10 pairs once the legs hold
   4. stop       SIGINT to everything, exit codes checked
-Writes DIR/: rig.yaml (the configuration used), truth.yaml, session/ (the daemon's journal, report.json,
-geometry.yaml, samples.csv), run.lcm (every channel but the images unless --log-images), repeatability.json,
+Writes DIR/: rig.yaml (the configuration used), truth.yaml, geometry.yaml (the identified geometry), session/
+(the daemon's journal, report.json, geometry.yaml, samples.csv), run.lcm (every channel but the images unless --log-images), repeatability.json,
 phases.json, and the processes' logs.
 """
 import argparse
@@ -19,6 +19,7 @@ import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -272,6 +273,8 @@ def main():
                             "decode_errors": d.decode_errors,
                             "reasons": {d.reason[i]: d.reason_count[i] for i in range(d.n_reasons) if d.reason_count[i]}}
     codes = procs.stop_all()
+    if os.path.exists(os.path.join(session, "geometry.yaml")):
+        shutil.copy(os.path.join(session, "geometry.yaml"), os.path.join(out, "geometry.yaml"))
     phases["exit_codes"] = codes
     phases["total_wall_s"] = time.monotonic() - t_begin
     phases["log_bytes"] = os.path.getsize(log) if os.path.exists(log) else 0
