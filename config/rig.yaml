@@ -37,7 +37,7 @@ input:
 queues:
   stereo_capacity: 4                # pairs waiting for the vision; the oldest is dropped when full
   workers: 1                        # vision worker threads (one measurement stage each)
-  leg_capacity: 8192                # leg readings kept (41 s at 200 Hz)
+  leg_capacity: 32768               # leg readings kept (65 s at 500 Hz, the simulated controller's rate)
   lcm_capacity: 4                   # messages LCM itself may hold per image subscription
 
 timeouts:
