@@ -172,9 +172,13 @@ class LogReplay {
                      " place(s) from byte " + std::to_string(first_gap_at) + " on; the events after were processed";
     }
     if (size > 0 && static_cast<double>(good_end) < size) {
+      // No further event after good_end: the log ends mid-event (truncated, or its writer was
+      // stopped mid-write). Reported; not a failure by itself.
       res_.damaged = true;
-      res_.message = "truncated or damaged at byte " + std::to_string(good_end) + " of " +
-                     std::to_string(static_cast<long long>(size)) + ": processed up to there";
+      res_.message += std::string(res_.message.empty() ? "" : "; ") + "truncated or damaged at byte " +
+                      std::to_string(good_end) + " of " + std::to_string(static_cast<long long>(size)) +
+                      ": processed up to there (" + std::to_string(static_cast<long long>(size) - good_end) +
+                      " bytes of a torn last event ignored)";
     }
     if (lost_events > 0) {
       res_.damaged = true;
@@ -188,9 +192,11 @@ class LogReplay {
     res_.result = loop_->result();
     res_.final_state = toString(loop_->state());
     const bool done = loop_->state() == ScheduleState::Done;
-    res_.ok = done && !res_.damaged;
-    if (res_.message.empty())
-      res_.message = done ? loop_->lastMessage() : "schedule ended in " + res_.final_state + ": " + loop_->lastMessage();
+    // Damage inside the log (skipped bytes, lost events) fails it; a torn last event alone does not.
+    res_.ok = done && resyncs == 0 && lost_events == 0;
+    const std::string outcome =
+        done ? loop_->lastMessage() : "schedule ended in " + res_.final_state + ": " + loop_->lastMessage();
+    res_.message = res_.message.empty() ? outcome : outcome + "; " + res_.message;
     if (out_file_) out_file_.reset();  // flush and close
     return res_;
   }
