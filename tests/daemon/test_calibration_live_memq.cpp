@@ -245,7 +245,7 @@ TEST_CASE("memq live: pose requests obeyed, schedule captured, parameters identi
   fs::copy_file(log_path, corrupt, fs::copy_options::overwrite_existing);
   {
     std::fstream f(corrupt, std::ios::in | std::ios::out | std::ios::binary);
-    std::vector<char> buf(1 << 20);
+    std::vector<char> buf(16 << 20);  // more than one stereo event: a sync word is in there
     f.seekg(static_cast<std::streamoff>(size / 2));
     f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
     const std::string sync("\xED\xA1\xDA\x01", 4);  // an event's sync word
