@@ -140,12 +140,16 @@ def main():
     lc.subscribe("STEWART_LEGS", on_legs)
     lc.subscribe("STEWART_MEASURED_POSE", on_pose)
 
+    interrupted = {"sig": None}
+
     def pump(seconds):
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            lc.handle_timeout(max(1, int(1000 * min(0.1, end - time.monotonic()))))
-
-    interrupted = {"sig": None}
+        while time.monotonic() < end and not interrupted["sig"]:
+            try:
+                lc.handle_timeout(max(1, int(1000 * min(0.1, end - time.monotonic()))))
+            except OSError:  # select() interrupted by a signal (Ctrl-C): the caller checks the flag
+                if interrupted["sig"]:
+                    return
 
     def on_signal(sig, frame):
         interrupted["sig"] = sig
@@ -223,6 +227,9 @@ def main():
         held_since = None
         while time.monotonic() < end:
             pump(0.05)
+            if interrupted["sig"]:
+                procs.stop_all()
+                fail("interrupted; partial results in " + out)
             g = state["legs"]
             if g is not None and g.controller_state == leg_readings_t.STATE_HOLDING:
                 held_since = held_since or time.monotonic()
