@@ -4,7 +4,8 @@
   scripts/netns-run .venv/bin/python tests/integration/calibration_netns.py --build build [--keep]
 
 1. live:      lcm-logger (every channel) + stewart-calibd --start + stewart-sim (10 pairs/s) run a 10 + 3 pose
-              schedule; the identified parameters are published and written (session A).
+              schedule; the identified parameters are published and written (session A); the log decodes
+              completely and the measured poses match the simulator's truth.
 2. late:      a controller process started after the identification still receives them (latched).
 3. replay:    stewart-calibd --replay of the logger's log gives A's parameters bit for bit (session R).
 4. logplayer: lcm-logplayer plays the log into a second live daemon (session B): same parameters within 1e-9 mm.
@@ -171,6 +172,40 @@ print(n["STEWART_STEREO"], n["STEWART_LEGS"])
     print(f"   log {os.path.getsize(log) / 1e9:.2f} GB: {logged_pairs} pairs and {logged_legs} leg readings logged; "
           f"the daemon received {frames_in} and {legs_in}, dropped {dropped} -> "
           f"{'exact comparison' if exact else 'the network lost messages on one side: tolerance 0.05 mm'}")
+
+    # The live session's log: every channel decodes with the generated Python types, and the coded-target
+    # measurement of every measured pair matches the simulator's truth ([D1] acceptance 2 on the real stage).
+    r = subprocess.run([os.path.join(venv_bin, "python"), os.path.join(src, "tests", "integration", "check_log.py"), log,
+                        "--require", "STEWART_STEREO", "STEWART_LEGS", "STEWART_MEASURED_POSE", "STEWART_DAEMON_STATUS",
+                        "STEWART_SIM_TRUTH", "STEWART_POSE_REQUEST", "STEWART_SCHEDULE_STATUS",
+                        "STEWART_KINEMATIC_PARAMS"], env=env, capture_output=True, text=True)
+    if r.returncode != 0:
+        fail(f"the log does not decode completely: {r.stdout[-1500:]} {r.stderr[-1500:]}")
+    acc = subprocess.run([os.path.join(venv_bin, "python"), "-c", f"""
+import lcm, math
+from stewart import measured_pose_t
+truth, meas = {{}}, []
+for ev in lcm.EventLog("{log}", "r"):
+    if ev.channel == "STEWART_SIM_TRUTH":
+        m = measured_pose_t.decode(ev.data); truth[m.utime] = m
+    elif ev.channel == "STEWART_MEASURED_POSE":
+        m = measured_pose_t.decode(ev.data)
+        if m.status == measured_pose_t.STATUS_OK: meas.append(m)
+dp, da = [], []
+for m in meas:
+    t = truth.get(m.utime)
+    if t is None: continue
+    dp.append(math.dist(m.t_mm, t.t_mm)); da.append(max(abs(a - b) for a, b in zip(m.angles_rad, t.angles_rad)))
+print(len(dp), math.sqrt(sum(x * x for x in dp) / len(dp)), max(dp), math.degrees(max(da)))
+"""], env=env, capture_output=True, text=True)
+    n, rms, worst, worst_deg = acc.stdout.split()
+    n, rms, worst, worst_deg = int(n), float(rms), float(worst), float(worst_deg)
+    print(f"   log decodes completely; {n} measured poses vs the truth: RMS {rms * 1000:.1f} um, worst "
+          f"{worst * 1000:.1f} um, worst angle {worst_deg:.4f} deg", flush=True)
+    # Bounds: [V2]'s one-target-hidden bound (30 um) on the RMS; every single pair within 0.1 mm / 0.02 deg
+    # (moving pairs included: the truth is the pose at the exposure).
+    if n < 100 or rms > 0.030 or worst > 0.1 or worst_deg > 0.02:
+        fail(f"measured poses vs truth: n {n}, RMS {rms} mm, worst {worst} mm, {worst_deg} deg")
 
     # 3. replay
     R = os.path.join(tmp, "R")
