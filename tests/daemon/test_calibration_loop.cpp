@@ -112,6 +112,16 @@ std::vector<FrameRecord> runRig(CalibrationLoop& loop, sim::SimulatedController&
   return frames;
 }
 
+/// The reference platform, a default truth and the simulated controller obeying `out`'s requests.
+struct SimRig {
+  Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
+  sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  sim::SimulatedController ctrl{g, truth};
+  Outbox out;
+  SimRig() { out.ctrl = &ctrl; }
+  SimRig(const SimRig&) = delete;  // ctrl refers to g and truth
+};
+
 int lines(const std::string& path) {
   std::ifstream in(path);
   int n = 0;
@@ -122,11 +132,10 @@ int lines(const std::string& path) {
 }  // namespace
 
 TEST_CASE("calibration loop: a whole schedule through journal, identification, gate and session files") {
-  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
-  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
-  sim::SimulatedController ctrl(g, truth);
-  Outbox out;
-  out.ctrl = &ctrl;
+  SimRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Outbox& out = rig.out;
   const std::string dir = freshDir("whole");
   CalibrationLoop loop(setupFor(g, dir), out);
   REQUIRE(loop.open().empty());
@@ -176,11 +185,10 @@ TEST_CASE("calibration loop: a whole schedule through journal, identification, g
 }
 
 TEST_CASE("calibration loop: same records give the same parameters, and a kill at 20 random points and resume, bit-identical") {
-  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
-  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
-  sim::SimulatedController ctrl(g, truth);
-  Outbox live_out;
-  live_out.ctrl = &ctrl;
+  SimRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Outbox& live_out = rig.out;
   std::vector<FrameRecord> frames;
   Vec42 reference = Vec42::Zero();
   {
@@ -226,11 +234,10 @@ TEST_CASE("calibration loop: same records give the same parameters, and a kill a
 }
 
 TEST_CASE("calibration loop: start by command, abort, reset, and a used session is refused without --resume") {
-  const Geometry g = loadGeometry(kSrc + "/config/platforms/reference.yaml");
-  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
-  sim::SimulatedController ctrl(g, truth);
-  Outbox out;
-  out.ctrl = &ctrl;
+  SimRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Outbox& out = rig.out;
   const std::string dir = freshDir("commands");
   CalibrationSetup s = setupFor(g, dir);
   s.config.autostart = false;
