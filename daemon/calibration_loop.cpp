@@ -281,7 +281,9 @@ void CalibrationLoop::requestPose(const PoseTarget& t) {
 }
 
 void CalibrationLoop::stateChanged(ScheduleState s, const PoseTarget* current, const std::string& message) {
-  if (passive_ && s != ScheduleState::Capturing) passive_state_ = s;
+  // Passive mode: the loop runs (CAPTURING = watching for dwells) until identification; the dwell
+  // detector's own phases (dwell found, moved away) are messages, not states of the loop.
+  if (passive_ && s == ScheduleState::Identifying) passive_state_ = s;
   current_index_ = current ? current->index : -1;
   if (s == ScheduleState::Identifying && identification_start_ < 0) identification_start_ = now_;
   spdlog::info("schedule {}: {}", toString(s), message);

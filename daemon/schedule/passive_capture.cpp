@@ -15,8 +15,10 @@ PassiveCapture::PassiveCapture(const Geometry& current, const Schedule& schedule
 }
 
 bool PassiveCapture::complete() const {
+  // Every pose of the schedule, the validation poses too (they judge the result, Table 4);
+  // IDENTIFY_NOW starts identification earlier.
   for (std::size_t k = 0; k < targets_.size(); ++k)
-    if (!targets_[k].validation && !have_[k]) return false;
+    if (!have_[k]) return false;
   return !targets_.empty();
 }
 
@@ -115,7 +117,7 @@ void PassiveCapture::finish(std::int64_t now) {
   sink_.sampleCaptured(samples_.back());
   if (complete() && !identification_started_) {
     identification_started_ = true;
-    sink_.stateChanged(ScheduleState::Identifying, nullptr, "passive: every calibration pose captured");
+    sink_.stateChanged(ScheduleState::Identifying, nullptr, "passive: every pose of the schedule captured");
     sink_.startIdentification(samples_);
   }
 }

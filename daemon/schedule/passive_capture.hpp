@@ -1,8 +1,8 @@
 // Passive mode of the schedule ([D2]): the controller moves on its own; the
 // daemon detects dwells (legs steady for T), captures K frames there, and
 // matches each dwell to the nearest pose of the schedule (FK of the mean legs
-// with the current parameters). When every calibration pose of the schedule
-// has a sample, identification is started. Pure logic, like ScheduleRunner.
+// with the current parameters). When every pose of the schedule (validation
+// poses included) has a sample, identification is started. Pure logic, like ScheduleRunner.
 #pragma once
 
 #include "daemon/schedule/schedule_runner.hpp"
