@@ -12,45 +12,32 @@ CalibrationFeed::CalibrationFeed(int capacity) : ring_(static_cast<std::size_t>(
   }
 }
 
-void CalibrationFeed::pushLocked(FeedEvent&& e) {
+FeedEvent* CalibrationFeed::claimSlotLocked(bool is_command) {
   const int cap = static_cast<int>(ring_.size());
   if (size_ == cap) {
     // Overwrite the oldest frame event; keep commands.
     int victim = -1;
     for (int i = 0; i < size_ && victim < 0; ++i)
       if (ring_[static_cast<std::size_t>((head_ + i) % cap)].kind == FeedEvent::Kind::Frame) victim = i;
-    if (victim < 0) return;  // a ring full of commands: drop the new event
+    if (victim < 0) return nullptr;  // a ring full of commands: drop the new event
     for (int i = victim; i > 0; --i)
       std::swap(ring_[static_cast<std::size_t>((head_ + i) % cap)], ring_[static_cast<std::size_t>((head_ + i - 1) % cap)]);
     head_ = (head_ + 1) % cap;
     --size_;
     ++overwritten_;
   }
-  FeedEvent& slot = ring_[static_cast<std::size_t>((head_ + size_) % cap)];
-  slot.kind = e.kind;
-  slot.command = e.command;
-  slot.argument.assign(e.argument);
-  slot.sender.assign(e.sender);
-  slot.frame.utime = e.frame.utime;
-  slot.frame.seq = e.frame.seq;
-  slot.frame.dropped = e.frame.dropped;
-  slot.frame.valid = e.frame.valid;
-  slot.frame.pose = e.frame.pose;
-  slot.frame.covariance = e.frame.covariance;
-  slot.frame.legs_status = e.frame.legs_status;
-  slot.frame.q = e.frame.q;
-  slot.frame.reason.assign(e.frame.reason);
+  FeedEvent* slot = &ring_[static_cast<std::size_t>((head_ + size_) % cap)];
+  slot->kind = is_command ? FeedEvent::Kind::Command : FeedEvent::Kind::Frame;
   ++size_;
+  return slot;
 }
 
 void CalibrationFeed::pushFrame(const FrameRecord& r) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopped_) return;
-    FeedEvent e;  // empty strings: no allocation unless r carries a long reason
-    e.kind = FeedEvent::Kind::Frame;
-    e.frame = r;
-    pushLocked(std::move(e));  // copied into the ring's slot, whose strings keep their capacity
+    // Copy-assigned into the slot: its strings keep their reserved capacity (no allocation).
+    if (FeedEvent* slot = claimSlotLocked(false)) slot->frame = r;
   }
   cv_.notify_one();
 }
@@ -59,12 +46,11 @@ void CalibrationFeed::pushCommand(std::int8_t command, const std::string& argume
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopped_) return;
-    FeedEvent e;
-    e.kind = FeedEvent::Kind::Command;
-    e.command = command;
-    e.argument = argument;
-    e.sender = sender;
-    pushLocked(std::move(e));
+    if (FeedEvent* slot = claimSlotLocked(true)) {
+      slot->command = command;
+      slot->argument = argument;
+      slot->sender = sender;
+    }
   }
   cv_.notify_one();
 }

@@ -39,7 +39,8 @@ class CalibrationFeed {
   std::int64_t overwritten() const;
 
  private:
-  void pushLocked(FeedEvent&& e);
+  /// The slot the next event goes into (making room by dropping the oldest frame event), or null.
+  FeedEvent* claimSlotLocked(bool is_command);
   std::vector<FeedEvent> ring_;
   int head_ = 0, size_ = 0;
   std::int64_t overwritten_ = 0;

@@ -166,7 +166,6 @@ bool CalibrationLoop::onFrameLegs(const FrameRecord& r) {
   if (start_pending_ && resume_after_ >= 0 && r.utime <= resume_after_)
     return false;  // replay of the input the journal already holds
   maybeStart();
-  collectIdentification(setup_.synchronous_identification);
   if (r.legs_status == LegLookupStatus::Unavailable) {
     ++counters_.frames_without_legs;
   } else if (runner_) {
@@ -256,6 +255,7 @@ void CalibrationLoop::tick(std::int64_t now) {
 void CalibrationLoop::heartbeat(std::int64_t wall_now) {
   if (have_clock_ || wall_now < next_heartbeat_) return;
   next_heartbeat_ = wall_now + setup_.status_period_us;
+  heartbeat_utime_ = wall_now;
   publishStatus({});
   publishParams();
 }
@@ -384,7 +384,7 @@ std::string CalibrationLoop::reportExtra() const {
 void CalibrationLoop::publishStatus(const std::string& message) {
   if (!message.empty()) last_message_ = message;
   Status m;
-  m.utime = have_clock_ ? now_ : next_heartbeat_ - setup_.status_period_us;
+  m.utime = messageUtime();
   m.calibration_id = calibration_id_;
   const ScheduleState s = state();
   m.state = wireState(s);
@@ -439,7 +439,7 @@ void CalibrationLoop::setParams(const Geometry& g, bool identified, const Calibr
 }
 
 void CalibrationLoop::publishParams() {
-  params_.utime = have_clock_ ? now_ : next_heartbeat_ - setup_.status_period_us;
+  params_.utime = messageUtime();
   out_.send(setup_.channels.params, params_, params_.utime);
 }
 

@@ -156,7 +156,10 @@ class CalibrationLoop : public ScheduleSink {
   bool have_clock_ = false;
   bool start_pending_ = false;
   std::int64_t next_status_ = 0;
-  std::int64_t next_heartbeat_ = 0;  ///< wall clock, before the first pair only
+  std::int64_t next_heartbeat_ = 0;   ///< wall clock, before the first pair only
+  std::int64_t heartbeat_utime_ = 0;  ///< wall clock of the last heartbeat
+  /// utime of an outgoing message: the loop's clock, or the heartbeat's before the first pair.
+  std::int64_t messageUtime() const { return have_clock_ ? now_ : heartbeat_utime_; }
   ScheduleState passive_state_ = ScheduleState::Idle;
   int current_index_ = -1;
   int skipped_ = 0;

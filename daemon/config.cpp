@@ -208,14 +208,7 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     cfg.leg_hold_us = intOr(c, "leg_hold_ms", cfg.leg_hold_us / 1000, 0, 3.6e6) * 1000;
   }
   if (root.has("status_period_ms")) cfg.status_period_us = positiveInt(root.child("status_period_ms"), 10, 6e4) * 1000;
-  if (root.has("publish_detections")) {
-    const yaml::Ctx c = root.child("publish_detections");
-    try {
-      cfg.publish_detections = c.node.as<bool>();
-    } catch (const YAML::Exception&) {
-      c.fail("must be true or false");
-    }
-  }
+  cfg.publish_detections = boolOr(root, "publish_detections", cfg.publish_detections);
 
   if (root.has("realtime")) {
     const yaml::Ctx c = root.child("realtime");

@@ -18,7 +18,7 @@ stewart_add_test(test_daemon_coded_targets LABELS integration
 target_include_directories(test_daemon_coded_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
 # [D2] calibration loop in simulated time (sim/ controller), no LCM transport.
 stewart_add_test(test_daemon_calibration_loop LABELS unit
-  SOURCES test_calibration_loop.cpp
+  SOURCES test_calibration_loop.cpp test_calibration_feed.cpp
   LIBS stewart_daemon stewart_sim)
 stewart_add_test(test_daemon_calibration_live LABELS integration
   SOURCES test_calibration_live_memq.cpp
