@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 namespace stewart::cli {
 
@@ -55,7 +56,7 @@ void registerMetrology(CLI::App& app) {
   // ---- single-point ------------------------------------------------------------
   {
     struct Opts {
-      std::string stereo;
+      std::string stereo, layout;
       int id = 0;
       double sigma_px = 0.02;
       std::vector<std::string> files;
@@ -67,11 +68,17 @@ void registerMetrology(CLI::App& app) {
                         "largest deviation from their mean (§4 Step 2)");
     addStereoOptions(*c, o->stereo, o->sigma_px);
     c->add_option("--id", o->id, "Target ID")->required();
+    c->add_option("--layout", o->layout,
+                  "Target layout YAML: corrects the eccentricity of the circular targets from their cluster's plane "
+                  "(without it the detector's centres are used as they are)");
     c->add_option("pairs", o->files, "LEFT.json RIGHT.json … (30 pairs)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       const StereoRig rig = loadStereo(o->stereo);
-      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {});
+      const std::optional<TargetLayout> layout =
+          o->layout.empty() ? std::nullopt : std::optional<TargetLayout>(loadLayout(o->layout));
+      const auto frames =
+          triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {}, layout ? &*layout : nullptr);
       int missing = 0;
       const auto m = targetSeries(frames, o->id, &missing);
       if (m.empty()) throw Exit{1, "target " + std::to_string(o->id) + " was not triangulated in any pair"};

@@ -82,7 +82,7 @@ void registerStereoMeasure(CLI::App& app) {
     c->callback([o] {
       const StereoRig rig = loadStereo(o->stereo);
       const TargetLayout layout = loadLayout(o->layout);
-      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {});
+      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {}, &layout);
       const SurveyResult bb = surveyCluster(layout.bb, frames), aa = surveyCluster(layout.aa, frames),
                          ee = surveyCluster(layout.ee, frames);
       for (const SurveyResult* s : {&bb, &aa, &ee})

@@ -160,7 +160,13 @@ void registerTargets(CLI::App& app) {
         list.push_back({{"id", t.id}, {"code", t.code}, {"x", t.centre.x()}, {"y", t.centre.y()},
                         {"quality", t.quality}, {"semi_major_px", t.semi_major}, {"semi_minor_px", t.semi_minor},
                         {"angle_deg", rad2deg(t.angle)},
-                        {"sigma_px", std::sqrt(0.5 * t.covariance.trace())}});
+                        {"sigma_px", std::sqrt(0.5 * t.covariance.trace())},
+                        {"cov", {t.covariance(0, 0), t.covariance(0, 1), t.covariance(1, 1)}}});
+        if (t.has_ellipse)  // the dot's ellipse centre before perspective correction (vision/stereo/eccentricity.hpp)
+          list.back()["ellipse"] = {{"x", t.ellipse_centre.x()},
+                                    {"y", t.ellipse_centre.y()},
+                                    {"cov", {t.ellipse_covariance(0, 0), t.ellipse_covariance(0, 1),
+                                             t.ellipse_covariance(1, 1)}}};
         if (!d->json)
           std::printf("  id %4d  code %6u  x %10.4f  y %10.4f  quality %.3f  axes %.2f %.2f px  angle %.1f deg\n", t.id,
                       t.code, t.centre.x(), t.centre.y(), t.quality, t.semi_major, t.semi_minor, rad2deg(t.angle));

@@ -71,11 +71,22 @@ vision::Detections readDetectionsJson(const std::string& path, double sigma_px, 
     if (!td.centre.allFinite()) throw Exit{2, where + "x, y must be finite"};
     td.quality = t.value("quality", 1.0);
     td.covariance = Eigen::Matrix2d::Identity() * sigma_px * sigma_px;
-    if (t.contains("cov")) {
-      const auto& c = t["cov"];
-      if (!c.is_array() || c.size() != 3) throw Exit{2, where + "\"cov\" must be [xx, xy, yy] (px²)"};
-      td.covariance << c[0].get<double>(), c[1].get<double>(), c[1].get<double>(), c[2].get<double>();
-      if (!(td.covariance.determinant() > 0)) throw Exit{2, where + "\"cov\" is not positive definite"};
+    auto readCov = [&](const nlohmann::json& c, const std::string& key, Eigen::Matrix2d& out) {
+      if (!c.is_array() || c.size() != 3 || !c[0].is_number() || !c[1].is_number() || !c[2].is_number())
+        throw Exit{2, where + "\"" + key + "\" must be [xx, xy, yy] (px²)"};
+      out << c[0].get<double>(), c[1].get<double>(), c[1].get<double>(), c[2].get<double>();
+      if (!(out.determinant() > 0)) throw Exit{2, where + "\"" + key + "\" is not positive definite"};
+    };
+    if (t.contains("cov")) readCov(t["cov"], "cov", td.covariance);
+    if (t.contains("ellipse")) {  // the dot's ellipse before perspective correction (stewart targets detect --json)
+      const auto& e = t["ellipse"];
+      if (!e.is_object() || !e.contains("x") || !e.contains("y") || !e["x"].is_number() || !e["y"].is_number())
+        throw Exit{2, where + "\"ellipse\" needs numbers \"x\", \"y\" (px)"};
+      td.has_ellipse = true;
+      td.ellipse_centre = Eigen::Vector2d(e["x"].get<double>(), e["y"].get<double>());
+      if (!td.ellipse_centre.allFinite()) throw Exit{2, where + "ellipse x, y must be finite"};
+      td.ellipse_covariance = td.covariance;
+      if (e.contains("cov")) readCov(e["cov"], "ellipse.cov", td.ellipse_covariance);
     }
     d.push_back(td);
   }
@@ -102,9 +113,16 @@ std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::
 }
 
 std::vector<std::vector<TriangulatedPoint>> triangulatePairs(
-    const StereoRig& rig, const std::vector<std::pair<Detections, Detections>>& pairs, const TriangulationOptions& o) {
+    const StereoRig& rig, const std::vector<std::pair<Detections, Detections>>& pairs, const TriangulationOptions& o,
+    const TargetLayout* layout) {
   std::vector<std::vector<TriangulatedPoint>> frames(pairs.size());
-  for (std::size_t i = 0; i < pairs.size(); ++i) triangulate(rig, pairs[i].first, pairs[i].second, o, frames[i]);
+  EccentricityWork work;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    if (layout)
+      triangulateTargets(rig, *layout, pairs[i].first, pairs[i].second, o, work, frames[i]);
+    else
+      triangulate(rig, pairs[i].first, pairs[i].second, o, frames[i]);
+  }
   return frames;
 }
 

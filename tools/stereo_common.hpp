@@ -31,10 +31,12 @@ std::vector<std::pair<vision::Detections, vision::Detections>> readPairs(const s
                                                                          double sigma_px,
                                                                          const vision::StereoRig* rig = nullptr);
 
-/// Triangulates every pair (frames of triangulated points).
+/// Triangulates every pair (frames of triangulated points); with a layout, the
+/// eccentricity of circular targets is corrected from their clusters' planes
+/// (vision::triangulateTargets).
 std::vector<std::vector<vision::TriangulatedPoint>> triangulatePairs(
     const vision::StereoRig& rig, const std::vector<std::pair<vision::Detections, vision::Detections>>& pairs,
-    const vision::TriangulationOptions& o);
+    const vision::TriangulationOptions& o, const vision::TargetLayout* layout = nullptr);
 
 nlohmann::json toJson(const vision::TriangulatedPoint& p);
 nlohmann::json toJson(const Eigen::Isometry3d& T);

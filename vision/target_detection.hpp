@@ -31,6 +31,15 @@ struct TargetDetection {
   /// Imaged dot: ellipse semi-axes (px) and the major axis' angle (rad,
   /// from image x toward image y).
   double semi_major = 0, semi_minor = 0, angle = 0;
+  /// Circular targets (ring codes, plain dots): the centre of the imaged dot's
+  /// ellipse and its covariance, before any perspective correction of the
+  /// detector. Under perspective the ellipse's centre is not the image of the
+  /// circle's centre (eccentricity, ≈ r_px²·sin(tilt)/f); vision/stereo moves it
+  /// to the image of the centre from the target's 3D plane (eccentricity.hpp).
+  /// false: `centre` is the family's own estimate and is used as it is.
+  bool has_ellipse = false;
+  Eigen::Vector2d ellipse_centre = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d ellipse_covariance = Eigen::Matrix2d::Identity();
 };
 
 using Detections = std::vector<TargetDetection>;

@@ -175,7 +175,7 @@ BbTee loadBbTee(const std::string& path) {
 PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& data, const Detections& left,
                             const Detections& right) {
   PoseMeasurement r;
-  triangulate(m.rig, left, right, m.triangulation, data.points);
+  triangulateTargets(m.rig, m.layout, left, right, m.triangulation, data.eccentricity, data.points);
   r.aa = registerCluster(m.aa, data.points, m.registration);
   if (!r.aa.ok()) {
     r.status = PoseStatus::NoPlatform;

@@ -8,6 +8,7 @@
 
 #include "kinematics/pose.hpp"
 #include "vision/stereo/cluster_registration.hpp"
+#include "vision/stereo/eccentricity.hpp"
 
 #include <array>
 #include <string>
@@ -70,6 +71,7 @@ inline constexpr int kMaxReferenceWindow = 256;
 
 struct PoseMeasurementData {
   std::vector<TriangulatedPoint> points;
+  EccentricityWork eccentricity;
   /// Running window of reference poses (see PoseMeasurementModel::reference_window).
   std::array<Eigen::Isometry3d, kMaxReferenceWindow> window;
   Eigen::Matrix3d window_R_sum = Eigen::Matrix3d::Zero();

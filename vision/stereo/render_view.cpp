@@ -39,8 +39,12 @@ void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::Ring
     out.id = t.id;
     const Eigen::Isometry3d T = facingCamera(t.cam_T_target);
     Eigen::Matrix3d H;
-    if (book.codeOf(t.id) && targetHomography(cam, T, 3.2 * r, H)) {
-      targets::paintRingTarget(canvas, targets::ringTarget(book, t.id, r), H, opt.ink, opt.supersample);
+    Eigen::Matrix3d H_dot;
+    if (book.codeOf(t.id) && targetHomography(cam, T, 3.2 * r, H) && targetHomography(cam, T, r, H_dot)) {
+      // Distortion is not projective: one homography over the whole target (±3.2 r) misplaces the
+      // dot's edge by ~0.002 px; the dot gets its own, fitted over ±r (error ~10× smaller).
+      targets::paintCodeRing(canvas, targets::ringTarget(book, t.id, r), H, opt.ink, opt.supersample);
+      targets::paintDisc(canvas, r, H_dot, opt.ink, std::max(opt.supersample, opt.dot_supersample));
       out.painted = true;
       out.centre = projectPoint(cam, T.translation());
     }

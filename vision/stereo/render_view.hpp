@@ -29,6 +29,9 @@ struct ViewRenderOptions {
   double ground = 30.0;  ///< background grey level
   double ink = 230.0;    ///< target grey level (light targets on a dark ground)
   int supersample = 8;
+  /// The dots (what the centres are measured on) more finely: point samples leave a
+  /// per-pixel coverage error that shows as a fixed ~0.003 px centre error at 8.
+  int dot_supersample = 32;
 };
 
 /// What was painted: per target the true image of its centre, or why not.

@@ -4,6 +4,7 @@ target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/camera_model.cpp
   ${CMAKE_CURRENT_LIST_DIR}/stereo_calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/triangulation.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/eccentricity.cpp
   ${CMAKE_CURRENT_LIST_DIR}/target_layout.cpp
   ${CMAKE_CURRENT_LIST_DIR}/target_frames.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cluster_registration.cpp

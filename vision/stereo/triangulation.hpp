@@ -42,6 +42,9 @@ struct TriangulationOptions {
   /// exceeds this (px). Well-detected targets stay below 0.1 px.
   double max_residual_px = 1.0;
   int max_iterations = 10;
+  /// triangulateTargets (eccentricity.hpp): move circular targets' detections from
+  /// their ellipse centre to the image of the circle's centre, from the cluster's plane.
+  bool correct_eccentricity = true;
 };
 
 /// Triangulates every ID of `left`/`right`. `out` receives one entry per ID

@@ -6,6 +6,7 @@
 // renderer, with their own Shape types:
 //   bool inside(double x, double y) const;           // the point of the plane is inked
 //   double boundaryDistance(double x, double y) const;  // ≤ the distance to the nearest edge
+// Edge pixels are sampled on a sheared ss × ss grid (ss² distinct rows and columns).
 #pragma once
 
 #include <Eigen/Core>
@@ -50,11 +51,12 @@ void paintCoverage(cv::Mat& canvas, const Shape& shape, double outer_radius, con
       if (shape.boundaryDistance(x, y) > footprint) {
         cover = shape.inside(x, y) ? 1.0 : 0.0;
       } else {
+        // Sheared ("n-rooks") grid: ss² distinct columns and rows, so an edge along
+        // a pixel axis is resolved in steps of 1/ss² instead of 1/ss.
         int hits = 0;
         for (int i = 0; i < ss; ++i) {
-          const double dv = (i + 0.5) / ss - 0.5;
           for (int j = 0; j < ss; ++j) {
-            const double du = (j + 0.5) / ss - 0.5;
+            const double du = (j + (i + 0.5) / ss) / ss - 0.5, dv = (i + (j + 0.5) / ss) / ss - 0.5;
             const Eigen::Vector3d s = Hi * Eigen::Vector3d(u + du, v + dv, 1.0);
             hits += shape.inside(s.x() / s.z(), s.y() / s.z());
           }

@@ -1,5 +1,7 @@
 #include "vision/targets/detector.hpp"
 
+#include "vision/targets/dot_fit.hpp"
+
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -366,10 +368,22 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
       }
     }
   }
-  const double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
+  double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
+  Eigen::Matrix2d dot_cov = dot_var * Eigen::Matrix2d::Identity();
+  if (options_.intensity_fit) {
+    const DotFit f = fitDotIntensity(grey, e, ground, dot);
+    if (f.ok) {
+      e = f.ellipse;
+      dot_cov = f.centre_covariance;
+      dot_var = 0.5 * dot_cov.trace();
+    }
+  }
   TargetDetection& d = r.detection;
   d.centre = e.centre;
-  d.covariance = dot_var * Eigen::Matrix2d::Identity();
+  d.covariance = dot_cov;
+  d.has_ellipse = true;
+  d.ellipse_centre = e.centre;
+  d.ellipse_covariance = d.covariance;
   d.semi_major = e.a;
   d.semi_minor = e.b;
   d.angle = e.theta;
@@ -441,7 +455,10 @@ const Detections& RingTargetDetector::detect(const cv::Mat& grey_full, const cv:
     if (dup) { ++rejects_.duplicate; continue; }
     out_.push_back(d);
   }
-  for (TargetDetection& d : out_) d.centre += Eigen::Vector2d(roi.x, roi.y);
+  for (TargetDetection& d : out_) {
+    d.centre += Eigen::Vector2d(roi.x, roi.y);
+    d.ellipse_centre += Eigen::Vector2d(roi.x, roi.y);
+  }
   std::sort(out_.begin(), out_.end(), [](const TargetDetection& a, const TargetDetection& b) {
     return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
   });

@@ -44,6 +44,9 @@ struct DetectorOptions {
   double max_edge_rms_px = 0.25;                ///< ellipse-fit residual limit (plus 3 % of b)
   double min_quality = 0.25;                    ///< detections below are rejected (weak fit and split)
   bool correct_perspective = true;              ///< step 5 above
+  /// Step 2b: refine the dot's ellipse on the grey levels (dot_fit.hpp) instead of
+  /// keeping the edge-point fit; its centre is free of the sub-pixel phase bias.
+  bool intensity_fit = true;
   int edge_rays = 64;
 };
 

@@ -19,10 +19,11 @@ struct RingShape {
   int bits;
   std::uint32_t segments;
   bool ring;  // false: plain disc
+  bool dot = true;  // false: the code ring alone (the dot painted separately)
 
   bool inside(double x, double y) const {
     const double rho2 = x * x + y * y;
-    if (rho2 <= r * r) return true;
+    if (rho2 <= r * r) return dot;
     if (!ring || rho2 < 4 * r * r || rho2 >= 9 * r * r) return false;
     double phi = std::atan2(y, x);
     if (phi < 0) phi += kTwoPi;
@@ -33,7 +34,7 @@ struct RingShape {
 
   double boundaryDistance(double x, double y) const {
     const double rho = std::hypot(x, y);
-    double d = std::abs(rho - r);
+    double d = dot ? std::abs(rho - r) : 1e300;
     if (!ring) return d;
     d = std::min({d, std::abs(rho - 2 * r), std::abs(rho - 3 * r)});
     if (rho > 2 * r - d && rho < 3 * r + d) {
@@ -80,6 +81,13 @@ cv::Mat makeCanvas(cv::Size size, double ground) { return cv::Mat(size, CV_32FC1
 void paintRingTarget(cv::Mat& canvas, const RingTarget& target, const Eigen::Matrix3d& H, double ink,
                      int supersample) {
   paintShape(canvas, RingShape{target.dot_radius, target.bits, target.segments, true}, H, ink, supersample);
+}
+
+void paintCodeRing(cv::Mat& canvas, const RingTarget& target, const Eigen::Matrix3d& H, double ink,
+                   int supersample) {
+  RingShape s{target.dot_radius, target.bits, target.segments, true};
+  s.dot = false;
+  paintShape(canvas, s, H, ink, supersample);
 }
 
 void paintDisc(cv::Mat& canvas, double radius, const Eigen::Matrix3d& H, double ink, int supersample) {

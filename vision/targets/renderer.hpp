@@ -61,6 +61,11 @@ cv::Mat makeCanvas(cv::Size size, double ground);
 void paintRingTarget(cv::Mat& canvas, const RingTarget& target, const Eigen::Matrix3d& H, double ink,
                      int supersample = 8);
 
+/// The code ring alone (2r … 3r), for a renderer that paints the dot with its own,
+/// more local homography (vision/stereo/render_view: distortion across the ring).
+void paintCodeRing(cv::Mat& canvas, const RingTarget& target, const Eigen::Matrix3d& H, double ink,
+                   int supersample = 8);
+
 /// Same compositing for a filled disc of radius `radius` (plain dots).
 void paintDisc(cv::Mat& canvas, double radius, const Eigen::Matrix3d& H, double ink, int supersample = 8);
 

@@ -3,6 +3,7 @@ target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/ring_code.cpp
   ${CMAKE_CURRENT_LIST_DIR}/renderer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ellipse.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/dot_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/detector.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tracker.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sheet.cpp

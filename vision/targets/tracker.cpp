@@ -114,6 +114,7 @@ bool TargetTracker::follow(const cv::Mat& grey, Track& t) {
   if (!options_.refine) {
     t.ellipse = guess;
     t.detection.centre = guess.centre;
+    t.detection.has_ellipse = false;  // a centre of gravity, not a fitted ellipse
     return true;
   }
   RefineResult r = (t.coded ? detector_ : plain_).refine(grey, guess, t.polarity, true);
@@ -123,6 +124,7 @@ bool TargetTracker::follow(const cv::Mat& grey, Track& t) {
     // covariance of 1/12 px² (one-pixel quantisation, a conservative bound).
     t.ellipse = guess;
     t.detection.centre = guess.centre;
+    t.detection.has_ellipse = false;
     t.detection.quality = 0;
     t.detection.covariance = Eigen::Matrix2d::Identity() / 12.0;
     return true;

@@ -15,5 +15,5 @@ stewart_add_test(test_stereo_cli LABELS integration
 add_dependencies(test_stereo_cli stewart)
 stewart_add_test(test_stereo_charuco LABELS integration SOURCES test_charuco_stereo.cpp LIBS stewart_vision)
 stewart_add_test(test_stereo_pose_accuracy_rendered LABELS slow
-  SOURCES test_pose_accuracy_rendered.cpp reference_scene.cpp accuracy_procedure.cpp rendered_source.cpp
+  SOURCES test_pose_accuracy_rendered.cpp test_centre_errors_rendered.cpp reference_scene.cpp accuracy_procedure.cpp rendered_source.cpp
   LIBS stewart_sim)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace stewart::vision::test {
@@ -13,9 +15,10 @@ PoseMeasurementModel surveyedModel(const ReferenceScene& scene, const DetectionS
   m.layout = scene.layout;
   std::vector<std::vector<TriangulatedPoint>> tri(static_cast<std::size_t>(frames));
   Detections l, r;
+  EccentricityWork work;
   for (auto& f : tri) {
     source(scene, scene.home, {}, rng, l, r);
-    triangulate(scene.rig, l, r, m.triangulation, f);
+    triangulateTargets(scene.rig, scene.layout, l, r, m.triangulation, work, f);
   }
   const SurveyResult bb = surveyCluster(scene.layout.bb, tri), aa = surveyCluster(scene.layout.aa, tri),
                      ee = surveyCluster(scene.layout.ee, tri);
@@ -47,7 +50,7 @@ AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& 
     std::vector<std::vector<TriangulatedPoint>> frames(kAsmeSinglePointMeasurements);
     for (auto& fr : frames) {
       source(scene, scene.home, {}, rng, l, r);
-      triangulate(scene.rig, l, r, m.triangulation, fr);
+      triangulateTargets(scene.rig, scene.layout, l, r, m.triangulation, data.eccentricity, fr);
     }
     const double a = singlePointAccuracy(targetSeries(frames, scene.layout.aa.ids[0])).max_deviation_mm * 1e3;
     f.single_point_um += a / procedures;
@@ -67,10 +70,18 @@ AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& 
       source(scene, truth, hide, rng, l, r);
       const PoseMeasurement pm = measurePose(m, data, l, r);
       if (!pm.ok()) {
+        if (std::getenv("STEWART_ACCURACY_VERBOSE"))
+          std::printf("pose %3d%s: %s (aa %s, %d/%d; ee %s), %zu+%zu detections\n", k, hidden ? " (one hidden)" : "",
+                      toString(pm.status), toString(pm.aa.status), pm.aa.used, pm.aa.visible, toString(pm.ee.status),
+                      l.size(), r.size());
         ++f.failures;
         continue;
       }
       const PoseError e = poseError(pm.pose, truth);
+      if (std::getenv("STEWART_ACCURACY_VERBOSE"))
+        std::printf("pose %3d%s: dP %7.2f um dPhi %.5f deg  aa %d/%zu ee %d/%zu, %zu+%zu detections\n", k,
+                    hidden ? " (one hidden)" : "", e.dP * 1e3, rad2deg(e.dPhi), pm.aa.used, scene.layout.aa.ids.size(),
+                    pm.ee.used, scene.layout.ee.ids.size(), l.size(), r.size());
       (hidden ? sph : sp) += e.dP * e.dP;
       (hidden ? soh : so) += e.dPhi * e.dPhi;
       if (!hidden) {

@@ -38,6 +38,8 @@ void renderPair(const ReferenceScene& s, const Pose& platform, const std::set<in
   ViewRenderOptions vo;
   vo.ground = settings.ground;
   vo.ink = settings.ink;
+  vo.supersample = settings.supersample;
+  if (settings.dot_supersample > 0) vo.dot_supersample = settings.dot_supersample;
   const double r = 0.5 * s.layout.dot_diameter_mm;
   auto view = [&](const CameraIntrinsics& cam, const std::vector<PlacedTarget>& list, std::uint64_t sd) {
     cv::Mat canvas = targets::makeCanvas(cv::Size(cam.width, cam.height), settings.ground);

@@ -13,6 +13,8 @@ struct RenderSettings {
   double blur_sigma_px = 0.8;  ///< the issue's rig: blur σ ≈ 0.8 px
   double noise_sigma = 2.0;    ///< noise σ 2 grey levels
   double ground = 30.0, ink = 230.0;
+  int supersample = 8;       ///< sub-samples per axis at the code rings' edges
+  int dot_supersample = 0;   ///< at the dots' edges; 0: ViewRenderOptions' default
 };
 
 DetectionSource renderedDetections(const RenderSettings& settings = {});

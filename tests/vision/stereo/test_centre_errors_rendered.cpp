@@ -1,0 +1,187 @@
+// Diagnostic of the detector's centres on the rendered reference rig: per
+// detection, the error against the projected true centre, split into the
+// perspective offset of the imaged ellipse's centre (computed from the true
+// circle) and the rest. Hidden tag: build/tests/test_stereo_pose_accuracy_rendered "[.diag]".
+#include "accuracy_procedure.hpp"
+#include "reference_scene.hpp"
+#include "rendered_source.hpp"
+
+#include "vision/stereo/eccentricity.hpp"
+#include "vision/stereo/render_view.hpp"
+#include "vision/targets/detector.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <cstdio>
+
+using namespace stewart;
+using namespace stewart::vision;
+using namespace stewart::vision::test;
+
+
+TEST_CASE("rendered reference rig: bias and noise of the ellipse centres", "[.diag]") {
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const double rho = 0.5 * s.layout.dot_diameter_mm;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  targets::DetectorOptions o;
+  o.bits = s.layout.bits;
+  o.polarity = targets::Polarity::Light;
+  targets::RingTargetDetector det(o);
+  const int seeds = 12;
+  RenderSettings rs;
+  if (const char* e = std::getenv("STEWART_DIAG_SUPERSAMPLE")) rs.dot_supersample = std::atoi(e);
+  double s_bias = 0, s_noise = 0, worst = 0, s_hell = 0, s_hc = 0;
+  int nb = 0, nn = 0, nh = 0;
+  for (int k = 0; k < 4; ++k) {
+    Pose p = s.home;
+    if (k > 0) {
+      p.t += Eigen::Vector3d(30 * u(rng), 30 * u(rng), 30 * u(rng));
+      p.angles += Eigen::Vector3d(u(rng), u(rng), u(rng)) * (5 * M_PI / 180);
+    }
+    std::map<int, std::vector<Vec2>> err[2];
+    for (int sd = 0; sd < seeds; ++sd) {
+      cv::Mat l, r;
+      renderPair(s, p, {}, 1000 * k + sd, l, r, rs);
+      const Eigen::Isometry3d rTl = s.right_T_left();
+      for (int cam = 0; cam < 2; ++cam) {
+        const Detections d = det.detect(cam == 0 ? l : r);
+        const CameraIntrinsics& ci = cam == 0 ? s.rig.left : s.rig.right;
+        for (const auto& t : s.targets(p)) {
+          const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
+                                      : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
+                                                                                 : s.cam_T_aa(p);
+          Eigen::Vector3d X = t.X, nn3 = T.linear().col(2);
+          if (cam == 1) { X = rTl * X; nn3 = rTl.linear() * nn3; }
+          const Vec2 ell = projectPoint(ci, ellipseCentreRay(X, nn3, rho));
+          if (sd == 0) {  // what the renderer paints: the circle through its local homography
+            Eigen::Isometry3d cT = Eigen::Isometry3d::Identity();
+            cT.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), nn3).toRotationMatrix();
+            cT.translation() = X;
+            Eigen::Matrix3d H;
+            if (targetHomography(ci, facingCamera(cT), rho, H)) {  // the dot's own homography (render_view.cpp)
+              const Eigen::Matrix3d C = H.inverse().transpose() * Eigen::Vector3d(1, 1, -rho * rho).asDiagonal() * H.inverse();
+              const Eigen::Vector3d c = C.inverse() * Eigen::Vector3d(0, 0, 1);
+              const Eigen::Vector3d h0 = H * Eigen::Vector3d(0, 0, 1);
+              s_hell += (c.head<2>() / c.z() - ell).squaredNorm();
+              s_hc += (h0.head<2>() / h0.z() - projectPoint(ci, X)).squaredNorm();
+              ++nh;
+            }
+          }
+          for (const auto& dd : d)
+            if (dd.id == t.id) err[cam][t.id].push_back(dd.ellipse_centre - ell);
+        }
+      }
+    }
+    for (int cam = 0; cam < 2; ++cam)
+      for (const auto& [id, v] : err[cam]) {
+        Vec2 m = Vec2::Zero();
+        for (const auto& e : v) m += e;
+        m /= v.size();
+        s_bias += m.squaredNorm();
+        worst = std::max(worst, m.norm());
+        ++nb;
+        for (const auto& e : v) { s_noise += (e - m).squaredNorm(); ++nn; }
+        if (k == 0) std::printf("  pose %d cam %d id %2d: bias (%+.4f, %+.4f) px over %zu renders\n", k, cam, id, m.x(), m.y(), v.size());
+      }
+  }
+  std::printf("ellipse centre vs theoretical ellipse centre: bias RMS per axis %.4f px (worst %.4f), noise RMS per axis %.4f px\n",
+              std::sqrt(s_bias / (2 * nb)), worst, std::sqrt(s_noise / (2 * nn)));
+  std::printf("renderer's homography vs the camera model: ellipse centre RMS per axis %.4f px, circle centre %.4f px\n",
+              std::sqrt(s_hell / (2 * nh)), std::sqrt(s_hc / (2 * nh)));
+}
+
+TEST_CASE("rendered reference rig: detector centre errors", "[.diag]") {
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const double rho = 0.5 * s.layout.dot_diameter_mm;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const bool correct : {true, false}) {
+    targets::DetectorOptions o;
+    o.bits = s.layout.bits;
+    o.polarity = targets::Polarity::Light;
+    o.correct_perspective = correct;
+    targets::RingTargetDetector det(o);
+    double s_truth = 0, s_ell = 0, s_off = 0;
+    int n = 0;
+    for (int k = 0; k < 8; ++k) {
+      Pose p = s.home;
+      if (k > 0) {
+        p.t += Eigen::Vector3d(30 * u(rng), 30 * u(rng), 30 * u(rng));
+        p.angles += Eigen::Vector3d(u(rng), u(rng), u(rng)) * (5 * M_PI / 180);
+      }
+      cv::Mat l, r;
+      renderPair(s, p, {}, 100 + k, l, r);
+      const Eigen::Isometry3d rTl = s.right_T_left();
+      for (int cam = 0; cam < 2; ++cam) {
+        const Detections d = det.detect(cam == 0 ? l : r);
+        const CameraIntrinsics& ci = cam == 0 ? s.rig.left : s.rig.right;
+        for (const auto& t : s.targets(p)) {
+          const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
+                                      : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
+                                                                                 : s.cam_T_aa(p);
+          Eigen::Vector3d X = t.X, nn = T.linear().col(2);
+          if (cam == 1) { X = rTl * X; nn = rTl.linear() * nn; }
+          const Vec2 truth = projectPoint(ci, X), ell = projectPoint(ci, ellipseCentreRay(X, nn, rho));
+          for (const auto& dd : d)
+            if (dd.id == t.id) {
+              s_truth += (dd.centre - truth).squaredNorm();
+              s_ell += (dd.centre - ell).squaredNorm();
+              s_off += (ell - truth).squaredNorm();
+              ++n;
+            }
+        }
+      }
+    }
+    std::printf("correct_perspective %d: %d detections; RMS per axis vs truth %.4f px, vs ellipse centre %.4f px; "
+                "perspective offset RMS %.4f px\n",
+                correct, n, std::sqrt(s_truth / (2 * n)), std::sqrt(s_ell / (2 * n)), std::sqrt(s_off / (2 * n)));
+  }
+}
+
+// The eccentricity correction alone: detections at the true imaged ellipse centres (with their
+// eccentricity) plus Gaussian noise, marked has_ellipse, through the accuracy procedure.
+TEST_CASE("reference rig: projected ellipse centres through the eccentricity correction", "[.diag]") {
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  for (const double sigma : {0.0, 0.004}) {
+    for (const bool correct : {true, false}) {
+      DetectionSource src = [sigma, correct](const ReferenceScene& sc, const Pose& platform, const std::set<int>& hidden,
+                                             std::mt19937& rng, Detections& left, Detections& right) {
+        std::normal_distribution<double> n(0.0, sigma);
+        const double rho = 0.5 * sc.layout.dot_diameter_mm;
+        left.clear();
+        right.clear();
+        const Eigen::Isometry3d rTl = sc.right_T_left();
+        for (const auto& t : sc.targets(platform)) {
+          if (hidden.count(t.id)) continue;
+          const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? sc.cam_T_bb()
+                                      : t.cluster == ReferenceScene::Cluster::ee ? sc.cam_T_ee()
+                                                                                 : sc.cam_T_aa(platform);
+          TargetDetection d;
+          d.id = t.id;
+          d.family = sc.layout.family;
+          d.covariance = d.ellipse_covariance = Mat2::Identity() * std::max(sigma * sigma, 1e-8);
+          d.quality = 1;
+          d.has_ellipse = correct;
+          const Eigen::Vector3d nl = T.linear().col(2);
+          d.centre = d.ellipse_centre = projectPoint(sc.rig.left, ellipseCentreRay(t.X, nl, rho)) + Vec2(n(rng), n(rng));
+          left.push_back(d);
+          d.centre = d.ellipse_centre =
+              projectPoint(sc.rig.right, ellipseCentreRay(rTl * t.X, rTl.linear() * nl, rho)) + Vec2(n(rng), n(rng));
+          right.push_back(d);
+        }
+      };
+      const AccuracyFigures f = runAccuracy(s, src, 5, 60, 1, 2);
+      std::printf("sigma %.3f px, eccentricity %s: ASME %.2f um, pose %.2f um / %.5f deg, hidden %.2f um / %.5f deg, "
+                  "pred %.2f um / %.5f deg\n",
+                  sigma, correct ? "corrected" : "left in", f.single_point_um, f.pos_rms_um, f.ori_rms_deg,
+                  f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um, f.ori_pred_deg);
+    }
+  }
+}

@@ -1,0 +1,135 @@
+#include "vision/targets/dot_fit.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart::vision::targets {
+namespace {
+
+constexpr double kInvSqrt2 = 0.7071067811865476, kInvSqrt2Pi = 0.3989422804014327;
+using Vec8 = Eigen::Matrix<double, 8, 1>;
+using Mat8 = Eigen::Matrix<double, 8, 8>;
+
+// Parameters: c (2), Q = [q0 q1; q1 q2] (3), I_g, ΔI, s.
+struct Params {
+  Eigen::Vector2d c;
+  double q0, q1, q2, ground, contrast, s;
+};
+
+Params fromEllipse(const Ellipse& e, double ground, double dot) {
+  const Eigen::Matrix2d A = e.A();
+  const Eigen::Matrix2d Q = (A * A.transpose()).inverse();
+  return {e.centre, Q(0, 0), Q(0, 1), Q(1, 1), ground, dot - ground, 0.9};
+}
+
+bool toEllipse(const Params& p, Ellipse& e) {
+  Eigen::Matrix2d Q;
+  Q << p.q0, p.q1, p.q1, p.q2;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(Q);
+  if (!(es.eigenvalues()(0) > 0)) return false;
+  e.centre = p.c;
+  e.a = 1.0 / std::sqrt(es.eigenvalues()(0));  // smallest eigenvalue ↔ major axis
+  e.b = 1.0 / std::sqrt(es.eigenvalues()(1));
+  const Eigen::Vector2d major = es.eigenvectors().col(0);
+  e.theta = std::atan2(major.y(), major.x());
+  return true;
+}
+
+// Accumulates JᵀJ, Jᵀr and Σr² over the band; returns the pixel count.
+int accumulate(const cv::Mat& g, const Params& p, int x0, int x1, int y0, int y1, double band, Mat8& H, Vec8& b,
+               double& ss) {
+  H.setZero();
+  b.setZero();
+  ss = 0;
+  int n = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const unsigned char* row = g.ptr<unsigned char>(y);
+    for (int x = x0; x <= x1; ++x) {
+      const double u1 = x - p.c.x(), u2 = y - p.c.y();
+      const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
+      const double gg = std::sqrt(w1 * w1 + w2 * w2);
+      if (!(gg > 1e-9)) continue;
+      const double F = u1 * w1 + u2 * w2 - 1.0;
+      const double d = F / (2.0 * gg);
+      if (std::abs(d) > band) continue;
+      const double z = d / p.s;
+      const double Phi = 0.5 * std::erfc(z * kInvSqrt2), phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+      const double model = p.ground + p.contrast * Phi;
+      const double r = row[x] - model;
+      const double dI_dd = -p.contrast * phi / p.s;
+      // ∂d/∂u = w/g − F·Q·w/(2g³); ∂d/∂c = −∂d/∂u.
+      const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2, k = F / (2.0 * gg * gg * gg);
+      const double dd_du1 = w1 / gg - k * Qw1, dd_du2 = w2 / gg - k * Qw2;
+      // ∂d/∂q = F'/(2g) − F·g'/(2g²), g' = (w·∂w)/g.
+      const double i2g = 1.0 / (2.0 * gg), Fg = F / (2.0 * gg * gg * gg);
+      const double dd_q0 = u1 * u1 * i2g - Fg * (w1 * u1);
+      const double dd_q1 = 2.0 * u1 * u2 * i2g - Fg * (w1 * u2 + w2 * u1);
+      const double dd_q2 = u2 * u2 * i2g - Fg * (w2 * u2);
+      Vec8 J;
+      J << -dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
+          p.contrast * phi * d / (p.s * p.s);
+      H.selfadjointView<Eigen::Lower>().rankUpdate(J);
+      b += J * r;
+      ss += r * r;
+      ++n;
+    }
+  }
+  H = H.selfadjointView<Eigen::Lower>();
+  return n;
+}
+
+}  // namespace
+
+DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot, double band_px,
+                       int max_iterations) {
+  DotFit f;
+  Params p = fromEllipse(start, ground, dot);
+  // Box: the ellipse grown by the band (and one pixel), clipped to the image.
+  const double c = std::cos(start.theta), sn = std::sin(start.theta);
+  const double ga = start.a + band_px + 1, gb = start.b + band_px + 1;
+  const double hx = std::sqrt(ga * ga * c * c + gb * gb * sn * sn), hy = std::sqrt(ga * ga * sn * sn + gb * gb * c * c);
+  const int x0 = std::max(0, static_cast<int>(std::floor(start.centre.x() - hx)));
+  const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(start.centre.x() + hx)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(start.centre.y() - hy)));
+  const int y1 = std::min(grey.rows - 1, static_cast<int>(std::ceil(start.centre.y() + hy)));
+  Mat8 H;
+  Vec8 b;
+  double ss = 0;
+  int n = 0;
+  for (int it = 0; it < max_iterations; ++it) {
+    n = accumulate(grey, p, x0, x1, y0, y1, band_px, H, b, ss);
+    if (n < 40) return f;
+    const Eigen::LDLT<Mat8> ldlt(H);
+    if (ldlt.info() != Eigen::Success) return f;
+    const Vec8 step = ldlt.solve(b);
+    if (!step.allFinite()) return f;
+    p.c += step.head<2>();
+    p.q0 += step(2);
+    p.q1 += step(3);
+    p.q2 += step(4);
+    p.ground += step(5);
+    p.contrast += step(6);
+    p.s += step(7);
+    f.iterations = it + 1;
+    if (!(p.s > 0.2 && p.s < 5.0) || (p.c - start.centre).norm() > 0.5) return f;
+    if (step.head<2>().norm() < 1e-5) break;
+  }
+  n = accumulate(grey, p, x0, x1, y0, y1, band_px, H, b, ss);
+  if (n < 40 || !toEllipse(p, f.ellipse)) return f;
+  const double var = ss / std::max(1, n - 8);
+  const Mat8 C = H.inverse() * var;
+  f.centre_covariance = C.topLeftCorner<2, 2>();
+  f.ground = p.ground;
+  f.contrast = p.contrast;
+  f.blur_px = p.s;
+  f.rms_grey = std::sqrt(ss / n);
+  f.pixels = n;
+  f.ok = f.centre_covariance.allFinite() && f.centre_covariance.determinant() > 0;
+  return f;
+}
+
+}  // namespace stewart::vision::targets

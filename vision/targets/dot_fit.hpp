@@ -1,0 +1,39 @@
+// Sub-pixel dot ellipse from the grey levels themselves: a maximum-likelihood
+// (least-squares, Gaussian noise) fit of the blurred-ellipse model to the pixels
+// around the dot's edge, started from the edge-point fit of the detector.
+//
+//   I(p) = I_g + ΔI·Φ(−d(p)/s),  d(p) = (uᵀQu − 1) / (2·|Qu|),  u = p − c
+//
+// with Q = (A·Aᵀ)⁻¹ the ellipse's matrix (3 parameters), c its centre, I_g the
+// ground, ΔI the contrast (sign = polarity), s the edge blur (optics, pixel
+// integration) and d the first-order signed distance to the ellipse. Eight
+// parameters, Gauss–Newton with analytic derivatives. Unlike mid-level crossings
+// on bilinear samples, no interpolation enters, so the sub-pixel phase of the
+// edge does not bias the centre: on the reference rig's renders the edge-point
+// fit's centre carries a 0.005 px systematic error per target, this fit reaches
+// the noise (see README.md). The model is centrally symmetric, so what it leaves
+// out (edge curvature under blur) changes the axes, not the centre.
+#pragma once
+
+#include "vision/targets/ellipse.hpp"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+namespace stewart::vision::targets {
+
+struct DotFit {
+  bool ok = false;
+  Ellipse ellipse;
+  Eigen::Matrix2d centre_covariance = Eigen::Matrix2d::Identity();  ///< px², from the residuals
+  double ground = 0, contrast = 0, blur_px = 0, rms_grey = 0;
+  int pixels = 0, iterations = 0;
+};
+
+/// Refines `start` (edge-point fit; levels `ground`, `dot`) on the pixels within
+/// `band_px` of its edge. Fails (ok false) when the fit does not converge, moves
+/// the centre by more than half a pixel or gives an implausible blur.
+DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot, double band_px = 3.0,
+                       int max_iterations = 6);
+
+}  // namespace stewart::vision::targets
