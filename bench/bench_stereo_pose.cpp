@@ -49,6 +49,14 @@ int main(int argc, char** argv) {
     p.t += Eigen::Vector3d(30 * u(rng), 30 * u(rng), 30 * u(rng));
     p.angles += Eigen::Vector3d(u(rng), u(rng), u(rng)) * deg2rad(5.0);
     projectedCentres(0.02)(s, p, {}, rng, pr.first, pr.second);
+    // As the ring-target detector delivers them: with the dot's ellipse, so that the
+    // eccentricity correction (second triangulation) is part of what is timed.
+    for (Detections* ds : {&pr.first, &pr.second})
+      for (TargetDetection& d : *ds) {
+        d.has_ellipse = true;
+        d.ellipse_centre = d.centre;
+        d.ellipse_covariance = d.covariance;
+      }
   }
   PoseMeasurementData data;
   std::printf("bench_stereo_pose: %zu targets per pair, %d iterations\n", pairs[0].first.size(), iterations);

@@ -1,6 +1,10 @@
 #include "vision/stereo/eccentricity.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include <cmath>
 
 namespace stewart::vision {
 
@@ -9,7 +13,31 @@ Eigen::Vector3d ellipseCentreRay(const Eigen::Vector3d& X, const Eigen::Vector3d
 }
 
 Vec2 eccentricityPx(const CameraIntrinsics& cam, const Eigen::Vector3d& X, const Eigen::Vector3d& n, double rho) {
-  return projectPoint(cam, ellipseCentreRay(X, n, rho)) - projectPoint(cam, X);
+  // Undistorted image ellipse of the circle: conic C = H⁻ᵀ·diag(1, 1, −ρ²)·H⁻¹, H = [e1 e2 X].
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  Eigen::Matrix3d H;
+  H << e1, e2, X;
+  const Eigen::Matrix3d Hi = H.inverse();
+  const Eigen::Matrix3d C = Hi.transpose() * Eigen::Vector3d(1.0, 1.0, -rho * rho).asDiagonal() * Hi;
+  const Eigen::Vector3d cr = ellipseCentreRay(X, n, rho);
+  const Vec2 c = cr.head<2>() / cr.z();
+  // (p − c)ᵀ·M·(p − c) = 1 with M = C₂₂ / (cᵀC₂₂c − C₃₃) (the conic's linear part is −C₂₂·c at its centre).
+  const Eigen::Matrix2d C22 = C.topLeftCorner<2, 2>();
+  const double k = c.dot(C22 * c) - C(2, 2);
+  const Eigen::Matrix2d M = C22 / k;
+  const Eigen::LLT<Eigen::Matrix2d> llt(M.inverse());
+  if (llt.info() != Eigen::Success) return projectPoint(cam, cr) - projectPoint(cam, X);
+  const Eigen::Matrix2d L = llt.matrixL();  // L·Lᵀ = M⁻¹: c + L·(cos θ, sin θ) runs along the ellipse
+  // The dot is fitted in the distorted image, where it is an ellipse only to first order: the
+  // distortion's curvature shifts it by ½⟨δᵀ∇²D δ⟩ over the edge (~0.001 px here). The mean of
+  // the distorted edge points, equally spaced in θ, is that centre (odd orders cancel).
+  constexpr int kSamples = 8;
+  Vec2 sum = Vec2::Zero();
+  for (int i = 0; i < kSamples; ++i) {
+    const double t = 6.283185307179586 * i / kSamples;
+    sum += normalisedToPixel(cam, c + L * Vec2(std::cos(t), std::sin(t)));
+  }
+  return sum / kSamples - projectPoint(cam, X);
 }
 
 namespace {

@@ -1,7 +1,5 @@
 #include "vision/targets/detector.hpp"
 
-#include "vision/targets/dot_fit.hpp"
-
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -67,6 +65,7 @@ bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d&
 RingTargetDetector::RingTargetDetector(const DetectorOptions& options)
     : options_(options), book_(options.bits, options.scheme) {
   pts_.reserve(256);
+  dot_pixels_.reserve(4096);
   profile_.reserve(512);
   found_.reserve(256);
   out_.reserve(256);
@@ -371,7 +370,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
   Eigen::Matrix2d dot_cov = dot_var * Eigen::Matrix2d::Identity();
   if (options_.intensity_fit) {
-    const DotFit f = fitDotIntensity(grey, e, ground, dot);
+    const DotFit f = fitDotIntensity(grey, e, ground, dot, dot_pixels_);
     if (f.ok) {
       e = f.ellipse;
       dot_cov = f.centre_covariance;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include "vision/target_detection.hpp"
+#include "vision/targets/dot_fit.hpp"
 #include "vision/targets/ellipse.hpp"
 #include "vision/targets/ring_code.hpp"
 
@@ -107,6 +108,7 @@ class RingTargetDetector {
   std::vector<Eigen::Vector2d> pts_;
   std::vector<float> profile_;
   std::vector<double> pencil_k_;
+  std::vector<DotPixel> dot_pixels_;
   Detections found_, out_;
   std::vector<double> quality_;
 };

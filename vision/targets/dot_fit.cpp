@@ -39,44 +39,41 @@ bool toEllipse(const Params& p, Ellipse& e) {
   return true;
 }
 
-// Accumulates JᵀJ, Jᵀr and Σr² over the band; returns the pixel count.
-int accumulate(const cv::Mat& g, const Params& p, int x0, int x1, int y0, int y1, double band, Mat8& H, Vec8& b,
+// Accumulates JᵀJ, Jᵀr and Σr² over the pixels within `band` of the ellipse and
+// with F = ρ² − 1 ≤ max_F; returns their count.
+int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, double max_F, Mat8& H, Vec8& b,
                double& ss) {
   H.setZero();
   b.setZero();
   ss = 0;
   int n = 0;
-  for (int y = y0; y <= y1; ++y) {
-    const unsigned char* row = g.ptr<unsigned char>(y);
-    for (int x = x0; x <= x1; ++x) {
-      const double u1 = x - p.c.x(), u2 = y - p.c.y();
-      const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
-      const double gg = std::sqrt(w1 * w1 + w2 * w2);
-      if (!(gg > 1e-9)) continue;
-      const double F = u1 * w1 + u2 * w2 - 1.0;
-      const double d = F / (2.0 * gg);
-      if (std::abs(d) > band) continue;
-      const double z = d / p.s;
-      const double Phi = 0.5 * std::erfc(z * kInvSqrt2), phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
-      const double model = p.ground + p.contrast * Phi;
-      const double r = row[x] - model;
-      const double dI_dd = -p.contrast * phi / p.s;
-      // ∂d/∂u = w/g − F·Q·w/(2g³); ∂d/∂c = −∂d/∂u.
-      const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2, k = F / (2.0 * gg * gg * gg);
-      const double dd_du1 = w1 / gg - k * Qw1, dd_du2 = w2 / gg - k * Qw2;
-      // ∂d/∂q = F'/(2g) − F·g'/(2g²), g' = (w·∂w)/g.
-      const double i2g = 1.0 / (2.0 * gg), Fg = F / (2.0 * gg * gg * gg);
-      const double dd_q0 = u1 * u1 * i2g - Fg * (w1 * u1);
-      const double dd_q1 = 2.0 * u1 * u2 * i2g - Fg * (w1 * u2 + w2 * u1);
-      const double dd_q2 = u2 * u2 * i2g - Fg * (w2 * u2);
-      Vec8 J;
-      J << -dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
-          p.contrast * phi * d / (p.s * p.s);
-      H.selfadjointView<Eigen::Lower>().rankUpdate(J);
-      b += J * r;
-      ss += r * r;
-      ++n;
-    }
+  for (const DotPixel& q : px) {
+    const double u1 = q.x - p.c.x(), u2 = q.y - p.c.y();
+    const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
+    const double gg = std::sqrt(w1 * w1 + w2 * w2);
+    if (!(gg > 1e-9)) continue;
+    const double F = u1 * w1 + u2 * w2 - 1.0;
+    const double d = F / (2.0 * gg);
+    if (std::abs(d) > band || F > max_F) continue;
+    const double z = d / p.s;
+    const double Phi = 0.5 * std::erfc(z * kInvSqrt2), phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+    const double r = q.v - (p.ground + p.contrast * Phi);
+    const double dI_dd = -p.contrast * phi / p.s;
+    // ∂d/∂u = w/g − F·Q·w/(2g³); ∂d/∂c = −∂d/∂u.
+    const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2, k = F / (2.0 * gg * gg * gg);
+    const double dd_du1 = w1 / gg - k * Qw1, dd_du2 = w2 / gg - k * Qw2;
+    // ∂d/∂q = F'/(2g) − F·g'/(2g²), g' = (w·∂w)/g.
+    const double i2g = 1.0 / (2.0 * gg);
+    const double dd_q0 = u1 * u1 * i2g - k * (w1 * u1);
+    const double dd_q1 = 2.0 * u1 * u2 * i2g - k * (w1 * u2 + w2 * u1);
+    const double dd_q2 = u2 * u2 * i2g - k * (w2 * u2);
+    Vec8 J;
+    J << -dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
+        p.contrast * phi * d / (p.s * p.s);
+    H.selfadjointView<Eigen::Lower>().rankUpdate(J);
+    b += J * r;
+    ss += r * r;
+    ++n;
   }
   H = H.selfadjointView<Eigen::Lower>();
   return n;
@@ -84,9 +81,10 @@ int accumulate(const cv::Mat& g, const Params& p, int x0, int x1, int y0, int y1
 
 }  // namespace
 
-DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot, double band_px,
-                       int max_iterations) {
+DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot,
+                       std::vector<DotPixel>& pixels, double band_px, double max_rho, int max_iterations) {
   DotFit f;
+  const double max_F = max_rho * max_rho - 1.0;  // F = ρ² − 1
   Params p = fromEllipse(start, ground, dot);
   // Box: the ellipse grown by the band (and one pixel), clipped to the image.
   const double c = std::cos(start.theta), sn = std::sin(start.theta);
@@ -96,12 +94,26 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
   const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(start.centre.x() + hx)));
   const int y0 = std::max(0, static_cast<int>(std::floor(start.centre.y() - hy)));
   const int y1 = std::min(grey.rows - 1, static_cast<int>(std::ceil(start.centre.y() + hy)));
+  // The pixels near the start ellipse's edge (half a pixel more than the band: the fit moves it a little).
+  pixels.clear();
+  for (int y = y0; y <= y1; ++y) {
+    const unsigned char* row = grey.ptr<unsigned char>(y);
+    for (int x = x0; x <= x1; ++x) {
+      const double u1 = x - p.c.x(), u2 = y - p.c.y();
+      const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
+      const double gg = std::sqrt(w1 * w1 + w2 * w2);
+      const double F = u1 * w1 + u2 * w2 - 1.0;
+      if (gg > 1e-9 && std::abs(F / (2.0 * gg)) <= band_px + 0.5 && F <= max_F + 0.2)
+        pixels.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(row[x])});
+    }
+  }
   Mat8 H;
   Vec8 b;
   double ss = 0;
   int n = 0;
+  bool converged = false;
   for (int it = 0; it < max_iterations; ++it) {
-    n = accumulate(grey, p, x0, x1, y0, y1, band_px, H, b, ss);
+    n = accumulate(pixels, p, band_px, max_F, H, b, ss);
     if (n < 40) return f;
     const Eigen::LDLT<Mat8> ldlt(H);
     if (ldlt.info() != Eigen::Success) return f;
@@ -116,10 +128,12 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
     p.s += step(7);
     f.iterations = it + 1;
     if (!(p.s > 0.2 && p.s < 5.0) || (p.c - start.centre).norm() > 0.5) return f;
-    if (step.head<2>().norm() < 1e-5) break;
+    if (step.head<2>().norm() < 1e-4) {  // H, ss of the last step's start: its change is negligible
+      converged = true;
+      break;
+    }
   }
-  n = accumulate(grey, p, x0, x1, y0, y1, band_px, H, b, ss);
-  if (n < 40 || !toEllipse(p, f.ellipse)) return f;
+  if (!converged || !toEllipse(p, f.ellipse)) return f;
   const double var = ss / std::max(1, n - 8);
   const Mat8 C = H.inverse() * var;
   f.centre_covariance = C.topLeftCorner<2, 2>();

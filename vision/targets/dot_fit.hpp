@@ -20,6 +20,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <vector>
+
 namespace stewart::vision::targets {
 
 struct DotFit {
@@ -30,10 +32,21 @@ struct DotFit {
   int pixels = 0, iterations = 0;
 };
 
+/// A pixel of the fit (coordinates and grey level), kept between calls.
+struct DotPixel {
+  float x, y, v;
+};
+
 /// Refines `start` (edge-point fit; levels `ground`, `dot`) on the pixels within
-/// `band_px` of its edge. Fails (ok false) when the fit does not converge, moves
-/// the centre by more than half a pixel or gives an implausible blur.
-DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot, double band_px = 3.0,
+/// `band_px` of its edge and inside `max_rho` times the ellipse (the code ring
+/// starts at 2: where a tilt narrows the gap, its blurred edge would leak into
+/// the band, and a coded ring is not symmetric). `pixels`: workspace, reused; no
+/// allocation once grown.
+/// Stops when the centre moves by less than 1e-4 px. Fails (ok false) when the fit
+/// does not converge, moves the centre by more than half a pixel or gives an
+/// implausible blur.
+DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot,
+                       std::vector<DotPixel>& pixels, double band_px = 3.0, double max_rho = 1.5,
                        int max_iterations = 6);
 
 }  // namespace stewart::vision::targets

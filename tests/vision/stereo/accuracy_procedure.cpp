@@ -79,8 +79,9 @@ AccuracyFigures runAccuracy(const ReferenceScene& scene, const DetectionSource& 
       }
       const PoseError e = poseError(pm.pose, truth);
       if (std::getenv("STEWART_ACCURACY_VERBOSE"))
-        std::printf("pose %3d%s: dP %7.2f um dPhi %.5f deg  aa %d/%zu ee %d/%zu, %zu+%zu detections\n", k,
-                    hidden ? " (one hidden)" : "", e.dP * 1e3, rad2deg(e.dPhi), pm.aa.used, scene.layout.aa.ids.size(),
+        std::printf("pose %3d%s: dP %7.2f um (%+6.1f %+6.1f %+6.1f) dPhi %.5f deg  aa %d/%zu ee %d/%zu, %zu+%zu detections\n", k,
+                    hidden ? " (one hidden)" : "", e.dP * 1e3, (pm.pose.t - truth.t).x() * 1e3, (pm.pose.t - truth.t).y() * 1e3,
+                    (pm.pose.t - truth.t).z() * 1e3, rad2deg(e.dPhi), pm.aa.used, scene.layout.aa.ids.size(),
                     pm.ee.used, scene.layout.ee.ids.size(), l.size(), r.size());
       (hidden ? sph : sp) += e.dP * e.dP;
       (hidden ? soh : so) += e.dPhi * e.dPhi;

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <cstdio>
 
 using namespace stewart;
@@ -25,8 +26,57 @@ using namespace stewart::vision;
 using namespace stewart::vision::test;
 
 
+namespace {
+// The simulated rig's camera placement (config/rig.yaml `sim:`: 57.5° elevation, tool at (−300, −425, 425)).
+ReferenceScene simPlacementScene() {
+  const std::string cfg = std::string(STEWART_SOURCE_DIR) + "/config/";
+  sim::SceneOptions o;
+  o.camera_position = Eigen::Vector3d(-400, -963.4, 1733.8);
+  o.camera_look_at = Eigen::Vector3d(0, -50, 300);
+  o.tool_pose_set = true;
+  o.tool_pose.t = Eigen::Vector3d(-300, -425, 425);
+  return sim::makeScene(
+      {cfg + "cameras/reference_stereo.yaml", cfg + "targets/reference_layout.yaml", cfg + "platforms/reference.yaml"}, o);
+}
+// STEWART_DIAG_SCENE=sim: the simulator's placement, else the reference rig.
+ReferenceScene diagScene() {
+  const char* e = std::getenv("STEWART_DIAG_SCENE");
+  return e && std::string(e) == "sim" ? simPlacementScene() : makeReferenceScene("reference_layout.yaml");
+}
+// Detections at the true imaged ellipse centres (their eccentricity included) plus Gaussian noise σ,
+// marked has_ellipse when `ellipse`.
+DetectionSource exactEllipseCentres(double sigma, bool ellipse) {
+  return [sigma, ellipse](const ReferenceScene& sc, const Pose& platform, const std::set<int>& hidden,
+                          std::mt19937& rng, Detections& left, Detections& right) {
+    std::normal_distribution<double> n(0.0, sigma);
+    const double rho = 0.5 * sc.layout.dot_diameter_mm;
+    left.clear();
+    right.clear();
+    const Eigen::Isometry3d rTl = sc.right_T_left();
+    for (const auto& t : sc.targets(platform)) {
+      if (hidden.count(t.id)) continue;
+      const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? sc.cam_T_bb()
+                                  : t.cluster == ReferenceScene::Cluster::ee ? sc.cam_T_ee()
+                                                                             : sc.cam_T_aa(platform);
+      TargetDetection d;
+      d.id = t.id;
+      d.family = sc.layout.family;
+      d.covariance = d.ellipse_covariance = Mat2::Identity() * std::max(sigma * sigma, 1e-8);
+      d.quality = 1;
+      d.has_ellipse = ellipse;
+      const Eigen::Vector3d nl = T.linear().col(2);
+      d.centre = d.ellipse_centre = projectPoint(sc.rig.left, ellipseCentreRay(t.X, nl, rho)) + Vec2(n(rng), n(rng));
+      left.push_back(d);
+      d.centre = d.ellipse_centre =
+          projectPoint(sc.rig.right, ellipseCentreRay(rTl * t.X, rTl.linear() * nl, rho)) + Vec2(n(rng), n(rng));
+      right.push_back(d);
+    }
+  };
+}
+}  // namespace
+
 TEST_CASE("rendered reference rig: bias and noise of the ellipse centres", "[.diag]") {
-  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const ReferenceScene s = diagScene();
   const double rho = 0.5 * s.layout.dot_diameter_mm;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -59,7 +109,7 @@ TEST_CASE("rendered reference rig: bias and noise of the ellipse centres", "[.di
                                                                                  : s.cam_T_aa(p);
           Eigen::Vector3d X = t.X, nn3 = T.linear().col(2);
           if (cam == 1) { X = rTl * X; nn3 = rTl.linear() * nn3; }
-          const Vec2 ell = projectPoint(ci, ellipseCentreRay(X, nn3, rho));
+          const Vec2 ell = projectPoint(ci, X) + eccentricityPx(ci, X, nn3, rho);
           if (sd == 0) {  // what the renderer paints: the circle through its local homography
             Eigen::Isometry3d cT = Eigen::Isometry3d::Identity();
             cT.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), nn3).toRotationMatrix();
@@ -151,32 +201,7 @@ TEST_CASE("reference rig: projected ellipse centres through the eccentricity cor
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
   for (const double sigma : {0.0, 0.004}) {
     for (const bool correct : {true, false}) {
-      DetectionSource src = [sigma, correct](const ReferenceScene& sc, const Pose& platform, const std::set<int>& hidden,
-                                             std::mt19937& rng, Detections& left, Detections& right) {
-        std::normal_distribution<double> n(0.0, sigma);
-        const double rho = 0.5 * sc.layout.dot_diameter_mm;
-        left.clear();
-        right.clear();
-        const Eigen::Isometry3d rTl = sc.right_T_left();
-        for (const auto& t : sc.targets(platform)) {
-          if (hidden.count(t.id)) continue;
-          const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? sc.cam_T_bb()
-                                      : t.cluster == ReferenceScene::Cluster::ee ? sc.cam_T_ee()
-                                                                                 : sc.cam_T_aa(platform);
-          TargetDetection d;
-          d.id = t.id;
-          d.family = sc.layout.family;
-          d.covariance = d.ellipse_covariance = Mat2::Identity() * std::max(sigma * sigma, 1e-8);
-          d.quality = 1;
-          d.has_ellipse = correct;
-          const Eigen::Vector3d nl = T.linear().col(2);
-          d.centre = d.ellipse_centre = projectPoint(sc.rig.left, ellipseCentreRay(t.X, nl, rho)) + Vec2(n(rng), n(rng));
-          left.push_back(d);
-          d.centre = d.ellipse_centre =
-              projectPoint(sc.rig.right, ellipseCentreRay(rTl * t.X, rTl.linear() * nl, rho)) + Vec2(n(rng), n(rng));
-          right.push_back(d);
-        }
-      };
+      const DetectionSource src = exactEllipseCentres(sigma, correct);
       const AccuracyFigures f = runAccuracy(s, src, 5, 60, 1, 2);
       std::printf("sigma %.3f px, eccentricity %s: ASME %.2f um, pose %.2f um / %.5f deg, hidden %.2f um / %.5f deg, "
                   "pred %.2f um / %.5f deg\n",
@@ -184,4 +209,52 @@ TEST_CASE("reference rig: projected ellipse centres through the eccentricity cor
                   f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um, f.ori_pred_deg);
     }
   }
+}
+
+// The simulated rig's camera placement (config/rig.yaml `sim:`: 57.5° elevation, tool at (−300, −425, 425)),
+// rendered as in the acceptance test (no plate or legs drawn).
+TEST_CASE("rendered with the simulator's camera placement: ASME and pose accuracy", "[.diag]") {
+  const ReferenceScene s = simPlacementScene();
+  const AccuracyFigures f = runAccuracy(s, renderedDetections(), 5, 30, 1, 2);
+  std::printf("sim placement, rendered: ASME %.2f um, pose %.2f um / %.5f deg, hidden %.2f um / %.5f deg, pred %.2f um "
+              "/ %.5f deg, failures %d\n",
+              f.single_point_um, f.pos_rms_um, f.ori_rms_deg, f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um,
+              f.ori_pred_deg, f.failures);
+}
+
+// Where the sim placement's constant offset comes from: survey and bb_T_ee on exact centres
+// (with their eccentricity, has_ellipse), the rest rendered.
+TEST_CASE("rendered with the simulator's camera placement: survey on exact centres", "[.diag]") {
+  const ReferenceScene s = simPlacementScene();
+  const DetectionSource rendered = renderedDetections();
+  const DetectionSource exact = exactEllipseCentres(0.0, true);
+  auto calls = std::make_shared<int>(0);
+  const DetectionSource mixed = [rendered, exact, calls](const ReferenceScene& sc, const Pose& platform,
+                                                  const std::set<int>& hidden, std::mt19937& rng, Detections& left,
+                                                  Detections& right) {
+    if ((*calls)++ >= 50) return rendered(sc, platform, hidden, rng, left, right);
+    exact(sc, platform, hidden, rng, left, right);
+  };
+  const AccuracyFigures f = runAccuracy(s, mixed, 5, 30, 1, 2);
+  std::printf("sim placement, survey exact: pose %.2f um / %.5f deg, hidden %.2f um / %.5f deg, failures %d\n",
+              f.pos_rms_um, f.ori_rms_deg, f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.failures);
+}
+
+// The surveyed model (cluster geometry, bb_T_ee) from rendered images at home against the one from exact centres.
+TEST_CASE("rendered: survey and bb_T_ee against the exact ones", "[.diag]") {
+  const ReferenceScene s = diagScene();
+  std::mt19937 rng(5);
+  const PoseMeasurementModel a = surveyedModel(s, renderedDetections(), rng), b = surveyedModel(s, exactEllipseCentres(0.0, true), rng);
+  auto dump = [](const char* name, const ClusterSurvey& x, const ClusterSurvey& y) {
+    for (std::size_t k = 0; k < x.def.ids.size(); ++k)
+      std::printf("  %s id %d: survey difference (%+.2f %+.2f %+.2f) um\n", name, x.def.ids[k], 1e3 * (x.local[k] - y.local[k]).x(),
+                  1e3 * (x.local[k] - y.local[k]).y(), 1e3 * (x.local[k] - y.local[k]).z());
+  };
+  dump("bb", a.bb, b.bb);
+  dump("aa", a.aa, b.aa);
+  dump("ee", a.ee, b.ee);
+  const Eigen::Isometry3d d = b.bb_T_ee.T.inverse() * a.bb_T_ee.T;
+  const Eigen::Vector3d t = a.bb_T_ee.T.translation() - b.bb_T_ee.T.translation();
+  std::printf("bb_T_ee: translation difference (%+.2f %+.2f %+.2f) um, rotation %.5f deg\n", 1e3 * t.x(), 1e3 * t.y(),
+              1e3 * t.z(), Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI);
 }
