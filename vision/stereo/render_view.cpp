@@ -1,6 +1,10 @@
 #include "vision/stereo/render_view.hpp"
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
 
 namespace stewart::vision {
 
@@ -30,6 +34,18 @@ Eigen::Isometry3d facingCamera(const Eigen::Isometry3d& cam_T_target) {
   return cam_T_target * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
 }
 
+namespace {
+
+// Translation by (dx, dy) then scale by s about pixel centres: pixel x of the
+// canvas ↔ pixel s·(x − x0) + (s − 1)/2 of a patch starting at x0, s times finer.
+Eigen::Matrix3d toPatch(int x0, int y0, int s) {
+  Eigen::Matrix3d S;
+  S << s, 0, s * (-x0) + 0.5 * (s - 1), 0, s, s * (-y0) + 0.5 * (s - 1), 0, 0, 1;
+  return S;
+}
+
+}  // namespace
+
 void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::RingCodebook& book, double r,
                const std::vector<PlacedTarget>& list, const ViewRenderOptions& opt,
                std::vector<RenderedTarget>* painted) {
@@ -41,10 +57,37 @@ void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::Ring
     Eigen::Matrix3d H;
     Eigen::Matrix3d H_dot;
     if (book.codeOf(t.id) && targetHomography(cam, T, 3.2 * r, H) && targetHomography(cam, T, r, H_dot)) {
-      // Distortion is not projective: one homography over the whole target (±3.2 r) misplaces the
-      // dot's edge by ~0.002 px; the dot gets its own, fitted over ±r (error ~10× smaller).
-      targets::paintCodeRing(canvas, targets::ringTarget(book, t.id, r), H, opt.ink, opt.supersample);
-      targets::paintDisc(canvas, r, H_dot, opt.ink, std::max(opt.supersample, opt.dot_supersample));
+      const targets::RingTarget target = targets::ringTarget(book, t.id, r);
+      const int dot_ss = std::max(opt.supersample, opt.dot_supersample);
+      if (!(opt.blur_sigma_px > 0)) {
+        targets::paintCodeRing(canvas, target, H, opt.ink, opt.supersample);
+        targets::paintDisc(canvas, r, H_dot, opt.ink, dot_ss);
+      } else {
+        // The target's box (3 r and the blur's reach) in the canvas, painted s times finer, blurred,
+        // area-averaged and added (targets do not overlap: coverage and blur are linear).
+        const int s = std::max(1, opt.optical_oversample);
+        const double reach = 3.2 * r, margin = 2 + 4 * opt.blur_sigma_px;
+        double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+        for (int i = 0; i < 64; ++i) {
+          const double a = 6.283185307179586 * i / 64;
+          const Eigen::Vector3d p = H * Eigen::Vector3d(reach * std::cos(a), reach * std::sin(a), 1.0);
+          x0 = std::min(x0, p.x() / p.z()); x1 = std::max(x1, p.x() / p.z());
+          y0 = std::min(y0, p.y() / p.z()); y1 = std::max(y1, p.y() / p.z());
+        }
+        const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(x0 - margin)), static_cast<int>(std::floor(y0 - margin))),
+                                      cv::Point(static_cast<int>(std::ceil(x1 + margin)) + 1, static_cast<int>(std::ceil(y1 + margin)) + 1)) &
+                             cv::Rect(0, 0, canvas.cols, canvas.rows);
+        if (box.width > 0 && box.height > 0) {
+          const Eigen::Matrix3d S = toPatch(box.x, box.y, s);
+          cv::Mat fine = targets::makeCanvas(cv::Size(box.width * s, box.height * s), 0.0), blurred, coarse;
+          targets::paintCodeRing(fine, target, S * H, opt.ink - opt.ground, std::max(1, opt.supersample / s));
+          targets::paintDisc(fine, r, S * H_dot, opt.ink - opt.ground, std::max(1, dot_ss / s));
+          cv::GaussianBlur(fine, blurred, cv::Size(0, 0), opt.blur_sigma_px * s, opt.blur_sigma_px * s,
+                           cv::BORDER_CONSTANT);
+          cv::resize(blurred, coarse, box.size(), 0, 0, cv::INTER_AREA);
+          canvas(box) += coarse;
+        }
+      }
       out.painted = true;
       out.centre = projectPoint(cam, T.translation());
     }

@@ -4,9 +4,18 @@
 //
 // Each target lives on its own plane (z = 0 of its frame, printed side seen
 // from −z, as targets::homographyFromPose expects). Its image is painted with
-// the [V1] renderer through the homography fitted to the distorted
-// projections of a grid of points on the target (the dot and ring span a few
-// dozen pixels, where the distortion is affine to far below 0.001 px).
+// the [V1] renderer through homographies fitted to the distorted projections
+// of a grid of points on the target: one over the code ring, one over the dot
+// alone (over ±3.2 r the distortion's non-projective part misplaces the dot's
+// edge by ~0.002 px, over ±r by 0.0003 px).
+//
+// Optics before pixels: with `blur_sigma_px` set, each target is painted into
+// its own patch at `optical_oversample` × the resolution, blurred there and
+// area-averaged onto the pixels (a lens blurs the continuous image, the pixel
+// integrates the result). Blurring the finished pixels instead with a sampled
+// σ 0.8 px kernel (finishImage) moves a dot's fitted centre by ~0.0017 px RMS,
+// depending on its sub-pixel phase, and the rig's accuracy figures then show the
+// renderer, not the measurement.
 #pragma once
 
 #include "vision/stereo/camera_model.hpp"
@@ -32,6 +41,10 @@ struct ViewRenderOptions {
   /// The dots (what the centres are measured on) more finely: point samples leave a
   /// per-pixel coverage error that shows as a fixed ~0.003 px centre error at 8.
   int dot_supersample = 32;
+  /// > 0: blur (Gaussian σ, px) applied per target at optical_oversample × the
+  /// resolution before pixel integration; finish the canvas then without blur.
+  double blur_sigma_px = 0;
+  int optical_oversample = 3;
 };
 
 /// What was painted: per target the true image of its centre, or why not.
@@ -51,7 +64,8 @@ bool targetHomography(const CameraIntrinsics& cam, const Eigen::Isometry3d& cam_
 Eigen::Isometry3d facingCamera(const Eigen::Isometry3d& cam_T_target);
 
 /// Paints the targets into a float canvas (see targets::makeCanvas) of the
-/// camera's size; finish with targets::finishImage (blur, noise, 8 bits).
+/// camera's size, filled with opt.ground; finish with targets::finishImage
+/// (blur unless opt.blur_sigma_px, noise, 8 bits). Targets must not overlap.
 void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::RingCodebook& book, double dot_radius_mm,
                const std::vector<PlacedTarget>& targets, const ViewRenderOptions& opt,
                std::vector<RenderedTarget>* painted = nullptr);

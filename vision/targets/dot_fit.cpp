@@ -53,20 +53,22 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
     const double gg = std::sqrt(w1 * w1 + w2 * w2);
     if (!(gg > 1e-9)) continue;
     const double F = u1 * w1 + u2 * w2 - 1.0;
-    const double d = F / (2.0 * gg);
-    if (std::abs(d) > band || F > max_F) continue;
+    if (F > max_F || F <= -1.0) continue;
+    const double rho = std::sqrt(1.0 + F);
+    const double d = (rho - 1.0) * rho / gg;  // exact for a circle
+    if (std::abs(d) > band) continue;
     const double z = d / p.s;
     const double Phi = 0.5 * std::erfc(z * kInvSqrt2), phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
     const double r = q.v - (p.ground + p.contrast * Phi);
     const double dI_dd = -p.contrast * phi / p.s;
-    // ∂d/∂u = w/g − F·Q·w/(2g³); ∂d/∂c = −∂d/∂u.
-    const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2, k = F / (2.0 * gg * gg * gg);
-    const double dd_du1 = w1 / gg - k * Qw1, dd_du2 = w2 / gg - k * Qw2;
-    // ∂d/∂q = F'/(2g) − F·g'/(2g²), g' = (w·∂w)/g.
-    const double i2g = 1.0 / (2.0 * gg);
-    const double dd_q0 = u1 * u1 * i2g - k * (w1 * u1);
-    const double dd_q1 = 2.0 * u1 * u2 * i2g - k * (w1 * u2 + w2 * u1);
-    const double dd_q2 = u2 * u2 * i2g - k * (w2 * u2);
+    // d = (F + 1 − ρ)/g: ∂d = F'·(1 − 1/(2ρ))/g − d·g'/g with ∂F/∂u = 2w, ∂g/∂u = Qw/g,
+    // ∂F/∂q = (u1², 2u1u2, u2²), g' = (w·∂w)/g; ∂d/∂c = −∂d/∂u.
+    const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2;
+    const double a = (1.0 - 0.5 / rho) / gg, k = d / (gg * gg);
+    const double dd_du1 = 2.0 * w1 * a - k * Qw1, dd_du2 = 2.0 * w2 * a - k * Qw2;
+    const double dd_q0 = u1 * u1 * a - k * (w1 * u1);
+    const double dd_q1 = 2.0 * u1 * u2 * a - k * (w1 * u2 + w2 * u1);
+    const double dd_q2 = u2 * u2 * a - k * (w2 * u2);
     Vec8 J;
     J << -dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
         p.contrast * phi * d / (p.s * p.s);
@@ -103,7 +105,8 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
       const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
       const double gg = std::sqrt(w1 * w1 + w2 * w2);
       const double F = u1 * w1 + u2 * w2 - 1.0;
-      if (gg > 1e-9 && std::abs(F / (2.0 * gg)) <= band_px + 0.5 && F <= max_F + 0.2)
+      if (gg > 1e-9 && F > -1.0 && F <= max_F + 0.2 &&
+          std::abs((std::sqrt(1.0 + F) - 1.0) * std::sqrt(1.0 + F) / gg) <= band_px + 0.5)
         pixels.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(row[x])});
     }
   }

@@ -2,11 +2,12 @@
 // (least-squares, Gaussian noise) fit of the blurred-ellipse model to the pixels
 // around the dot's edge, started from the edge-point fit of the detector.
 //
-//   I(p) = I_g + ΔI·Φ(−d(p)/s),  d(p) = (uᵀQu − 1) / (2·|Qu|),  u = p − c
+//   I(p) = I_g + ΔI·Φ(−d(p)/s),  d(p) = (ρ − 1)·ρ / |Qu|,  ρ² = uᵀQu,  u = p − c
 //
 // with Q = (A·Aᵀ)⁻¹ the ellipse's matrix (3 parameters), c its centre, I_g the
 // ground, ΔI the contrast (sign = polarity), s the edge blur (optics, pixel
-// integration) and d the first-order signed distance to the ellipse. Eight
+// integration) and d the signed distance to the ellipse (exact for a circle,
+// first order in the eccentricity otherwise). Eight
 // parameters, Gauss–Newton with analytic derivatives. Unlike mid-level crossings
 // on bilinear samples, no interpolation enters, so the sub-pixel phase of the
 // edge does not bias the centre: on the reference rig's renders the edge-point

@@ -8,6 +8,17 @@ ReferenceScene makeReferenceScene(const std::string& layout_file) {
                          cfg + "platforms/reference.yaml"});
 }
 
+ReferenceScene simPlacementScene() {
+  const std::string cfg = std::string(STEWART_SOURCE_DIR) + "/config/";
+  sim::SceneOptions o;
+  o.camera_position = Eigen::Vector3d(-400, -963.4, 1733.8);
+  o.camera_look_at = Eigen::Vector3d(0, -50, 300);
+  o.tool_pose_set = true;
+  o.tool_pose.t = Eigen::Vector3d(-300, -425, 425);
+  return sim::makeScene(
+      {cfg + "cameras/reference_stereo.yaml", cfg + "targets/reference_layout.yaml", cfg + "platforms/reference.yaml"}, o);
+}
+
 DetectionSource projectedCentres(double sigma_px) {
   return [sigma_px](const ReferenceScene& s, const Pose& platform, const std::set<int>& hidden, std::mt19937& rng,
                     Detections& left, Detections& right) {

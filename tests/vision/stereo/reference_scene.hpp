@@ -28,6 +28,10 @@ using sim::referenceRigByConstruction;
 /// cameras placed by referenceRigByConstruction, the tool by sim::defaultToolPose.
 ReferenceScene makeReferenceScene(const std::string& layout_file);
 
+/// The simulated rig's camera placement (config/rig.yaml `sim:`: left camera at (−400, −963.4, 1733.8) looking
+/// at (0, −50, 300), 57.5° elevation; tool at (−300, −425, 425)) with the reference layout.
+ReferenceScene simPlacementScene();
+
 /// Produces the two cameras' detections of the scene for a platform pose;
 /// `hidden` IDs are not seen by either camera.
 using DetectionSource = std::function<void(const ReferenceScene&, const Pose& platform, const std::set<int>& hidden,

@@ -39,12 +39,13 @@ void renderPair(const ReferenceScene& s, const Pose& platform, const std::set<in
   vo.ground = settings.ground;
   vo.ink = settings.ink;
   vo.supersample = settings.supersample;
+  vo.blur_sigma_px = settings.optics_first ? settings.blur_sigma_px : 0.0;
   if (settings.dot_supersample > 0) vo.dot_supersample = settings.dot_supersample;
   const double r = 0.5 * s.layout.dot_diameter_mm;
   auto view = [&](const CameraIntrinsics& cam, const std::vector<PlacedTarget>& list, std::uint64_t sd) {
     cv::Mat canvas = targets::makeCanvas(cv::Size(cam.width, cam.height), settings.ground);
     paintView(canvas, cam, *book, r, list, vo);
-    return targets::finishImage(canvas, {settings.blur_sigma_px, settings.noise_sigma, sd});
+    return targets::finishImage(canvas, {settings.optics_first ? 0.0 : settings.blur_sigma_px, settings.noise_sigma, sd});
   };
   left = view(s.rig.left, in_left, seed);
   right = view(s.rig.right, in_right, seed + 0x9e3779b97f4a7c15ULL);

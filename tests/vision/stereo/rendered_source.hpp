@@ -15,6 +15,8 @@ struct RenderSettings {
   double ground = 30.0, ink = 230.0;
   int supersample = 8;       ///< sub-samples per axis at the code rings' edges
   int dot_supersample = 0;   ///< at the dots' edges; 0: ViewRenderOptions' default
+  /// Blur before pixel integration (ViewRenderOptions::blur_sigma_px); false: blur the finished pixels.
+  bool optics_first = true;
 };
 
 DetectionSource renderedDetections(const RenderSettings& settings = {});

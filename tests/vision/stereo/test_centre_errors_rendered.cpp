@@ -27,17 +27,6 @@ using namespace stewart::vision::test;
 
 
 namespace {
-// The simulated rig's camera placement (config/rig.yaml `sim:`: 57.5° elevation, tool at (−300, −425, 425)).
-ReferenceScene simPlacementScene() {
-  const std::string cfg = std::string(STEWART_SOURCE_DIR) + "/config/";
-  sim::SceneOptions o;
-  o.camera_position = Eigen::Vector3d(-400, -963.4, 1733.8);
-  o.camera_look_at = Eigen::Vector3d(0, -50, 300);
-  o.tool_pose_set = true;
-  o.tool_pose.t = Eigen::Vector3d(-300, -425, 425);
-  return sim::makeScene(
-      {cfg + "cameras/reference_stereo.yaml", cfg + "targets/reference_layout.yaml", cfg + "platforms/reference.yaml"}, o);
-}
 // STEWART_DIAG_SCENE=sim: the simulator's placement, else the reference rig.
 ReferenceScene diagScene() {
   const char* e = std::getenv("STEWART_DIAG_SCENE");
@@ -209,17 +198,6 @@ TEST_CASE("reference rig: projected ellipse centres through the eccentricity cor
                   f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um, f.ori_pred_deg);
     }
   }
-}
-
-// The simulated rig's camera placement (config/rig.yaml `sim:`: 57.5° elevation, tool at (−300, −425, 425)),
-// rendered as in the acceptance test (no plate or legs drawn).
-TEST_CASE("rendered with the simulator's camera placement: ASME and pose accuracy", "[.diag]") {
-  const ReferenceScene s = simPlacementScene();
-  const AccuracyFigures f = runAccuracy(s, renderedDetections(), 5, 30, 1, 2);
-  std::printf("sim placement, rendered: ASME %.2f um, pose %.2f um / %.5f deg, hidden %.2f um / %.5f deg, pred %.2f um "
-              "/ %.5f deg, failures %d\n",
-              f.single_point_um, f.pos_rms_um, f.ori_rms_deg, f.pos_rms_hidden_um, f.ori_rms_hidden_deg, f.pos_pred_um,
-              f.ori_pred_deg, f.failures);
 }
 
 // Where the sim placement's constant offset comes from: survey and bb_T_ee on exact centres
