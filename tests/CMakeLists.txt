@@ -4,7 +4,12 @@ add_library(stewart_catch_main STATIC catch_main.cpp)
 target_link_libraries(stewart_catch_main PUBLIC Catch2::Catch2)
 
 function(stewart_add_test name)
-  cmake_parse_arguments(T "" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  # SERIAL: runs alone (wall-clock real-time tests that miss their deadlines next to a heavy test).
+  cmake_parse_arguments(T "SERIAL" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE stewart_catch_main ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -12,7 +17,7 @@ function(stewart_add_test name)
   stewart_target_defaults(${name})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # A filter that matches no test case must fail, not pass silently (names with ; [ ] do that).
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${T_LABELS}"
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial}
                        FAIL_REGULAR_EXPRESSION "No test cases matched"
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endfunction()

@@ -20,6 +20,6 @@ target_include_directories(test_daemon_coded_targets PRIVATE ${PROJECT_SOURCE_DI
 stewart_add_test(test_daemon_calibration_loop LABELS unit
   SOURCES test_calibration_loop.cpp test_calibration_feed.cpp
   LIBS stewart_daemon stewart_sim)
-stewart_add_test(test_daemon_calibration_live LABELS integration
+stewart_add_test(test_daemon_calibration_live SERIAL LABELS integration
   SOURCES test_calibration_live_memq.cpp
   LIBS stewart_daemon stewart_sim)

@@ -369,7 +369,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   }
   double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
   Eigen::Matrix2d dot_cov = dot_var * Eigen::Matrix2d::Identity();
-  if (options_.intensity_fit) {
+  if (options_.intensity_fit && !fast) {  // tracking (fast) keeps its 1 ms per frame: edge points only
     const DotFit f = fitDotIntensity(grey, e, ground, dot, dot_pixels_);
     if (f.ok) {
       e = f.ellipse;

@@ -47,6 +47,7 @@ struct DetectorOptions {
   bool correct_perspective = true;              ///< step 5 above
   /// Step 2b: refine the dot's ellipse on the grey levels (dot_fit.hpp) instead of
   /// keeping the edge-point fit; its centre is free of the sub-pixel phase bias.
+  /// Full detection only: refine(fast) (the tracker) keeps the edge-point fit.
   bool intensity_fit = true;
   int edge_rays = 64;
 };

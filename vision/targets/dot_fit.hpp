@@ -11,9 +11,12 @@
 // parameters, Gauss–Newton with analytic derivatives. Unlike mid-level crossings
 // on bilinear samples, no interpolation enters, so the sub-pixel phase of the
 // edge does not bias the centre: on the reference rig's renders the edge-point
-// fit's centre carries a 0.005 px systematic error per target, this fit reaches
-// the noise (see README.md). The model is centrally symmetric, so what it leaves
-// out (edge curvature under blur) changes the axes, not the centre.
+// fit's centre carried 0.0059 px of fixed error per target, this fit 0.0039 px
+// and, once the renderer blurred before pixel integration, ~0.001 px; its noise
+// (0.0038 px for a 19 px dot) is the maximum-likelihood bound (README.md). The
+// model is centrally symmetric, so what it leaves out (edge curvature under
+// blur, pixel integration; both tried, neither moved the centre) changes the
+// axes, not the centre.
 #pragma once
 
 #include "vision/targets/ellipse.hpp"

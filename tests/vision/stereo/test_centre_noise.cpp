@@ -5,7 +5,7 @@
 // measures the scatter of an efficient estimator (maximum-likelihood fit of the
 // blurred-disc edge model) over noise realisations. That scatter is the
 // noise-only part of the centre error, a lower bound for any detector; the
-// [V1] detector's own figure replaces it once it is merged.
+// [V1] detector's grey-level dot fit reaches it (tests/vision/targets/test_dot_fit.cpp).
 #include <catch2/catch.hpp>
 
 #include <Eigen/Cholesky>
