@@ -1,6 +1,7 @@
 // The `stewart` subcommands of [V2] end to end, on detections of the reference
 // scene written as the JSON of `stewart targets detect --json`.
 #include "reference_scene.hpp"
+#include "vision/stereo/eccentricity.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -123,6 +124,70 @@ TEST_CASE("stewart survey, measure, single-point, repeatability, scale-bar-check
   const Run nm = run("measure --layout " + dir + "/surveyed.yaml --bb-t-ee " + dir + "/bb_T_ee.yaml --json" + two);
   CHECK(nm.code == 1);
   CHECK(nlohmann::json::parse(nm.out)["status"].get<std::string>().find("{aa}") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Detections at the exact imaged ellipse centres (no noise), as `stewart targets detect --json` writes
+// them: "x", "y" and the dot's "ellipse" {x, y, cov}; with `ellipse` false only "x", "y".
+std::string ellipsePairs(const ReferenceScene& s, const Pose& pose, int n, const std::string& dir,
+                         const std::string& tag, bool ellipse) {
+  std::string list;
+  const double rho = 0.5 * s.layout.dot_diameter_mm;
+  const Eigen::Isometry3d rTl = s.right_T_left();
+  for (int k = 0; k < n; ++k) {
+    nlohmann::json side[2] = {nlohmann::json::array(), nlohmann::json::array()};
+    for (const auto& t : s.targets(pose)) {
+      const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
+                                  : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
+                                                                             : s.cam_T_aa(pose);
+      for (int c = 0; c < 2; ++c) {
+        const CameraIntrinsics& cam = c ? s.rig.right : s.rig.left;
+        const Eigen::Vector3d X = c ? Eigen::Vector3d(rTl * t.X) : t.X;
+        const Eigen::Vector3d nn = c ? Eigen::Vector3d(rTl.linear() * T.linear().col(2)) : Eigen::Vector3d(T.linear().col(2));
+        const Vec2 e = projectPoint(cam, X) + eccentricityPx(cam, X, nn, rho);
+        nlohmann::json j{{"id", t.id}, {"x", e.x()}, {"y", e.y()}, {"cov", {1e-4, 0.0, 1e-4}}};
+        if (ellipse) j["ellipse"] = {{"x", e.x()}, {"y", e.y()}, {"cov", {1e-4, 0.0, 1e-4}}};
+        side[c].push_back(j);
+      }
+    }
+    const std::string a = dir + "/" + tag + std::to_string(k) + "_L.json", b = dir + "/" + tag + std::to_string(k) + "_R.json";
+    std::ofstream(a) << nlohmann::json{{"targets", side[0]}}.dump();
+    std::ofstream(b) << nlohmann::json{{"targets", side[1]}}.dump();
+    list += " " + a + " " + b;
+  }
+  return list;
+}
+
+TEST_CASE("stewart survey and measure correct the eccentricity of detections that carry their ellipse", "[stereo][cli]") {
+  const std::string dir = (fs::temp_directory_path() / "stewart_v2_cli_ellipse").string();
+  fs::create_directories(dir);
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const std::string layout = std::string(STEWART_SOURCE_DIR) + "/config/targets/reference_layout.yaml";
+  Pose p = s.home;
+  p.t += Eigen::Vector3d(25, -20, 28);
+  p.angles = Eigen::Vector3d(deg2rad(4), deg2rad(-4.5), deg2rad(3));
+  double err[2];
+  for (const bool ellipse : {true, false}) {
+    const std::string tag = ellipse ? "e" : "plain";
+    REQUIRE(run("survey --layout " + layout + " --out-layout " + dir + "/" + tag + "_s.yaml --out-bb-t-ee " + dir + "/" +
+                tag + "_b.yaml" + ellipsePairs(s, s.home, 2, dir, tag + "home", ellipse))
+                .code == 0);
+    const Run m = run("measure --layout " + dir + "/" + tag + "_s.yaml --bb-t-ee " + dir + "/" + tag + "_b.yaml --json" +
+                      ellipsePairs(s, p, 1, dir, tag + "p", ellipse));
+    REQUIRE(m.code == 0);
+    const auto j = nlohmann::json::parse(m.out);
+    Eigen::Vector3d t;
+    for (int k = 0; k < 3; ++k) t[k] = j["pose"]["t_mm"][k].get<double>();
+    err[ellipse ? 0 : 1] = (t - p.t).norm();
+  }
+  std::printf("stewart measure on exact ellipse centres: position error %.4f um with \"ellipse\", %.4f um without\n",
+              err[0] * 1e3, err[1] * 1e3);
+  CHECK(err[0] < 0.2e-3);  // corrected: exact up to the survey's rounding in the YAML
+  CHECK(err[1] > 1e-3);    // left in: the survey absorbs most of it, not all
+  {
+    std::ofstream(dir + "/badell.json") << "[{\"id\": 15, \"x\": 1, \"y\": 2, \"ellipse\": {\"x\": \"a\"}}]";
+  }
+  CHECK(run("single-point --id 15 " + dir + "/badell.json " + dir + "/badell.json").code == 2);
   fs::remove_all(dir);
 }
 
