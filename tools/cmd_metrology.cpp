@@ -30,7 +30,7 @@ void registerMetrology(CLI::App& app) {
     addStereoOptions(*c, o->stereo, o->sigma_px);
     c->add_option("--ids", o->ids, "A B: the bar's two target IDs")->expected(2)->required();
     c->add_option("--length-mm", o->length_mm, "Certified length of the bar (mm)")->required();
-    c->add_option("pairs", o->files, "LEFT.json RIGHT.json … (detections per image)")->required();
+    c->add_option("pairs", o->files, "LEFT RIGHT … (detections JSON or images, per pair)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       if (!(o->length_mm > 0)) throw Exit{2, "--length-mm must be positive"};
@@ -71,14 +71,15 @@ void registerMetrology(CLI::App& app) {
     c->add_option("--layout", o->layout,
                   "Target layout YAML: corrects the eccentricity of the circular targets from their cluster's plane "
                   "(without it the detector's centres are used as they are)");
-    c->add_option("pairs", o->files, "LEFT.json RIGHT.json … (30 pairs)")->required();
+    c->add_option("pairs", o->files, "LEFT RIGHT … (30 pairs: detections JSON or images)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       const StereoRig rig = loadStereo(o->stereo);
       const std::optional<TargetLayout> layout =
           o->layout.empty() ? std::nullopt : std::optional<TargetLayout>(loadLayout(o->layout));
       const auto frames =
-          triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {}, layout ? &*layout : nullptr);
+          triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig, layout ? &*layout : nullptr), {},
+                           layout ? &*layout : nullptr);
       int missing = 0;
       const auto m = targetSeries(frames, o->id, &missing);
       if (m.empty()) throw Exit{1, "target " + std::to_string(o->id) + " was not triangulated in any pair"};
@@ -116,7 +117,7 @@ void registerMetrology(CLI::App& app) {
     c->add_option("--layout", o->layout, "Target layout YAML (surveyed)")->required();
     c->add_option("--bb-t-ee", o->bb_t_ee, "bb_T_ee YAML (for --chain ee)");
     c->add_option("--chain", o->chain, "ee (Eq. 16) or direct")->check(CLI::IsMember({"ee", "direct"}))->capture_default_str();
-    c->add_option("pairs", o->files, "LEFT.json RIGHT.json … (15 pairs)")->required();
+    c->add_option("pairs", o->files, "LEFT RIGHT … (15 pairs: detections JSON or images)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       PoseMeasurementModel m;
@@ -134,7 +135,7 @@ void registerMetrology(CLI::App& app) {
           throw Exit{2, e.what()};
         }
       }
-      const auto pairs = readPairs(o->files, o->sigma_px, &m.rig);
+      const auto pairs = readPairs(o->files, o->sigma_px, &m.rig, &m.layout);
       PoseMeasurementData d;
       std::vector<Pose> poses;
       int failed = 0;

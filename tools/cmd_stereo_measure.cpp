@@ -77,12 +77,12 @@ void registerStereoMeasure(CLI::App& app) {
     c->add_option("--out-layout", o->out_layout, "Surveyed layout YAML to write (same format, measured coordinates)")
         ->required();
     c->add_option("--out-bb-t-ee", o->out_bb_t_ee, "bb_T_ee YAML to write (with its covariance)")->required();
-    c->add_option("pairs", o->files, "LEFT.json RIGHT.json … (detections per image)")->required();
+    c->add_option("pairs", o->files, "LEFT RIGHT … (detections JSON or images, per pair)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       const StereoRig rig = loadStereo(o->stereo);
       const TargetLayout layout = loadLayout(o->layout);
-      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {}, &layout);
+      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig, &layout), {}, &layout);
       const SurveyResult bb = surveyCluster(layout.bb, frames), aa = surveyCluster(layout.aa, frames),
                          ee = surveyCluster(layout.ee, frames);
       for (const SurveyResult* s : {&bb, &aa, &ee})
@@ -134,8 +134,8 @@ void registerStereoMeasure(CLI::App& app) {
     c->add_option("--chain", o->chain, "ee: bb_T_aa = bb_T_ee · ee_T_aa (Eq. 16); direct: {bb} seen with {aa}")
         ->check(CLI::IsMember({"ee", "direct"}))
         ->capture_default_str();
-    c->add_option("LEFT", o->left, "Left detections (JSON of `stewart targets detect --json`)")->required();
-    c->add_option("RIGHT", o->right, "Right detections (JSON)")->required();
+    c->add_option("LEFT", o->left, "Left image or its detections (JSON of `stewart targets detect --json`)")->required();
+    c->add_option("RIGHT", o->right, "Right image or its detections (JSON)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
       PoseMeasurementModel m;
@@ -153,7 +153,7 @@ void registerStereoMeasure(CLI::App& app) {
           throw Exit{2, e.what()};
         }
       }
-      const auto pairs = readPairs({o->left, o->right}, o->sigma_px, &m.rig);
+      const auto pairs = readPairs({o->left, o->right}, o->sigma_px, &m.rig, &m.layout);
       PoseMeasurementData d;
       const PoseMeasurement pm = measurePose(m, d, pairs[0].first, pairs[0].second);
       if (o->json) {

@@ -2,9 +2,12 @@
 
 #include "kinematics/config_error.hpp"
 #include "kinematics/yaml_util.hpp"
+#include "vision/grey_image.hpp"
+#include "vision/targets/detector.hpp"
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 
 namespace stewart::cli {
 
@@ -94,20 +97,42 @@ vision::Detections readDetectionsJson(const std::string& path, double sigma_px, 
 }
 
 std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::string>& files, double sigma_px,
-                                                         const StereoRig* rig) {
+                                                         const StereoRig* rig, const TargetLayout* layout) {
   if (files.empty() || files.size() % 2)
     throw Exit{2, "expected pairs of files LEFT RIGHT [LEFT RIGHT …], got " + std::to_string(files.size())};
+  std::unique_ptr<vision::targets::RingTargetDetector> detector;  // made at the first image
+  auto fromImage = [&](const std::string& path, const CameraIntrinsics* camera, const char* which) {
+    if (layout && layout->family == vision::TargetFamily::AprilTag36h11)
+      throw Exit{2, path + ": images are read with the ring-target detector; for AprilTags run `stewart targets "
+                           "detect --family apriltag36h11 --json IMAGE > FILE.json` and pass the JSON files"};
+    const vision::GreyResult g = vision::readGrey8(path);
+    if (!g.ok) throw Exit{2, g.reason};
+    if (camera) {
+      const std::string why = checkImageSize(*camera, g.grey.cols, g.grey.rows, which);
+      if (!why.empty()) throw Exit{2, path + ": " + why};
+    }
+    if (!detector) {
+      vision::targets::DetectorOptions o;
+      o.bits = layout ? layout->bits : 14;
+      o.scheme = layout && layout->family == vision::TargetFamily::RingCodeCctDecode ? vision::targets::RingScheme::CctDecode
+                                                                                      : vision::targets::RingScheme::Schneider;
+      if (!vision::targets::isSupportedBits(o.bits))
+        throw Exit{2, path + ": the layout's bits (" + std::to_string(o.bits) + ") are not a supported ring code"};
+      detector = std::make_unique<vision::targets::RingTargetDetector>(o);
+    }
+    return Detections(detector->detect(g.grey));
+  };
   std::vector<std::pair<Detections, Detections>> pairs;
   for (std::size_t i = 0; i < files.size(); i += 2) {
-    for (std::size_t k = i; k < i + 2; ++k) {
-      const std::string& f = files[k];
-      if (f.size() < 5 || f.compare(f.size() - 5, 5, ".json") != 0)
-        throw Exit{2, f + ": images need the coded-target detector ([V1]); run `stewart targets detect --json "
-                          "IMAGE > FILE.json` and pass the JSON files"};
+    Detections side[2];
+    for (std::size_t k = 0; k < 2; ++k) {
+      const std::string& f = files[i + k];
+      const CameraIntrinsics* camera = rig ? (k == 0 ? &rig->left : &rig->right) : nullptr;
+      const char* which = k == 0 ? "left" : "right";
+      const bool json = f.size() >= 5 && f.compare(f.size() - 5, 5, ".json") == 0;
+      side[k] = json ? readDetectionsJson(f, sigma_px, camera, which) : fromImage(f, camera, which);
     }
-    Detections l = readDetectionsJson(files[i], sigma_px, rig ? &rig->left : nullptr, "left");
-    Detections r = readDetectionsJson(files[i + 1], sigma_px, rig ? &rig->right : nullptr, "right");
-    pairs.emplace_back(std::move(l), std::move(r));
+    pairs.emplace_back(std::move(side[0]), std::move(side[1]));
   }
   return pairs;
 }

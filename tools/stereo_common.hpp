@@ -25,11 +25,14 @@ vision::TargetLayout loadLayout(const std::string& path);
 vision::Detections readDetectionsJson(const std::string& path, double sigma_px,
                                       const vision::CameraIntrinsics* camera = nullptr, const char* which = "");
 
-/// LEFT RIGHT LEFT RIGHT … → pairs; image files are refused until the [V1]
-/// detector is wired in (run `stewart targets detect --json` first).
+/// LEFT RIGHT LEFT RIGHT … → pairs. Each file is a detections JSON (*.json) or an
+/// image, which the [V1] ring-target detector reads (N and scheme of `layout`, or 14
+/// and schneider without one; polarity auto; dots ≥ 9 px); images must have the
+/// calibration's size.
 std::vector<std::pair<vision::Detections, vision::Detections>> readPairs(const std::vector<std::string>& files,
                                                                          double sigma_px,
-                                                                         const vision::StereoRig* rig = nullptr);
+                                                                         const vision::StereoRig* rig = nullptr,
+                                                                         const vision::TargetLayout* layout = nullptr);
 
 /// Triangulates every pair (frames of triangulated points); with a layout, the
 /// eccentricity of circular targets is corrected from their clusters' planes

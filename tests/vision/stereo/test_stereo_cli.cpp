@@ -1,11 +1,13 @@
 // The `stewart` subcommands of [V2] end to end, on detections of the reference
 // scene written as the JSON of `stewart targets detect --json`.
 #include "reference_scene.hpp"
+#include "rendered_source.hpp"
 #include "vision/stereo/eccentricity.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -24,8 +26,8 @@ struct Run {
   std::string out;
 };
 
-Run run(const std::string& args) {
-  const std::string cmd = std::string(STEWART_BIN_DIR) + "/stewart " + args + " 2>/dev/null";
+Run run(const std::string& args, bool with_stderr = false) {
+  const std::string cmd = std::string(STEWART_BIN_DIR) + "/stewart " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
   Run r{0, ""};
   FILE* p = ::popen(cmd.c_str(), "r");
   REQUIRE(p);
@@ -188,6 +190,54 @@ TEST_CASE("stewart survey and measure correct the eccentricity of detections tha
     std::ofstream(dir + "/badell.json") << "[{\"id\": 15, \"x\": 1, \"y\": 2, \"ellipse\": {\"x\": \"a\"}}]";
   }
   CHECK(run("single-point --id 15 " + dir + "/badell.json " + dir + "/badell.json").code == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("stewart survey - measure - single-point read rendered image pairs with the ring-target detector", "[stereo][cli]") {
+  const std::string dir = (fs::temp_directory_path() / "stewart_v2_cli_images").string();
+  fs::create_directories(dir);
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const std::string layout = std::string(STEWART_SOURCE_DIR) + "/config/targets/reference_layout.yaml";
+  auto images = [&](const Pose& pose, int n, const std::string& tag, std::uint64_t seed) {
+    std::string list;
+    for (int k = 0; k < n; ++k) {
+      cv::Mat l, r;
+      renderPair(s, pose, {}, seed + static_cast<std::uint64_t>(k), l, r);
+      const std::string a = dir + "/" + tag + std::to_string(k) + "_L.png", b = dir + "/" + tag + std::to_string(k) + "_R.png";
+      cv::imwrite(a, l, {cv::IMWRITE_PNG_COMPRESSION, 1});
+      cv::imwrite(b, r, {cv::IMWRITE_PNG_COMPRESSION, 1});
+      list += " " + a + " " + b;
+    }
+    return list;
+  };
+  const Run sv = run("survey --layout " + layout + " --out-layout " + dir + "/s.yaml --out-bb-t-ee " + dir + "/b.yaml" +
+                     images(s.home, 4, "home", 100));
+  REQUIRE(sv.code == 0);
+  Pose p = s.home;
+  p.t += Eigen::Vector3d(12, -9, 14);
+  p.angles = Eigen::Vector3d(deg2rad(2), deg2rad(-3), deg2rad(1.5));
+  const Run m = run("measure --layout " + dir + "/s.yaml --bb-t-ee " + dir + "/b.yaml --json" + images(p, 1, "p", 200));
+  REQUIRE(m.code == 0);
+  const auto jm = nlohmann::json::parse(m.out);
+  CHECK(jm["ok"] == true);
+  CHECK(jm["targets"].size() == 12);
+  Eigen::Vector3d t;
+  for (int k = 0; k < 3; ++k) t[k] = jm["pose"]["t_mm"][k].get<double>();
+  std::printf("stewart measure on a rendered pair: position error %.1f um (survey of 4 pairs)\n", (t - p.t).norm() * 1e3);
+  CHECK((t - p.t).norm() < 0.05);
+  const Run sp = run("single-point --id 15 --layout " + layout + " --json" + images(s.home, 30, "sp", 400));
+  REQUIRE(sp.code == 0);
+  const auto jsp = nlohmann::json::parse(sp.out);
+  CHECK(jsp["n"] == 30);
+  std::printf("stewart single-point on 30 rendered pairs: %.1f um\n", jsp["accuracy_um"].get<double>());
+  CHECK(jsp["accuracy_um"].get<double>() < 40);
+  // An image of another size than the calibration, and a file that is no image: exit 2 with the reason.
+  cv::imwrite(dir + "/small.png", cv::Mat(480, 640, CV_8UC1, cv::Scalar(30)));
+  const Run bad = run("single-point --id 15 " + dir + "/small.png " + dir + "/small.png", true);
+  CHECK(bad.code == 2);
+  CHECK(bad.out.find("small.png") != std::string::npos);
+  { std::ofstream(dir + "/noimage.png") << "not an image"; }
+  CHECK(run("single-point --id 15 " + dir + "/noimage.png " + dir + "/noimage.png").code == 2);
   fs::remove_all(dir);
 }
 
