@@ -369,12 +369,15 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   }
   double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
   Eigen::Matrix2d dot_cov = dot_var * Eigen::Matrix2d::Identity();
+  bool fit_fallback = false;
   if (options_.intensity_fit && !fast) {  // tracking (fast) keeps its 1 ms per frame: edge points only
     const DotFit f = fitDotIntensity(grey, e, ground, dot, dot_pixels_);
     if (f.ok) {
       e = f.ellipse;
       dot_cov = f.centre_covariance;
       dot_var = 0.5 * dot_cov.trace();
+    } else {
+      fit_fallback = true;
     }
   }
   TargetDetection& d = r.detection;
@@ -419,6 +422,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   r.dot_level = dot;
   r.ground_level = ground;
   r.ok = true;
+  rejects_.dot_fit_fallbacks += fit_fallback;
   return r;
 }
 

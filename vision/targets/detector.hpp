@@ -56,6 +56,7 @@ struct DetectorOptions {
 struct RejectCounts {
   int candidates = 0, border = 0, contrast = 0, edge_fit = 0, gap = 0, ring = 0, ambiguous = 0, invalid_code = 0,
       duplicate = 0;
+  int dot_fit_fallbacks = 0;  ///< not a rejection: detections whose grey-level dot fit failed (edge-point ellipse kept)
 };
 
 /// One verified target near a guess (the tracker's entry point).

@@ -236,3 +236,43 @@ TEST_CASE("rendered: survey and bb_T_ee against the exact ones", "[.diag]") {
   std::printf("bb_T_ee: translation difference (%+.2f %+.2f %+.2f) um, rotation %.5f deg\n", 1e3 * t.x(), 1e3 * t.y(),
               1e3 * t.z(), Eigen::AngleAxisd(d.linear()).angle() * 180 / M_PI);
 }
+
+// The ASME target (15) at home: scatter of its centres and of its triangulated point, and how often the
+// grey-level dot fit fell back to the edge-point ellipse.
+TEST_CASE("rendered reference rig: the ASME target at home", "[.diag]") {
+  const ReferenceScene s = diagScene();
+  targets::DetectorOptions o;
+  o.bits = s.layout.bits;
+  o.polarity = targets::Polarity::Light;
+  targets::RingTargetDetector det(o);
+  std::vector<Vec2> cl, cr;
+  std::vector<Eigen::Vector3d> X;
+  int fallbacks = 0;
+  EccentricityWork work;
+  std::vector<TriangulatedPoint> pts;
+  for (int k = 0; k < 60; ++k) {
+    cv::Mat l, r;
+    renderPair(s, s.home, {}, 7000 + k, l, r);
+    const Detections dl = det.detect(l);
+    fallbacks += det.rejects().dot_fit_fallbacks;
+    const Detections dr = det.detect(r);
+    fallbacks += det.rejects().dot_fit_fallbacks;
+    for (const auto& d : dl) if (d.id == 15) cl.push_back(d.ellipse_centre);
+    for (const auto& d : dr) if (d.id == 15) cr.push_back(d.ellipse_centre);
+    triangulateTargets(s.rig, s.layout, dl, dr, {}, work, pts);
+    for (const auto& p : pts) if (p.id == 15 && p.ok()) X.push_back(p.X);
+  }
+  auto spread2 = [](const std::vector<Vec2>& v) {
+    Vec2 m = Vec2::Zero(); for (const auto& e : v) m += e; m /= v.size();
+    Vec2 s2 = Vec2::Zero(); for (const auto& e : v) s2 += (e - m).cwiseAbs2();
+    return Vec2((s2 / v.size()).cwiseSqrt());
+  };
+  Eigen::Vector3d m = Eigen::Vector3d::Zero(); for (const auto& e : X) m += e; m /= X.size();
+  Eigen::Vector3d s2 = Eigen::Vector3d::Zero(); double worst = 0;
+  for (const auto& e : X) { s2 += (e - m).cwiseAbs2(); worst = std::max(worst, (e - m).norm()); }
+  const Vec2 sl = spread2(cl), sr = spread2(cr);
+  std::printf("target 15 at home: centre std left (%.4f, %.4f) right (%.4f, %.4f) px; point std (%.1f, %.1f, %.1f) um, "
+              "largest deviation %.1f um over %zu; dot-fit fallbacks %d\n",
+              sl.x(), sl.y(), sr.x(), sr.y(), 1e3 * std::sqrt(s2.x() / X.size()), 1e3 * std::sqrt(s2.y() / X.size()),
+              1e3 * std::sqrt(s2.z() / X.size()), 1e3 * worst, X.size(), fallbacks);
+}
