@@ -36,7 +36,11 @@ struct IdentificationOptions {
   /// Stop when the residual changes by less than this fraction between two
   /// iterations, or the last step ‖δζ_r‖ was below step_tolerance: with
   /// measurement noise ε is never reached and the residual settles instead.
-  double stationary_tolerance = 1e-9;
+  /// It settles at the FK solver's round-off: in a live run with 10 poses it
+  /// wandered by 1–3e-9 relative for four iterations (4.79183855e-05 ± 1.4e-13),
+  /// so a tolerance of 1e-9 could use up the 10 iterations on a settled residual
+  /// and report "not converged". 1e-6: changing by less than a millionth.
+  double stationary_tolerance = 1e-6;
   double step_tolerance = 1e-13;
   /// Singular values below rank_rcond·σ_max are dropped (truncated SVD).
   double rank_rcond = 1e-10;

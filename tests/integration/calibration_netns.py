@@ -14,6 +14,7 @@ A live daemon that lost pairs to the network (udpm) cannot be reproduced exactly
 says so and compares with a tolerance instead of failing for the network's sake.
 """
 import argparse
+import atexit
 import json
 import os
 import random
@@ -28,8 +29,32 @@ import time
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 
 
+_children = []  # every process this test starts; stopped on any exit so nothing outlives a failure
+
+
+def spawn(*args, **kwargs):
+    p = subprocess.Popen(*args, **kwargs)
+    _children.append(p)
+    return p
+
+
+def _stop_children():
+    for p in reversed(_children):
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            try:
+                p.wait(timeout=3)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+atexit.register(_stop_children)
+
+
 def fail(msg):
     print("FAIL:", msg, file=sys.stderr, flush=True)
+    _stop_children()  # a logger left running fills the disk (≈ 60 MB/s of images)
     sys.exit(1)
 
 
@@ -102,14 +127,14 @@ def main():
 
     # 1. live
     log = os.path.join(tmp, "live.lcm")
-    logger = subprocess.Popen([os.path.join(venv_bin, "lcm-logger"), "-f", "-q", f"--lcm-url={URL}", log])
+    logger = spawn([os.path.join(venv_bin, "lcm-logger"), "-f", "-q", f"--lcm-url={URL}", log])
     A = os.path.join(tmp, "A")
     daemon_log = open(os.path.join(tmp, "daemon-A.log"), "w")
-    daemon = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
+    daemon = spawn([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
                                "--session", A], stdout=daemon_log, stderr=subprocess.STDOUT)
     time.sleep(0.5)
     sim_log = open(os.path.join(tmp, "sim.log"), "w")
-    sim = subprocess.Popen([os.path.join(bin_, "stewart-sim"), "--config", cfg, "--truth", truth, "--seed", "3",
+    sim = spawn([os.path.join(bin_, "stewart-sim"), "--config", cfg, "--truth", truth, "--seed", "3",
                             "--lcm-url", URL, "--images-hz", "10", "--survey-s", "2"],
                            stdout=sim_log, stderr=subprocess.STDOUT)
     t0 = time.monotonic()
@@ -226,11 +251,11 @@ print(len(dp), math.sqrt(sum(x * x for x in dp) / len(dp)), max(dp), math.degree
 
     # 4. lcm-logplayer into a second live daemon
     B = os.path.join(tmp, "B")
-    daemon_b = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
+    daemon_b = spawn([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
                                  "--session", B], stdout=open(os.path.join(tmp, "daemon-B.log"), "w"),
                                 stderr=subprocess.STDOUT)
     time.sleep(0.5)
-    player = subprocess.Popen([os.path.join(venv_bin, "lcm-logplayer"), f"--lcm-url={URL}", log],
+    player = spawn([os.path.join(venv_bin, "lcm-logplayer"), f"--lcm-url={URL}", log],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     if not wait_file(os.path.join(B, "report.json"), 300, [("stewart-calibd B", daemon_b)]):
         fail("the second daemon produced no report.json")
@@ -249,7 +274,7 @@ print(len(dp), math.sqrt(sum(x * x for x in dp) / len(dp)), max(dp), math.degree
     rng = random.Random(2024)
     for k in range(a.kills):
         K = os.path.join(tmp, f"K{k}")
-        p = subprocess.Popen([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--out", K,
+        p = spawn([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--out", K,
                               "--start", "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(rng.uniform(0.05, replay_s))
         killed = p.poll() is None

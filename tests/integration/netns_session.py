@@ -12,6 +12,7 @@ bad-inputs:  stewart-calibd + checker + stewart-synth-rig --bad-inputs (every ba
 Also checks `--help` (exit 0) and a configuration error (exit 2 naming file:line:key).
 """
 import argparse
+import atexit
 import json
 import os
 import re
@@ -24,8 +25,32 @@ import time
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 
 
+_children = []  # every process this test starts; stopped on any exit so nothing outlives a failure
+
+
+def spawn(*args, **kwargs):
+    p = subprocess.Popen(*args, **kwargs)
+    _children.append(p)
+    return p
+
+
+def _stop_children():
+    for p in reversed(_children):
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            try:
+                p.wait(timeout=3)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+atexit.register(_stop_children)
+
+
 def fail(msg):
-    print("FAIL:", msg, file=sys.stderr)
+    print("FAIL:", msg, file=sys.stderr, flush=True)
+    _stop_children()  # a logger left running fills the disk (≈ 60 MB/s of images)
     sys.exit(1)
 
 
@@ -89,15 +114,15 @@ def main():
     procs = []
     log = os.path.join(tmp, "session.lcm")
     if a.mode == "session":
-        logger = subprocess.Popen([os.path.join(venv_bin, "lcm-logger"), "-f", f"--lcm-url={URL}", log],
+        logger = spawn([os.path.join(venv_bin, "lcm-logger"), "-f", f"--lcm-url={URL}", log],
                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         procs.append(logger)
     dlog = open(os.path.join(tmp, "daemon.log"), "w")
-    daemon = subprocess.Popen([daemon_bin, "--config", cfg, "--lcm-url", URL], stdout=dlog, stderr=subprocess.STDOUT)
+    daemon = spawn([daemon_bin, "--config", cfg, "--lcm-url", URL], stdout=dlog, stderr=subprocess.STDOUT)
     duration = 3.0 if a.mode == "session" else 5.0
     extra = 5.0 if a.mode == "bad-inputs" else 0.0  # the bad inputs, the camera pause and the flood
     out = os.path.join(tmp, "checker.json")
-    checker = subprocess.Popen([py, os.path.join(src, "tests", "integration", "check_poses.py"), "--url", URL,
+    checker = spawn([py, os.path.join(src, "tests", "integration", "check_poses.py"), "--url", URL,
                                 "--seconds", str(duration + extra + 2.5), "--out", out], env=env)
     time.sleep(1.0)
     pub_args = [os.path.join(build, "bin", "stewart-synth-rig"), "--config", cfg, "--lcm-url", URL,
