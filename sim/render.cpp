@@ -248,15 +248,9 @@ bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Iso
   paintFast(canvas, FastRing{rb, 8, 0, false, kTwoPi / 8}, Hc, o_.backing, 2);
   paintFast(canvas, FastRing{r_, t.bits, t.segments, true, kTwoPi / t.bits}, Hc, o_.ink, ss);
   if (box) {
-    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-    for (int k = 0; k < 32; ++k) {
-      const double a = 2 * M_PI * k / 32;
-      const Eigen::Vector2d p = tg::applyHomography(H, {1.05 * rb * std::cos(a), 1.05 * rb * std::sin(a)});
-      x0 = std::min(x0, p.x()); x1 = std::max(x1, p.x());
-      y0 = std::min(y0, p.y()); y1 = std::max(y1, p.y());
-    }
-    *box = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)) - 2, static_cast<int>(std::floor(y0)) - 2),
-                    cv::Point(static_cast<int>(std::ceil(x1)) + 3, static_cast<int>(std::ceil(y1)) + 3)) &
+    const Eigen::Vector4d b = tg::homographyBounds(H, 1.05 * rb, 32);
+    *box = cv::Rect(cv::Point(static_cast<int>(std::floor(b(0))) - 2, static_cast<int>(std::floor(b(1))) - 2),
+                    cv::Point(static_cast<int>(std::ceil(b(2))) + 3, static_cast<int>(std::ceil(b(3))) + 3)) &
            cv::Rect(0, 0, W_, H_);
   }
   return true;

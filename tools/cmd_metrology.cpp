@@ -77,9 +77,8 @@ void registerMetrology(CLI::App& app) {
       const StereoRig rig = loadStereo(o->stereo);
       const std::optional<TargetLayout> layout =
           o->layout.empty() ? std::nullopt : std::optional<TargetLayout>(loadLayout(o->layout));
-      const auto frames =
-          triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig, layout ? &*layout : nullptr), {},
-                           layout ? &*layout : nullptr);
+      const TargetLayout* lp = layout ? &*layout : nullptr;
+      const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig, lp), {}, lp);
       int missing = 0;
       const auto m = targetSeries(frames, o->id, &missing);
       if (m.empty()) throw Exit{1, "target " + std::to_string(o->id) + " was not triangulated in any pair"};

@@ -14,7 +14,6 @@ A live daemon that lost pairs to the network (udpm) cannot be reproduced exactly
 says so and compares with a tolerance instead of failing for the network's sake.
 """
 import argparse
-import atexit
 import json
 import os
 import random
@@ -26,36 +25,9 @@ import sys
 import tempfile
 import time
 
+from children import fail, spawn, stop  # tests/integration/children.py
+
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
-
-
-_children = []  # every process this test starts; stopped on any exit so nothing outlives a failure
-
-
-def spawn(*args, **kwargs):
-    p = subprocess.Popen(*args, **kwargs)
-    _children.append(p)
-    return p
-
-
-def _stop_children():
-    for p in reversed(_children):
-        if p.poll() is None:
-            p.send_signal(signal.SIGINT)
-            try:
-                p.wait(timeout=3)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-
-
-atexit.register(_stop_children)
-
-
-def fail(msg):
-    print("FAIL:", msg, file=sys.stderr, flush=True)
-    _stop_children()  # a logger left running fills the disk (≈ 60 MB/s of images)
-    sys.exit(1)
 
 
 def params(report_path):
@@ -67,17 +39,6 @@ def params(report_path):
 
 def max_diff(a, b):
     return max(abs(x - y) for x, y in zip(a, b))
-
-
-def stop(p, sig=signal.SIGINT, timeout=10):
-    if p.poll() is None:
-        p.send_signal(sig)
-        try:
-            p.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            p.kill()
-            p.wait()
-    return p.returncode
 
 
 def wait_file(path, seconds, procs=()):

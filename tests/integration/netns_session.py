@@ -12,7 +12,6 @@ bad-inputs:  stewart-calibd + checker + stewart-synth-rig --bad-inputs (every ba
 Also checks `--help` (exit 0) and a configuration error (exit 2 naming file:line:key).
 """
 import argparse
-import atexit
 import json
 import os
 import re
@@ -22,36 +21,9 @@ import sys
 import tempfile
 import time
 
+from children import fail, spawn  # tests/integration/children.py
+
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
-
-
-_children = []  # every process this test starts; stopped on any exit so nothing outlives a failure
-
-
-def spawn(*args, **kwargs):
-    p = subprocess.Popen(*args, **kwargs)
-    _children.append(p)
-    return p
-
-
-def _stop_children():
-    for p in reversed(_children):
-        if p.poll() is None:
-            p.send_signal(signal.SIGINT)
-            try:
-                p.wait(timeout=3)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-
-
-atexit.register(_stop_children)
-
-
-def fail(msg):
-    print("FAIL:", msg, file=sys.stderr, flush=True)
-    _stop_children()  # a logger left running fills the disk (≈ 60 MB/s of images)
-    sys.exit(1)
 
 
 def stop(proc, sig, what, limit_s=1.0):

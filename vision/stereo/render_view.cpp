@@ -1,5 +1,7 @@
 #include "vision/stereo/render_view.hpp"
 
+#include "vision/targets/coverage_paint.hpp"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -66,16 +68,10 @@ void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::Ring
         // The target's box (3 r and the blur's reach) in the canvas, painted s times finer, blurred,
         // area-averaged and added (targets do not overlap: coverage and blur are linear).
         const int s = std::max(1, opt.optical_oversample);
-        const double reach = 3.2 * r, margin = 2 + 4 * opt.blur_sigma_px;
-        double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-        for (int i = 0; i < 64; ++i) {
-          const double a = 6.283185307179586 * i / 64;
-          const Eigen::Vector3d p = H * Eigen::Vector3d(reach * std::cos(a), reach * std::sin(a), 1.0);
-          x0 = std::min(x0, p.x() / p.z()); x1 = std::max(x1, p.x() / p.z());
-          y0 = std::min(y0, p.y() / p.z()); y1 = std::max(y1, p.y() / p.z());
-        }
-        const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(x0 - margin)), static_cast<int>(std::floor(y0 - margin))),
-                                      cv::Point(static_cast<int>(std::ceil(x1 + margin)) + 1, static_cast<int>(std::ceil(y1 + margin)) + 1)) &
+        const double margin = 2 + 4 * opt.blur_sigma_px;
+        const Eigen::Vector4d b = targets::homographyBounds(H, 3.2 * r, 64);
+        const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(b(0) - margin)), static_cast<int>(std::floor(b(1) - margin))),
+                                      cv::Point(static_cast<int>(std::ceil(b(2) + margin)) + 1, static_cast<int>(std::ceil(b(3) + margin)) + 1)) &
                              cv::Rect(0, 0, canvas.cols, canvas.rows);
         if (box.width > 0 && box.height > 0) {
           const Eigen::Matrix3d S = toPatch(box.x, box.y, s);

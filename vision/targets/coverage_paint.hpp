@@ -17,6 +17,19 @@
 
 namespace stewart::vision::targets {
 
+/// Image bounds (x0, y0, x1, y1) of the circle of `radius` about the plane's origin under H, from
+/// `samples` points of it.
+inline Eigen::Vector4d homographyBounds(const Eigen::Matrix3d& H, double radius, int samples) {
+  Eigen::Vector4d b(1e300, 1e300, -1e300, -1e300);
+  for (int i = 0; i < samples; ++i) {
+    const double a = 6.283185307179586 * i / samples;
+    const Eigen::Vector3d p = H * Eigen::Vector3d(radius * std::cos(a), radius * std::sin(a), 1.0);
+    b(0) = std::min(b(0), p.x() / p.z()); b(2) = std::max(b(2), p.x() / p.z());
+    b(1) = std::min(b(1), p.y() / p.z()); b(3) = std::max(b(3), p.y() / p.z());
+  }
+  return b;
+}
+
 /// Paints `shape` (bounded by a circle of `outer_radius` in its plane) with grey level `ink`;
 /// the bounding box is taken from `boundary_samples` points of that circle.
 template <class Shape>
@@ -25,13 +38,8 @@ void paintCoverage(cv::Mat& canvas, const Shape& shape, double outer_radius, con
   CV_Assert(canvas.type() == CV_32FC1);
   ss = std::max(1, ss);
   const Eigen::Matrix3d Hi = H.inverse();
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (int i = 0; i < boundary_samples; ++i) {
-    const double a = 6.283185307179586 * i / boundary_samples;
-    const Eigen::Vector3d p = H * Eigen::Vector3d(outer_radius * std::cos(a), outer_radius * std::sin(a), 1.0);
-    x0 = std::min(x0, p.x() / p.z()); x1 = std::max(x1, p.x() / p.z());
-    y0 = std::min(y0, p.y() / p.z()); y1 = std::max(y1, p.y() / p.z());
-  }
+  const Eigen::Vector4d bounds = homographyBounds(H, outer_radius, boundary_samples);
+  const double x0 = bounds(0), y0 = bounds(1), x1 = bounds(2), y1 = bounds(3);
   const int c0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
   const int c1 = std::min(canvas.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
   const int r0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);

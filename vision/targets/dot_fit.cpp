@@ -105,8 +105,9 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
       const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
       const double gg = std::sqrt(w1 * w1 + w2 * w2);
       const double F = u1 * w1 + u2 * w2 - 1.0;
-      if (gg > 1e-9 && F > -1.0 && F <= max_F + 0.2 &&
-          std::abs((std::sqrt(1.0 + F) - 1.0) * std::sqrt(1.0 + F) / gg) <= band_px + 0.5)
+      if (!(gg > 1e-9 && F > -1.0 && F <= max_F + 0.2)) continue;
+      const double rho = std::sqrt(1.0 + F);
+      if (std::abs((rho - 1.0) * rho / gg) <= band_px + 0.5)
         pixels.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(row[x])});
     }
   }

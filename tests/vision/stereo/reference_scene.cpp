@@ -1,5 +1,7 @@
 #include "reference_scene.hpp"
 
+#include "vision/stereo/eccentricity.hpp"
+
 namespace stewart::vision::test {
 
 ReferenceScene makeReferenceScene(const std::string& layout_file) {
@@ -17,6 +19,20 @@ ReferenceScene simPlacementScene() {
   o.tool_pose.t = Eigen::Vector3d(-300, -425, 425);
   return sim::makeScene(
       {cfg + "cameras/reference_stereo.yaml", cfg + "targets/reference_layout.yaml", cfg + "platforms/reference.yaml"}, o);
+}
+
+TargetView viewOf(const ReferenceScene& s, const ReferenceScene::Target& t, const Pose& platform, int cam) {
+  const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
+                              : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
+                                                                         : s.cam_T_aa(platform);
+  const Eigen::Isometry3d c_T_left = cam == 0 ? Eigen::Isometry3d::Identity() : s.right_T_left();
+  const CameraIntrinsics& ci = cam == 0 ? s.rig.left : s.rig.right;
+  TargetView v;
+  v.X = c_T_left * t.X;
+  v.normal = c_T_left.linear() * T.linear().col(2);  // targets lie flat in their cluster's plane
+  v.centre_px = projectPoint(ci, v.X);
+  v.ellipse_px = v.centre_px + eccentricityPx(ci, v.X, v.normal, 0.5 * s.layout.dot_diameter_mm);
+  return v;
 }
 
 DetectionSource projectedCentres(double sigma_px) {

@@ -32,6 +32,14 @@ ReferenceScene makeReferenceScene(const std::string& layout_file);
 /// at (0, −50, 300), 57.5° elevation; tool at (−300, −425, 425)) with the reference layout.
 ReferenceScene simPlacementScene();
 
+/// One target as camera `cam` (0 left, 1 right) sees it: centre and unit normal in that camera's frame, the
+/// projection of the centre and the centre of the dot's imaged ellipse (vision::eccentricityPx), px.
+struct TargetView {
+  Eigen::Vector3d X, normal;
+  Vec2 centre_px, ellipse_px;
+};
+TargetView viewOf(const ReferenceScene& s, const ReferenceScene::Target& t, const Pose& platform, int cam);
+
 /// Produces the two cameras' detections of the scene for a platform pose;
 /// `hidden` IDs are not seen by either camera.
 using DetectionSource = std::function<void(const ReferenceScene&, const Pose& platform, const std::set<int>& hidden,

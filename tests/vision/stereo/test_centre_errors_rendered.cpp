@@ -38,26 +38,19 @@ DetectionSource exactEllipseCentres(double sigma, bool ellipse) {
   return [sigma, ellipse](const ReferenceScene& sc, const Pose& platform, const std::set<int>& hidden,
                           std::mt19937& rng, Detections& left, Detections& right) {
     std::normal_distribution<double> n(0.0, sigma);
-    const double rho = 0.5 * sc.layout.dot_diameter_mm;
     left.clear();
     right.clear();
-    const Eigen::Isometry3d rTl = sc.right_T_left();
     for (const auto& t : sc.targets(platform)) {
       if (hidden.count(t.id)) continue;
-      const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? sc.cam_T_bb()
-                                  : t.cluster == ReferenceScene::Cluster::ee ? sc.cam_T_ee()
-                                                                             : sc.cam_T_aa(platform);
       TargetDetection d;
       d.id = t.id;
       d.family = sc.layout.family;
       d.covariance = d.ellipse_covariance = Mat2::Identity() * std::max(sigma * sigma, 1e-8);
       d.quality = 1;
       d.has_ellipse = ellipse;
-      const Eigen::Vector3d nl = T.linear().col(2);
-      d.centre = d.ellipse_centre = projectPoint(sc.rig.left, ellipseCentreRay(t.X, nl, rho)) + Vec2(n(rng), n(rng));
+      d.centre = d.ellipse_centre = viewOf(sc, t, platform, 0).ellipse_px + Vec2(n(rng), n(rng));
       left.push_back(d);
-      d.centre = d.ellipse_centre =
-          projectPoint(sc.rig.right, ellipseCentreRay(rTl * t.X, rTl.linear() * nl, rho)) + Vec2(n(rng), n(rng));
+      d.centre = d.ellipse_centre = viewOf(sc, t, platform, 1).ellipse_px + Vec2(n(rng), n(rng));
       right.push_back(d);
     }
   };
@@ -88,17 +81,13 @@ TEST_CASE("rendered reference rig: bias and noise of the ellipse centres", "[.di
     for (int sd = 0; sd < seeds; ++sd) {
       cv::Mat l, r;
       renderPair(s, p, {}, 1000 * k + sd, l, r, rs);
-      const Eigen::Isometry3d rTl = s.right_T_left();
       for (int cam = 0; cam < 2; ++cam) {
         const Detections d = det.detect(cam == 0 ? l : r);
         const CameraIntrinsics& ci = cam == 0 ? s.rig.left : s.rig.right;
         for (const auto& t : s.targets(p)) {
-          const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
-                                      : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
-                                                                                 : s.cam_T_aa(p);
-          Eigen::Vector3d X = t.X, nn3 = T.linear().col(2);
-          if (cam == 1) { X = rTl * X; nn3 = rTl.linear() * nn3; }
-          const Vec2 ell = projectPoint(ci, X) + eccentricityPx(ci, X, nn3, rho);
+          const TargetView v = viewOf(s, t, p, cam);
+          const Eigen::Vector3d &X = v.X, &nn3 = v.normal;
+          const Vec2& ell = v.ellipse_px;
           if (sd == 0) {  // what the renderer paints: the circle through its local homography
             Eigen::Isometry3d cT = Eigen::Isometry3d::Identity();
             cT.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), nn3).toRotationMatrix();
@@ -138,7 +127,6 @@ TEST_CASE("rendered reference rig: bias and noise of the ellipse centres", "[.di
 
 TEST_CASE("rendered reference rig: detector centre errors", "[.diag]") {
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
-  const double rho = 0.5 * s.layout.dot_diameter_mm;
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   for (const bool correct : {true, false}) {
@@ -157,17 +145,11 @@ TEST_CASE("rendered reference rig: detector centre errors", "[.diag]") {
       }
       cv::Mat l, r;
       renderPair(s, p, {}, 100 + k, l, r);
-      const Eigen::Isometry3d rTl = s.right_T_left();
       for (int cam = 0; cam < 2; ++cam) {
         const Detections d = det.detect(cam == 0 ? l : r);
-        const CameraIntrinsics& ci = cam == 0 ? s.rig.left : s.rig.right;
         for (const auto& t : s.targets(p)) {
-          const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
-                                      : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
-                                                                                 : s.cam_T_aa(p);
-          Eigen::Vector3d X = t.X, nn = T.linear().col(2);
-          if (cam == 1) { X = rTl * X; nn = rTl.linear() * nn; }
-          const Vec2 truth = projectPoint(ci, X), ell = projectPoint(ci, ellipseCentreRay(X, nn, rho));
+          const TargetView v = viewOf(s, t, p, cam);
+          const Vec2 &truth = v.centre_px, &ell = v.ellipse_px;
           for (const auto& dd : d)
             if (dd.id == t.id) {
               s_truth += (dd.centre - truth).squaredNorm();

@@ -2,7 +2,6 @@
 // scene written as the JSON of `stewart targets detect --json`.
 #include "reference_scene.hpp"
 #include "rendered_source.hpp"
-#include "vision/stereo/eccentricity.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -134,19 +133,11 @@ TEST_CASE("stewart survey, measure, single-point, repeatability, scale-bar-check
 std::string ellipsePairs(const ReferenceScene& s, const Pose& pose, int n, const std::string& dir,
                          const std::string& tag, bool ellipse) {
   std::string list;
-  const double rho = 0.5 * s.layout.dot_diameter_mm;
-  const Eigen::Isometry3d rTl = s.right_T_left();
   for (int k = 0; k < n; ++k) {
     nlohmann::json side[2] = {nlohmann::json::array(), nlohmann::json::array()};
     for (const auto& t : s.targets(pose)) {
-      const Eigen::Isometry3d T = t.cluster == ReferenceScene::Cluster::bb   ? s.cam_T_bb()
-                                  : t.cluster == ReferenceScene::Cluster::ee ? s.cam_T_ee()
-                                                                             : s.cam_T_aa(pose);
       for (int c = 0; c < 2; ++c) {
-        const CameraIntrinsics& cam = c ? s.rig.right : s.rig.left;
-        const Eigen::Vector3d X = c ? Eigen::Vector3d(rTl * t.X) : t.X;
-        const Eigen::Vector3d nn = c ? Eigen::Vector3d(rTl.linear() * T.linear().col(2)) : Eigen::Vector3d(T.linear().col(2));
-        const Vec2 e = projectPoint(cam, X) + eccentricityPx(cam, X, nn, rho);
+        const Vec2 e = viewOf(s, t, pose, c).ellipse_px;
         nlohmann::json j{{"id", t.id}, {"x", e.x()}, {"y", e.y()}, {"cov", {1e-4, 0.0, 1e-4}}};
         if (ellipse) j["ellipse"] = {{"x", e.x()}, {"y", e.y()}, {"cov", {1e-4, 0.0, 1e-4}}};
         side[c].push_back(j);

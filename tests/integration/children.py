@@ -1,0 +1,41 @@
+"""The processes an integration test starts: every one is stopped when the test ends, passes or fails, so that
+nothing outlives it (a logger left running fills the disk at about 60 MB/s of images)."""
+import atexit
+import signal
+import subprocess
+import sys
+
+_children = []
+
+
+def spawn(*args, **kwargs):
+    """subprocess.Popen, remembered for stop_all()."""
+    p = subprocess.Popen(*args, **kwargs)
+    _children.append(p)
+    return p
+
+
+def stop(p, sig=signal.SIGINT, timeout=10):
+    """Signals p, waits up to `timeout` s, then kills it; returns its exit code."""
+    if p.poll() is None:
+        p.send_signal(sig)
+        try:
+            p.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+    return p.returncode
+
+
+def stop_all():
+    for p in reversed(_children):
+        stop(p, timeout=3)
+
+
+atexit.register(stop_all)
+
+
+def fail(msg):
+    print("FAIL:", msg, file=sys.stderr, flush=True)
+    stop_all()
+    sys.exit(1)
