@@ -39,6 +39,7 @@ queues:
   workers: 1                        # vision worker threads (one measurement stage each)
   leg_capacity: 32768               # leg readings kept (65 s at 500 Hz, the simulated controller's rate)
   lcm_capacity: 4                   # messages LCM itself may hold per image subscription
+  calibration_capacity: 1024        # measured pairs waiting for the calibration thread (oldest overwritten, counted)
 
 timeouts:
   camera_silent_ms: 1000            # no stereo pair for longer: status says the cameras are silent
@@ -111,6 +112,8 @@ calibration:
   capture_timeout_s: 10
   min_poses: 7                      # identification needs at least this many calibration poses (§2: 7 is the minimum)
   holdout_every: 0                  # without validation poses in the schedule: hold out every k-th pose (0: none)
+  min_validation_fraction: 0.8      # never publish on fewer held-out poses than this share of the schedule's (rounded up)
+  # min_validation_poses: 30        # or an exact number (overrides the fraction; 0: no minimum)
   max_iterations: 10                # identification (§3)
   weight_by_covariance: true        # weight each pose by its measured covariance
   dwell_ms: 1000                    # passive: legs steady this long make a dwell

@@ -15,6 +15,10 @@
 
 namespace stewart::daemon {
 
+/// FeedEvent::command of an internal event: another daemon's pose request was seen
+/// (argument: its calibration id). Never a stewart.command_t code (those are >= 0).
+inline constexpr std::int8_t kForeignPoseRequestEvent = -128;
+
 struct FeedEvent {
   enum class Kind : std::int8_t { Frame, Command } kind = Kind::Frame;
   FrameRecord frame;

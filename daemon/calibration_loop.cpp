@@ -85,6 +85,8 @@ std::string CalibrationLoop::openJournal() {
   journal_deferred_ = false;
   std::string err = makeDirectories(setup_.session_dir);
   if (!err.empty()) return err + " — choose another session directory (--session / calibration.session_root)";
+  err = lock_.acquire(setup_.session_dir);
+  if (!err.empty()) return err;
   JournalHeader h;
   h.session = fingerprint(scheduleToYaml(setup_.schedule));
   h.platform = setup_.current.name;
@@ -124,6 +126,13 @@ void CalibrationLoop::advanceClock(std::int64_t t) {
 
 void CalibrationLoop::maybeStart() {
   if (!start_pending_) return;
+  if (runner_ && foreign_seen_ >= 0 && now_ - foreign_seen_ < kForeignDriverHold_us) {
+    start_pending_ = false;
+    publishStatus("start refused: another stewart-calibd (session " + foreign_driver_ + ") requested poses " +
+                  std::to_string((now_ - foreign_seen_) / 1000) + " ms ago on " + setup_.channels.pose_request +
+                  " — stop it, then START again");
+    return;
+  }
   start_pending_ = false;
   if (journal_deferred_) {
     const std::string err = openJournal();
@@ -186,6 +195,24 @@ void CalibrationLoop::onFramePose(const FrameRecord& r) {
 void CalibrationLoop::onFrame(const FrameRecord& r) {
   if (onFrameLegs(r)) onFramePose(r);
   tick(r.utime);
+}
+
+void CalibrationLoop::onForeignPoseRequest(const std::string& other_id, std::int64_t now) {
+  ++counters_.foreign_pose_requests;
+  const bool first = foreign_driver_ != other_id;
+  foreign_driver_ = other_id;
+  if (now >= 0) advanceClock(now);
+  foreign_seen_ = now_;
+  const std::string why = "another stewart-calibd (session " + other_id + ") requests poses on " +
+                          setup_.channels.pose_request + ": two daemons must not drive one platform — stop one of them";
+  if (first) spdlog::error("{}", why);
+  if (runner_) {
+    const ScheduleState st = runner_->state();
+    if (st != ScheduleState::Idle && st != ScheduleState::Done && st != ScheduleState::Fault &&
+        st != ScheduleState::Aborted)
+      runner_->abort(now_, why + " (then --resume this session)");
+  }
+  if (first) publishStatus(why);
 }
 
 void CalibrationLoop::onCommand(std::int8_t command, const std::string& argument, const std::string& sender,
@@ -317,7 +344,18 @@ void CalibrationLoop::startIdentification(const std::vector<CapturedSample>& sam
   identification_samples_ = samples;
   const auto job = [this] {
     const auto t0 = std::chrono::steady_clock::now();
-    CalibrationResult r = runCalibration(setup_.current, identification_samples_, setup_.config.identification);
+    CalibrationOptions o = setup_.config.identification;
+    o.expected_validation = static_cast<int>(setup_.schedule.validation.size());
+    CalibrationResult r;
+    try {  // never std::terminate from this thread: a failure is a result that is not accepted
+      if (setup_.fault_injector) setup_.fault_injector("identification");
+      r = runCalibration(setup_.current, identification_samples_, o);
+    } catch (const std::exception& e) {
+      r = CalibrationResult{};
+      r.reason = std::string("identification failed with an internal error: ") + e.what() +
+                 " — the samples are in the journal; report this, then IDENTIFY_NOW or --resume";
+      spdlog::error("{}", r.reason);
+    }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard<std::mutex> lock(result_mutex_);
     pending_result_ = std::move(r);

@@ -13,6 +13,7 @@
 
 #include "daemon/calibration/calibration_job.hpp"
 #include "daemon/calibration/journal.hpp"
+#include "daemon/calibration/session_lock.hpp"
 #include "daemon/config.hpp"
 #include "daemon/leg_buffer.hpp"
 #include "daemon/schedule/passive_capture.hpp"
@@ -23,6 +24,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -75,11 +77,14 @@ struct CalibrationSetup {
   /// Block until identification finished before returning from tick()
   /// (replay: makes the DONE transition's time deterministic too).
   bool synchronous_identification = false;
+  /// Test seam (unset in the product): called in the identification job before it runs; may throw.
+  std::function<void(const char* thread)> fault_injector;
 };
 
 /// Counters of the loop (frames_invalid: pairs the schedule needed that had no pose).
 struct LoopCounters {
-  std::int64_t frames = 0, frames_dropped = 0, frames_without_legs = 0, frames_invalid = 0, commands = 0;
+  std::int64_t frames = 0, frames_dropped = 0, frames_without_legs = 0, frames_invalid = 0, commands = 0,
+               foreign_pose_requests = 0;
 };
 
 class CalibrationLoop : public ScheduleSink {
@@ -103,6 +108,11 @@ class CalibrationLoop : public ScheduleSink {
   bool onFrameLegs(const FrameRecord& r);
   void onFramePose(const FrameRecord& r);
 
+  /// Another daemon's pose request (a calibration id not ours) was seen on the pose-request channel:
+  /// two daemons must not drive one platform. A running active schedule is aborted, and START is
+  /// refused while such requests keep coming (for `kForeignDriverHold_us` after the last one).
+  void onForeignPoseRequest(const std::string& other_id, std::int64_t now);
+  static constexpr std::int64_t kForeignDriverHold_us = 10'000'000;
   /// `now` < 0: no stereo pair has given the loop a clock yet (a START then waits for the first pair).
   void onCommand(std::int8_t command, const std::string& argument, const std::string& sender, std::int64_t now);
   /// Before the first pair (no clock yet): the status and the latched parameters every status period of
@@ -146,6 +156,9 @@ class CalibrationLoop : public ScheduleSink {
   MessageOut& out_;
   std::unique_ptr<ScheduleRunner> runner_;
   std::unique_ptr<PassiveCapture> passive_;
+  std::string foreign_driver_;            ///< calibration id of another daemon requesting poses
+  std::int64_t foreign_seen_ = -1;        ///< when (loop clock), -1 never
+  SessionLock lock_;  ///< taken before the journal is opened; held while the loop lives
   Journal journal_;
   bool journal_deferred_ = false;
   std::vector<CapturedSample> loaded_;

@@ -1,6 +1,12 @@
 #include "daemon/coded_target_stage.hpp"
 
+#include "kinematics/atomic_file.hpp"
+
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
+#include <exception>
+#include <utility>
 
 namespace stewart::daemon {
 
@@ -59,8 +65,14 @@ void CodedTargetStage::rightLoop() {
     right_cv_.wait(lock, [&] { return right_job_ || right_stop_; });
     if (right_stop_) return;
     lock.unlock();
-    *right_out_ = right_.detect(*right_image_);
+    std::exception_ptr error;
+    try {  // never std::terminate on this thread: the failure goes to the worker (measure rethrows it)
+      *right_out_ = right_.detect(*right_image_);
+    } catch (...) {
+      error = std::current_exception();
+    }
     lock.lock();
+    right_error_ = error;
     right_job_ = false;
     right_done_ = true;
     right_cv_.notify_all();
@@ -91,6 +103,7 @@ void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
     out.detections[0] = left_.detect(*in.left);
     std::unique_lock<std::mutex> lock(right_mutex_);
     right_cv_.wait(lock, [&] { return right_done_; });
+    if (right_error_) std::rethrow_exception(std::exchange(right_error_, nullptr));
   } else {
     out.detections[0] = left_.detect(*in.left);
     out.detections[1] = right_.detect(*in.right);
@@ -106,7 +119,15 @@ void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
     if (bb.ok() && ee.ok()) warmup_.push_back(data_.points);
     if (static_cast<int>(warmup_.size()) >= cfg_.bb_T_ee_frames) {
       model_.bb_T_ee = vision::measureBbTee(model_.bb, model_.ee, warmup_, model_.registration);
-      if (model_.bb_T_ee.ok) model_.chain = vision::PoseMeasurementModel::Chain::ViaEe;
+      if (model_.bb_T_ee.ok) {
+        model_.chain = vision::PoseMeasurementModel::Chain::ViaEe;
+        if (cfg_.bb_T_ee_save_path) {  // once per stage, at warm-up
+          const std::string err = writeFileAtomically(*cfg_.bb_T_ee_save_path, vision::bbTeeToYaml(model_.bb_T_ee));
+          if (!err.empty())
+            spdlog::error("bb_T_ee measured but not kept for --resume: {} — a restarted daemon would have to see "
+                          "{{bb}} and {{ee}} together again", err);
+        }
+      }
       warmup_.clear();
     }
   }

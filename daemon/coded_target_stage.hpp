@@ -2,8 +2,8 @@
 // images, then the [V2] chain (triangulation → clusters {bb}, {aa}, {ee} →
 // bb_T_aa, Eq. 16 → B_T_A, Eq. 17–19, with covariance). bb_T_ee (Eq. 15) comes
 // from a file, or is measured by the stage itself from the first frames in
-// which {bb} and {ee} are both seen; meanwhile the pose is measured through
-// {bb} directly.
+// which {bb} and {ee} are both seen (and then written to the session, so that
+// --resume reads it back); meanwhile the pose is measured through {bb} directly.
 #pragma once
 
 #include "daemon/measurement_stage.hpp"
@@ -11,6 +11,7 @@
 #include "vision/targets/detector.hpp"
 
 #include <condition_variable>
+#include <exception>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -20,6 +21,7 @@ namespace stewart::daemon {
 
 struct CodedTargetStageConfig {
   std::optional<std::string> bb_T_ee_path;  ///< file written by `stewart survey`; else measured online
+  std::optional<std::string> bb_T_ee_save_path;  ///< measured online: kept here (the session's bb_T_ee.yaml)
   int bb_T_ee_frames = 20;                  ///< frames averaged when measured online
   vision::targets::Polarity polarity = vision::targets::Polarity::Light;
   int reference_window = 1;                 ///< PoseMeasurementModel::reference_window
@@ -54,6 +56,7 @@ class CodedTargetStage : public MeasurementStage {
   const cv::Mat* right_image_ = nullptr;
   vision::Detections* right_out_ = nullptr;
   bool right_job_ = false, right_done_ = false, right_stop_ = false;
+  std::exception_ptr right_error_;  ///< what the right camera's detection threw (rethrown by measure)
 };
 
 }  // namespace stewart::daemon

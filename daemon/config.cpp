@@ -139,6 +139,11 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
   p.match_position_mm = positiveNumber(c, "match_position_mm", p.match_position_mm);
   p.match_orientation_rad = positiveNumber(c, "match_orientation_deg", p.match_orientation_rad * 180.0 / M_PI) * M_PI / 180.0;
   k.identification.holdout_every = static_cast<int>(intOr(c, "holdout_every", k.identification.holdout_every, 0, 1000));
+  k.identification.min_validation = static_cast<int>(intOr(c, "min_validation_poses", k.identification.min_validation, 0, 100000));
+  k.identification.min_validation_fraction =
+      positiveNumber(c, "min_validation_fraction", k.identification.min_validation_fraction);
+  if (k.identification.min_validation_fraction > 1)
+    c.child("min_validation_fraction").fail("a fraction of the schedule's validation poses: between 0 and 1");
   k.identification.identification.max_iterations =
       static_cast<int>(intOr(c, "max_iterations", k.identification.identification.max_iterations, 1, 1000));
   k.identification.identification.weight_by_covariance =
@@ -199,6 +204,8 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     cfg.workers = static_cast<int>(intOr(c, "workers", cfg.workers, 1, 16));
     cfg.leg_buffer_capacity = static_cast<int>(intOr(c, "leg_capacity", cfg.leg_buffer_capacity, 16, 1 << 22));
     cfg.lcm_queue_capacity = static_cast<int>(intOr(c, "lcm_capacity", cfg.lcm_queue_capacity, 1, 1000));
+    cfg.calibration_feed_capacity =
+        static_cast<int>(intOr(c, "calibration_capacity", cfg.calibration_feed_capacity, 2, 1 << 20));
   }
 
   if (root.has("timeouts")) {

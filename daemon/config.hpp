@@ -111,6 +111,7 @@ struct DaemonConfig {
   int workers = 1;
   int leg_buffer_capacity = 8192;
   int lcm_queue_capacity = 4;          ///< messages LCM may hold per subscription
+  int calibration_feed_capacity = 1024;  ///< measured pairs waiting for the calibration thread
 
   std::int64_t camera_silent_us = 1'000'000;
   std::int64_t legs_silent_us = 500'000;

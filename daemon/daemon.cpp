@@ -1,6 +1,7 @@
 #include "daemon/daemon.hpp"
 
 #include "daemon/net_check.hpp"
+#include "daemon/message_decode.hpp"
 
 #include <spdlog/spdlog.h>
 #include <stewart/command_t.hpp>
@@ -38,23 +39,6 @@ std::int64_t wallMicros() {
 }
 
 namespace {
-
-/// The fingerprint (first 8 bytes, big-endian) of an LCM message.
-std::int64_t fingerprintOf(const lcm::ReceiveBuffer* rbuf) {
-  if (rbuf->data_size < 8) return 0;
-  const auto* p = static_cast<const std::uint8_t*>(rbuf->data);
-  std::uint64_t v = 0;
-  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
-  return static_cast<std::int64_t>(v);
-}
-
-/// Decodes into a reused message; bad fingerprint vs truncated told apart.
-template <class Msg>
-Reason decodeInto(Msg& msg, const lcm::ReceiveBuffer* rbuf, Reason bad_fingerprint, Reason truncated) {
-  if (fingerprintOf(rbuf) != Msg::getHash()) return bad_fingerprint;
-  if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return truncated;
-  return Reason::None;
-}
 
 bool isPowerOfTwo(std::int64_t n) { return n > 0 && (n & (n - 1)) == 0; }
 
@@ -109,6 +93,32 @@ void Daemon::count(Reason r, const std::string& detail) {
   if (isPowerOfTwo(n)) spdlog::warn("{} (#{}): {}", reasonName(r), n, detail);
 }
 
+template <class F>
+void Daemon::guarded(const char* thread, F&& body) {
+  try {
+    body();
+  } catch (const std::exception& e) {
+    fail(std::string(thread) + " thread failed: " + e.what());
+  } catch (...) {
+    fail(std::string(thread) + " thread failed: unknown exception");
+  }
+}
+
+void Daemon::fail(const std::string& why) {
+  {
+    std::lock_guard<std::mutex> lock(fault_mutex_);
+    if (!fault_.empty()) return;
+    fault_ = why;
+  }
+  faulted_.store(true);
+  spdlog::critical("{} — stopping (every captured sample is in the journal: --resume continues)", why);
+}
+
+std::string Daemon::fault() const {
+  std::lock_guard<std::mutex> lock(fault_mutex_);
+  return fault_;
+}
+
 void Daemon::start() {
   if (started_) return;
   started_ = true;
@@ -145,12 +155,14 @@ void Daemon::start() {
   if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
 
   if (calibration_) {
-    feed_ = std::make_unique<CalibrationFeed>(1024);
+    feed_ = std::make_unique<CalibrationFeed>(cfg_.calibration_feed_capacity);
     lcm_.subscribe(cfg_.channels.command, &Daemon::onCommand, this);
-    calibration_thread_ = std::thread([this] { calibrationLoop(); });
+    lcm_.subscribe(cfg_.channels.pose_request, &Daemon::onPoseRequest, this);
+    calibration_thread_ = std::thread([this] { guarded("calibration", [this] { calibrationLoop(); }); });
   }
-  for (int i = 0; i < cfg_.workers; ++i) workers_.emplace_back([this, i] { workerLoop(i); });
-  status_thread_ = std::thread([this] { statusLoop(); });
+  for (int i = 0; i < cfg_.workers; ++i)
+    workers_.emplace_back([this, i] { guarded("vision worker", [this, i] { workerLoop(i); }); });
+  status_thread_ = std::thread([this] { guarded("status", [this] { statusLoop(); }); });
   if (legs_lcm_) spdlog::info("leg readings on their own LCM URL {}", cfg_.legs_lcm_url.value_or("(given)"));
   spdlog::info("listening: {} on {}, legs on {}; publishing {} and {} ({} worker(s), queue {})",
                cfg_.input_mode == InputMode::ImagesT ? "bot_core.images_t" : "two bot_core.image_t",
@@ -162,6 +174,7 @@ bool Daemon::receiveLoop(const std::atomic<bool>& stop) {
   setRealtime(cfg_.receive_priority, "receive thread");
   int failures = 0;
   while (!stop.load()) {
+    if (faulted_.load()) return false;  // a thread failed: main() shuts down and says why
     int rc = 0;
     if (legs_lcm_ == nullptr) {
       rc = lcm_.handleTimeout(50);
@@ -201,7 +214,7 @@ void Daemon::shutdown() {
   if (calibration_thread_.joinable()) calibration_thread_.join();
   stewart::daemon_status_t st = makeStatus();
   st.state = stewart::daemon_status_t::STATE_STOPPING;
-  st.message = "stopping";
+  st.message = faulted_.load() ? "stopping after a fault: " + fault() : "stopping";
   lcm_.publish(cfg_.channels.status, &st);
 }
 
@@ -307,7 +320,7 @@ void Daemon::onHalf(int cam, const lcm::ReceiveBuffer* rbuf) {
 void Daemon::onLegs(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   counters_.leg_messages_in.fetch_add(1);
   last_legs_us_.store(steadyMicros());
-  const Reason r = decodeInto(legs_msg_, rbuf, Reason::LegBadFingerprint, Reason::LegTruncated);
+  const Reason r = decodeInto(legs_msg_, rbuf->data, rbuf->data_size, Reason::LegBadFingerprint, Reason::LegTruncated);
   if (r != Reason::None) {
     counters_.leg_messages_rejected.fetch_add(1);
     count(r, cfg_.channels.legs + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid stewart.leg_readings_t");
@@ -328,12 +341,28 @@ void Daemon::onLegs(const lcm::ReceiveBuffer* rbuf, const std::string&) {
 
 void Daemon::onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   stewart::command_t cmd;
-  if (decodeInto(cmd, rbuf, Reason::CommandInvalid, Reason::CommandInvalid) != Reason::None) {
+  if (decodeInto(cmd, rbuf->data, rbuf->data_size, Reason::CommandInvalid, Reason::CommandInvalid) != Reason::None ||
+      cmd.command < 0) {
     count(Reason::CommandInvalid, channel + ": message of " + std::to_string(rbuf->data_size) +
                                       " bytes is not a valid stewart.command_t");
     return;
   }
   if (feed_) feed_->pushCommand(cmd.command, cmd.argument, cmd.sender);
+}
+
+// Pose requests on our channel: ours come back (multicast loops back; memq too); one with another
+// calibration id is a second daemon driving the same platform.
+void Daemon::onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  if (decodeInto(pose_request_msg_, rbuf->data, rbuf->data_size, Reason::ForeignPoseRequestInvalid,
+                 Reason::ForeignPoseRequestInvalid) != Reason::None) {
+    count(Reason::ForeignPoseRequestInvalid, channel + ": message of " + std::to_string(rbuf->data_size) +
+                                                 " bytes is not a valid stewart.pose_request_t");
+    return;
+  }
+  if (pose_request_msg_.calibration_id == calibration_->calibrationId()) return;
+  count(Reason::ForeignPoseRequest, channel + ": pose request of session " + pose_request_msg_.calibration_id +
+                                        " (ours is " + calibration_->calibrationId() + ")");
+  feed_->pushCommand(kForeignPoseRequestEvent, pose_request_msg_.calibration_id, "");
 }
 
 // The calibration thread: records in seq order into the loop; its clock is the
@@ -347,6 +376,7 @@ void Daemon::calibrationLoop() {
   ev.frame.reason.reserve(256);
   std::int64_t last_utime = -1, last_frame_wall = steadyMicros();
   for (;;) {
+    inject("calibration");
     const bool got = feed_->pop(ev, 100000);
     if (!got || last_utime < 0) calibration_->heartbeat(wallMicros());
     if (!got) {
@@ -356,13 +386,17 @@ void Daemon::calibrationLoop() {
       continue;
     }
     if (ev.kind == FeedEvent::Kind::Command) {
-      calibration_->onCommand(ev.command, ev.argument, ev.sender, last_utime);
+      if (ev.command == kForeignPoseRequestEvent) calibration_->onForeignPoseRequest(ev.argument, last_utime);
+      else calibration_->onCommand(ev.command, ev.argument, ev.sender, last_utime);
       continue;
     }
     reorder.put(ev.frame, [&](const FrameRecord& r) {
       calibration_->onFrame(r);
       last_utime = std::max(last_utime, r.utime);
     });
+    // Losses between the workers and the loop, in the heartbeat (DESIGN: counted, reported).
+    counters_.reasons.set(Reason::CalibrationFrameLost, reorder.lost());
+    counters_.reasons.set(Reason::CalibrationFrameLate, reorder.late());
     last_frame_wall = steadyMicros();
   }
   calibration_->finishIdentification();
@@ -393,7 +427,20 @@ void Daemon::workerLoop(int index) {
   while (StereoFrame* f = queue_->pop()) {
     const std::int64_t t_pop = steadyMicros();
     latency_[static_cast<std::size_t>(Stage::Queue)].add(t_pop - f->queued_us);
-    stage->measure(StereoInput{&f->left, &f->right, f->utime}, m);
+    try {
+      inject("vision worker");
+      stage->measure(StereoInput{&f->left, &f->right, f->utime}, m);
+    } catch (const std::exception& e) {
+      // The pair gets a failed pose with the reason; the stage starts afresh (its state may be
+      // broken), and the pipeline goes on.
+      m.status = MeasureStatus::PoseFailed;
+      m.n_targets = 0;
+      m.reason.assign("measurement stage threw: ");
+      m.reason.append(e.what(), std::min<std::size_t>(std::strlen(e.what()), 200));
+      count(Reason::StageRestarted, "worker " + std::to_string(index) + ", pair " + std::to_string(f->seq) + ": " +
+                                        e.what() + " — stage '" + stage->name() + "' restarted");
+      stage = factory_();
+    }
     const std::int64_t t_measured = steadyMicros();
     latency_[static_cast<std::size_t>(Stage::Measure)].add(t_measured - t_pop);
     const LegLookup legs = legs_->at(f->utime, cfg_.leg_hold_us);
@@ -484,6 +531,8 @@ stewart::daemon_status_t Daemon::makeStatus() {
        cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right);
   link("legs", st.legs, st.legs_age_us, cfg_.legs_silent_us, cfg_.channels.legs);
   st.message = msg.empty() ? "ok" : msg.substr(0, msg.size() - 2);
+  if (faulted_.load()) st.message = "FAULT: " + fault() + (msg.empty() ? "" : "; " + st.message);
+  if (feed_) counters_.reasons.set(Reason::CalibrationFeedOverwritten, feed_->overwritten());
 
   st.frames_in = counters_.frames_in.load();
   st.frames_dropped = queue_ ? queue_->dropped() : 0;
@@ -522,6 +571,7 @@ void Daemon::statusLoop() {
     if (status_cv_.wait_until(lock, next, [&] { return stopping_; })) break;
     next += std::chrono::microseconds(cfg_.status_period_us);
     lock.unlock();
+    inject("status");
     const S st = makeStatus();
     lcm_.publish(cfg_.channels.status, &st);
     if (st.state != last_state_ || st.cameras != last_cameras_ || st.legs != last_legs_) {

@@ -27,9 +27,11 @@
 #include <stewart/daemon_status_t.hpp>
 #include <stewart/leg_readings_t.hpp>
 #include <stewart/measured_pose_t.hpp>
+#include <stewart/pose_request_t.hpp>
 
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -84,6 +86,14 @@ class Daemon {
   const Counters& counters() const { return counters_; }
   /// Start-up remarks (receive-buffer check, missing optional files).
   const std::vector<std::string>& startupMessages() const { return startup_messages_; }
+  /// Why the daemon stopped on its own (a thread failed: receiveLoop returned false), or "".
+  std::string fault() const;
+
+  /// Test seam (unset in the product): called at the top of every iteration of the
+  /// worker, calibration and status threads with the thread's name; it may throw or
+  /// stall, to prove that each entry point reports and recovers or stops cleanly.
+  using FaultInjector = std::function<void(const char* thread)>;
+  void setFaultInjector(FaultInjector f) { fault_injector_ = std::move(f); }
 
  private:
   void onStereo(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
@@ -92,9 +102,17 @@ class Daemon {
   void onHalf(int camera, const lcm::ReceiveBuffer* rbuf);
   void onLegs(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void calibrationLoop();
   void enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us);
   void count(Reason r, const std::string& detail);
+  /// Runs a thread's body; an exception stops the daemon with the reason (never std::terminate).
+  template <class F>
+  void guarded(const char* thread, F&& body);
+  void fail(const std::string& why);
+  void inject(const char* thread) {
+    if (fault_injector_) fault_injector_(thread);
+  }
   void workerLoop(int index);
   void statusLoop();
 
@@ -112,6 +130,7 @@ class Daemon {
   ImagesView images_view_;
   ImageView half_view_;
   stewart::leg_readings_t legs_msg_;
+  stewart::pose_request_t pose_request_msg_;
   ImageDecodeScratch scratch_;
   std::array<cv::Mat, 2> half_;                 ///< image_pair mode: staged halves
   std::array<std::int64_t, 2> half_utime_{};
@@ -130,6 +149,10 @@ class Daemon {
   bool stopping_ = false;
   bool started_ = false, shut_down_ = false;
   std::int8_t last_state_ = -1, last_cameras_ = -1, last_legs_ = -1;
+  FaultInjector fault_injector_;
+  std::atomic<bool> faulted_{false};
+  mutable std::mutex fault_mutex_;
+  std::string fault_;
 };
 
 }  // namespace stewart::daemon

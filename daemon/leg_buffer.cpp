@@ -2,7 +2,20 @@
 
 namespace stewart::daemon {
 
-LegBuffer::LegBuffer(int capacity) : capacity_(capacity), ring_(static_cast<std::size_t>(capacity)) {}
+LegBuffer::LegBuffer(int capacity, std::int64_t clock_jump_us)
+    : capacity_(capacity), clock_jump_us_(clock_jump_us), ring_(static_cast<std::size_t>(capacity)) {}
+
+void LegBuffer::startEpoch() {
+  head_ = 0;
+  size_ = 0;
+  have_seq_ = false;
+  ++epochs_;
+}
+
+std::int64_t LegBuffer::epochs() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return epochs_;
+}
 
 LegPushResult LegBuffer::push(const LegSample& s) {
   LegPushResult r;
@@ -11,6 +24,15 @@ LegPushResult LegBuffer::push(const LegSample& s) {
     return r;
   }
   std::lock_guard<std::mutex> lock(mutex_);
+  Reason epoch = Reason::None;
+  if (size_ > 0) {
+    const std::int64_t newest_utime = get(size_ - 1).utime;
+    // A late reading is never newer than the newest one: an old seq with a newer utime is a
+    // publisher that started counting again.
+    if (have_seq_ && s.seq <= newest_seq_ && s.utime > newest_utime) epoch = Reason::LegPublisherRestart;
+    else if (s.utime < newest_utime - clock_jump_us_) epoch = Reason::LegClockBackwards;
+  }
+  if (epoch != Reason::None) startEpoch();
   const bool out_of_order = have_seq_ && s.seq < newest_seq_;
   if (have_seq_ && s.seq == newest_seq_) {
     r.reason = Reason::LegDuplicateSeq;
@@ -42,6 +64,7 @@ LegPushResult LegBuffer::push(const LegSample& s) {
   get(pos) = s;
   ++size_;
   r.accepted = true;
+  if (epoch != Reason::None) r.reason = epoch;
   return r;
 }
 

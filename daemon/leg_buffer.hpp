@@ -2,6 +2,10 @@
 // order and interpolated to the capture time of each stereo pair. Readings are
 // never dropped for being late; only invalid ones (NaN/inf, duplicated seq)
 // are refused, and the ring overwrites its oldest entry only when full (counted).
+// A publisher restart (its seq counter starts again while its clock goes on) or
+// a clock that jumps backwards starts a new epoch: the ring is emptied and the
+// reading kept, instead of every later reading being refused as a duplicate or
+// sorted behind the old ones.
 #pragma once
 
 #include "daemon/reasons.hpp"
@@ -29,13 +33,17 @@ struct LegLookup {
 
 struct LegPushResult {
   bool accepted = false;
-  Reason reason = Reason::None;   ///< why refused, or LegOutOfOrderSeq when accepted out of order
+  /// Why refused; when accepted: LegOutOfOrderSeq (late reading), LegPublisherRestart
+  /// or LegClockBackwards (a new epoch began with this reading), else None.
+  Reason reason = Reason::None;
   bool overwrote_oldest = false;
 };
 
 class LegBuffer {
  public:
-  explicit LegBuffer(int capacity);
+  /// `clock_jump_us`: a reading this much older than the newest is not late but
+  /// from a clock that jumped backwards (network reordering is milliseconds).
+  explicit LegBuffer(int capacity, std::int64_t clock_jump_us = 1'000'000);
 
   LegPushResult push(const LegSample& s);
   /// Linear interpolation between the readings around `utime`; the newest one
@@ -44,12 +52,18 @@ class LegBuffer {
 
   int size() const;
   int capacity() const { return capacity_; }
+  /// Epochs begun after the first (publisher restarts + backward clock jumps).
+  std::int64_t epochs() const;
 
  private:
   const LegSample& get(int i) const { return ring_[static_cast<std::size_t>((head_ + i) % capacity_)]; }
   LegSample& get(int i) { return ring_[static_cast<std::size_t>((head_ + i) % capacity_)]; }
 
+  void startEpoch();
+
   int capacity_;
+  std::int64_t clock_jump_us_;
+  std::int64_t epochs_ = 0;
   std::vector<LegSample> ring_;
   int head_ = 0, size_ = 0;
   bool have_seq_ = false;

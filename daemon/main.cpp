@@ -93,7 +93,6 @@ int main(int argc, char** argv) {
     if (!lcm_url.empty()) cfg.lcm_url = lcm_url;
     if (!legs_url.empty()) cfg.legs_lcm_url = legs_url;
     if (rt_priority >= 0) cfg.receive_priority = cfg.worker_priority = rt_priority;
-    const auto factory = stewart::daemon::makeStageFactory(cfg);
 
     // The calibration loop ([D2]) when a schedule is configured.
     if (!schedule_path.empty()) cfg.calibration.schedule_path = schedule_path;
@@ -140,6 +139,12 @@ int main(int argc, char** argv) {
                    s.schedule.calibration.size(), s.schedule.validation.size(), s.session_dir, s.params_source);
       setup = s;
     }
+
+    // What a stage learns once (bb_T_ee) is kept in the session and read back on --resume. Replay of
+    // several logs: one session per log, nothing kept across them.
+    stewart::daemon::StageSession stage_session;
+    if (setup && (!replay || replay_logs.size() == 1)) stage_session = {setup->session_dir, replay ? replay_resume : setup->resume};
+    const auto factory = stewart::daemon::makeStageFactory(cfg, stage_session);
 
     if (replay) {
       stewart::daemon::ReplayOptions ro;
@@ -193,6 +198,10 @@ int main(int argc, char** argv) {
     daemon.start();
     const bool ok = daemon.receiveLoop(g_stop);
     daemon.shutdown();
+    if (!daemon.fault().empty()) {
+      spdlog::error("stopped: {}", daemon.fault());
+      return kInternal;
+    }
     if (!ok) return kLcmFailed;
     spdlog::info("stopped by {}", g_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT");
     return kStopped;

@@ -20,11 +20,19 @@ const char* reasonName(Reason r) {
     case Reason::LegDuplicateSeq: return "legs.duplicate_seq";
     case Reason::LegOutOfOrderSeq: return "legs.out_of_order_seq";
     case Reason::LegOverwritten: return "legs.overwritten";
+    case Reason::LegPublisherRestart: return "legs.publisher_restart";
+    case Reason::LegClockBackwards: return "legs.clock_backwards";
     case Reason::PoseTooFewTargets: return "pose.too_few_targets";
     case Reason::PoseTriangulation: return "pose.triangulation";
     case Reason::PoseFailed: return "pose.failed";
     case Reason::PoseLegsUnavailable: return "pose.legs_unavailable";
+    case Reason::StageRestarted: return "pose.stage_restarted";
     case Reason::CommandInvalid: return "command.invalid";
+    case Reason::CalibrationFeedOverwritten: return "calibration.feed_overwritten";
+    case Reason::CalibrationFrameLost: return "calibration.frame_lost";
+    case Reason::CalibrationFrameLate: return "calibration.frame_late";
+    case Reason::ForeignPoseRequest: return "schedule.foreign_pose_request";
+    case Reason::ForeignPoseRequestInvalid: return "schedule.pose_request_invalid";
     case Reason::kCount: break;
   }
   return "unknown";

@@ -29,13 +29,21 @@ enum class Reason : std::uint8_t {
   LegDuplicateSeq,         ///< seq seen before (refused)
   LegOutOfOrderSeq,        ///< seq older than the newest (kept, inserted by utime)
   LegOverwritten,          ///< ring buffer full: the oldest reading was overwritten
+  LegPublisherRestart,     ///< seq started again with a newer utime: new epoch (kept)
+  LegClockBackwards,       ///< utime jumped back by more than the late limit: new epoch (kept)
   // Measurement
   PoseTooFewTargets,
   PoseTriangulation,
   PoseFailed,
   PoseLegsUnavailable,     ///< no leg readings at the pair's utime (pose still published)
+  StageRestarted,          ///< the measurement stage threw on a pair: failed pose, new stage
   // Calibration loop
   CommandInvalid,          ///< a command message that does not decode as stewart.command_t
+  CalibrationFeedOverwritten,  ///< the calibration thread fell behind: oldest frame events overwritten
+  CalibrationFrameLost,    ///< a pair never reached the calibration loop (seq gap)
+  CalibrationFrameLate,    ///< a pair reached it after later ones had been given out (ignored)
+  ForeignPoseRequest,      ///< another daemon's pose request on our channel (the schedule is not driven)
+  ForeignPoseRequestInvalid,  ///< a message on the pose-request channel that is not a stewart.pose_request_t
   kCount
 };
 
@@ -50,6 +58,8 @@ struct ReasonCounters {
   /// Increments and returns the new value.
   std::int64_t add(Reason r) { return count[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed) + 1; }
   std::int64_t get(Reason r) const { return count[static_cast<std::size_t>(r)].load(std::memory_order_relaxed); }
+  /// For counters kept elsewhere (the calibration feed's, the re-ordering's): their current value.
+  void set(Reason r, std::int64_t v) { count[static_cast<std::size_t>(r)].store(v, std::memory_order_relaxed); }
 };
 
 }  // namespace stewart::daemon

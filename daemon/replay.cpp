@@ -5,6 +5,7 @@
 #include "daemon/image_view.hpp"
 #include "daemon/leg_buffer.hpp"
 #include "daemon/message_out.hpp"
+#include "daemon/message_decode.hpp"
 
 #include <bot_core/images_t.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -197,6 +198,7 @@ class LogReplay {
     const std::string outcome =
         done ? loop_->lastMessage() : "schedule ended in " + res_.final_state + ": " + loop_->lastMessage();
     res_.message = res_.message.empty() ? outcome : outcome + "; " + res_.message;
+    if (res_.bad_messages > 0) res_.message += "; " + refusedSummary();
     if (out_file_) out_file_.reset();  // flush and close
     return res_;
   }
@@ -205,10 +207,9 @@ class LogReplay {
   void handle(const lcm::LogEvent& ev) {
     const Channels& ch = cfg_.channels;
     if (ev.channel == ch.legs) {
-      if (legs_msg_.decode(ev.data, 0, ev.datalen) < 0) {
-        ++res_.bad_messages;
+      if (refuse(decodeInto(legs_msg_, ev.data, static_cast<std::size_t>(ev.datalen), Reason::LegBadFingerprint,
+                            Reason::LegTruncated)))
         return;
-      }
       ++res_.legs;
       LegSample s;
       s.utime = legs_msg_.utime;
@@ -223,26 +224,22 @@ class LogReplay {
       onImages(ev);
     } else if (ev.channel == ch.command) {
       stewart::command_t c;
-      if (c.decode(ev.data, 0, ev.datalen) < 0) {
-        ++res_.bad_messages;
+      if (refuse(decodeInto(c, ev.data, static_cast<std::size_t>(ev.datalen), Reason::CommandInvalid,
+                            Reason::CommandInvalid)))
         return;
-      }
       loop_->onCommand(c.command, c.argument, c.sender, last_pair_utime_ >= 0 ? last_pair_utime_ : ev.timestamp);
     }
   }
 
   void onImages(const lcm::LogEvent& ev) {
-    if (parseImagesMessage(ev.data, static_cast<std::size_t>(ev.datalen), view_) != Reason::None) {
-      ++res_.bad_messages;
-      return;
-    }
+    if (refuse(parseImagesMessage(ev.data, static_cast<std::size_t>(ev.datalen), view_))) return;
     int li = -1, ri = -1;
     for (int i = 0; i < view_.n_images; ++i) {
       if (view_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) li = i;
       if (view_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) ri = i;
     }
     if (li < 0 || ri < 0) {
-      ++res_.bad_messages;
+      refuse(Reason::ImageMissingLeftRight);
       return;
     }
     if (free_.empty()) emitOldest();  // legs stopped: give the oldest pair what there is
@@ -251,7 +248,7 @@ class LogReplay {
     ImageDecodeResult d = decodeToGrey(view_.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, p.left, scratch_);
     if (d.ok()) d = decodeToGrey(view_.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, p.right, scratch_);
     if (!d.ok()) {
-      ++res_.bad_messages;
+      refuse(d.reason);
       free_.push_back(std::move(p));
       return;
     }
@@ -259,6 +256,28 @@ class LogReplay {
     p.utime = view_.utime;
     p.seq = res_.pairs;
     pending_.push_back(std::move(p));
+  }
+
+  /// Counts a refused message by its reason; true when there was one.
+  bool refuse(Reason r) {
+    if (r == Reason::None) return false;
+    ++res_.bad_messages;
+    refused_.add(r);
+    return true;
+  }
+
+  /// "2 messages refused (leg.truncated 1, command.invalid 1)", or "" when none was.
+  std::string refusedSummary() const {
+    if (res_.bad_messages == 0) return "";
+    std::string s = std::to_string(res_.bad_messages) + " message(s) refused (";
+    const char* sep = "";
+    for (std::size_t i = 1; i < kReasonCount; ++i) {
+      const std::int64_t n = refused_.get(static_cast<Reason>(i));
+      if (n == 0) continue;
+      s += sep + std::string(reasonName(static_cast<Reason>(i))) + " " + std::to_string(n);
+      sep = ", ";
+    }
+    return s + ")";
   }
 
   /// The oldest pending pair through legs → (measurement) → calibration loop.
@@ -298,6 +317,7 @@ class LogReplay {
   const ReplayOptions& opt_;
   std::string log_path_;
   ReplayLogResult res_;
+  ReasonCounters refused_;
   bool open_error_ = false;
   LegBuffer legs_;
   std::unique_ptr<MeasurementStage> stage_;

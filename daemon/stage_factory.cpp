@@ -5,11 +5,16 @@
 #include "vision/stereo/camera_model.hpp"
 #include "vision/stereo/target_layout.hpp"
 
+#include <filesystem>
 #include <stdexcept>
+
+namespace fs = std::filesystem;
 
 namespace stewart::daemon {
 
-StageFactory makeStageFactory(const DaemonConfig& cfg) {
+std::string sessionBbTeePath(const std::string& session_dir) { return session_dir + "/bb_T_ee.yaml"; }
+
+StageFactory makeStageFactory(const DaemonConfig& cfg, const StageSession& session) {
   if (cfg.measurement.stage == "dots") {
     return [cfg] {
       return std::make_unique<DotStage>(cfg.measurement.dots, cfg.measurement, cfg.platform.home, cfg.width, cfg.height);
@@ -27,6 +32,11 @@ StageFactory makeStageFactory(const DaemonConfig& cfg) {
     c.threshold_offset = cfg.measurement.coded_targets.threshold_offset;
     c.min_dot_diameter_px = cfg.measurement.coded_targets.min_dot_diameter_px;
     c.parallel_cameras = cfg.measurement.coded_targets.parallel_cameras;
+    if (!c.bb_T_ee_path && !session.dir.empty()) {
+      const std::string kept = sessionBbTeePath(session.dir);
+      if (session.resume && fs::exists(kept)) c.bb_T_ee_path = kept;  // measured before the restart
+      else c.bb_T_ee_save_path = kept;
+    }
     if (c.bb_T_ee_path) (void)vision::loadBbTee(*c.bb_T_ee_path);  // fail at start-up, not in a worker
     return [rig, layout, c] { return std::make_unique<CodedTargetStage>(rig, layout, c); };
   }

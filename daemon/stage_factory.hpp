@@ -1,5 +1,4 @@
-// Picks the measurement stage named by measurement.stage in the config. The
-// coded-target stage of [V1]/[V2] is added here when it is merged.
+// Picks the measurement stage named by measurement.stage in the config.
 #pragma once
 
 #include "daemon/config.hpp"
@@ -7,6 +6,17 @@
 
 namespace stewart::daemon {
 
-StageFactory makeStageFactory(const DaemonConfig& cfg);
+/// The calibration session the stages measure for: what a stage learns once
+/// (bb_T_ee, Eq. 15, when no survey file is configured) is kept in its directory
+/// and read back on --resume, so that a restarted daemon measures at once.
+struct StageSession {
+  std::string dir;      ///< empty: nothing is kept
+  bool resume = false;  ///< read what the session kept
+};
+
+/// The session file of the online bb_T_ee: DIR/bb_T_ee.yaml.
+std::string sessionBbTeePath(const std::string& session_dir);
+
+StageFactory makeStageFactory(const DaemonConfig& cfg, const StageSession& session = {});
 
 }  // namespace stewart::daemon

@@ -32,6 +32,11 @@ foreach(f ${_lcm_files})
 endforeach()
 
 get_target_property(_lcm_gen lcm-gen IMPORTED_LOCATION_RELEASE)
+# The C++ decoders are hardened right after generation (harden_decode.cmake says why).
+set(_harden "")
+foreach(h ${_cpp})
+  list(APPEND _harden COMMAND ${CMAKE_COMMAND} -DHEADER=${h} -P ${CMAKE_CURRENT_SOURCE_DIR}/harden_decode.cmake)
+endforeach()
 add_custom_command(
   OUTPUT ${_cpp} ${_py} ${_java}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_out}/python ${_out}/java
@@ -39,7 +44,8 @@ add_custom_command(
                       --python --ppath ${_out}/python
                       --java --jpath ${_out}/java
                       ${_abs_lcm}
-  DEPENDS ${_abs_lcm}
+  ${_harden}
+  DEPENDS ${_abs_lcm} ${CMAKE_CURRENT_SOURCE_DIR}/harden_decode.cmake
   COMMENT "lcm-gen: C++, Python and Java bindings of lcmtypes/*.lcm"
   VERBATIM)
 add_custom_target(stewart_lcmtypes_gen ALL DEPENDS ${_cpp} ${_py} ${_java})

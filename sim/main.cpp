@@ -84,7 +84,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-clutter", no_clutter, "no boxes and screw heads in the background");
   app.add_flag("--allow-host-network", allow_host, "allow udpm (ttl=0) outside scripts/netns-run");
   app.add_flag("--quiet", quiet, "only warnings and the summary");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // a parse error is bad input (2), not CLI11's own codes
+  }
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ stewart-sim: %v");
   if (quiet) spdlog::set_level(spdlog::level::warn);
 

@@ -2,6 +2,7 @@
 
 #include "kinematics/config_error.hpp"
 #include "kinematics/yaml_util.hpp"
+#include "lcmtypes/decode.hpp"
 
 #include <bot_core/image_t.hpp>
 #include <bot_core/images_t.hpp>
@@ -257,7 +258,7 @@ bool Simulator::requestPose(const Pose& X, std::string* reason) {
 
 void Simulator::onPoseRequestMessage(const void* data, int n) {
   stewart::pose_request_t m;
-  if (m.decode(data, 0, n) < 0) {
+  if (n < 0 || lcmio::decodeMessage(m, data, static_cast<std::size_t>(n)) != lcmio::DecodeStatus::Ok) {
     spdlog::warn("pose request: malformed message ({} bytes) ignored", n);
     return;
   }

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help / --version exit 0; every parse error is "bad input" (2), not CLI11's own codes (104, 106, …).
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const stewart::cli::Exit& e) {
     if (!e.message.empty()) std::cerr << "stewart: error: " << e.message << "\n";
     return e.code;

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -27,6 +29,12 @@ nlohmann::json params(const Vec42& z) {
 }
 
 }  // namespace
+
+int CalibrationOptions::requiredValidation() const {
+  if (expected_validation <= 0) return 0;
+  if (min_validation >= 0) return min_validation;
+  return std::max(1, static_cast<int>(std::ceil(min_validation_fraction * expected_validation - 1e-9)));
+}
 
 CalibrationResult runCalibration(const Geometry& nominal, const std::vector<CapturedSample>& captured,
                                  const CalibrationOptions& opt) {
@@ -78,7 +86,16 @@ CalibrationResult runCalibration(const Geometry& nominal, const std::vector<Capt
   os << std::fixed << std::setprecision(4) << "mean position error " << r.validation.before.mean_mm << " -> "
      << r.validation.after.mean_mm << " mm, orientation " << r.validation.before.mean_deg << " -> "
      << r.validation.after.mean_deg << " deg on " << (val.empty() ? "the calibration poses (no held-out poses)" : std::to_string(r.validation.after.n) + " held-out poses");
-  if (r.validation.after.n == 0) {
+  const int required = opt.requiredValidation();
+  const int held_out = val.empty() ? 0 : r.validation.after.n;  // evaluated held-out poses
+  if (held_out < required) {
+    // Never accepted without the held-out poses the configuration asks for (a resumed session
+    // whose remaining poses were all skipped had published on 0 of 30).
+    r.reason = std::to_string(held_out) + " of the schedule's " + std::to_string(opt.expected_validation) +
+               " held-out poses were measured, " + std::to_string(required) +
+               " are required (calibration.min_validation_poses): parameters not published — see the skipped poses' "
+               "reasons, then measure the missing poses (--resume) or lower the minimum";
+  } else if (r.validation.after.n == 0) {
     r.reason = "no held-out pose could be evaluated (forward kinematics failed on all of them)";
   } else if (!(r.validation.after.mean_mm < r.validation.before.mean_mm)) {
     r.reason = "held-out error did not improve (" + os.str() + "); parameters not published";

@@ -20,6 +20,15 @@ struct CalibrationOptions {
   /// When the schedule has no validation poses: hold out every k-th
   /// calibration sample (0 = no hold-out; then the gate uses the residuals).
   int holdout_every = 0;
+  /// Held-out poses the schedule asks for (its validation count; 0 = none) and how
+  /// many of them must have been captured before a result may be accepted:
+  /// `min_validation` poses, or when < 0 `min_validation_fraction` of the expected
+  /// ones, rounded up (at least 1 when the schedule has any).
+  int expected_validation = 0;
+  int min_validation = -1;
+  double min_validation_fraction = 0.8;
+  /// The minimum that applies: 0 when the schedule has no validation poses.
+  int requiredValidation() const;
   CalibrationOptions() { identification.weight_by_covariance = true; }
 };
 

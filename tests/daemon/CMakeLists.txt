@@ -23,3 +23,11 @@ stewart_add_test(test_daemon_calibration_loop LABELS unit
 stewart_add_test(test_daemon_calibration_live SERIAL LABELS integration
   SOURCES test_calibration_live_memq.cpp
   LIBS stewart_daemon stewart_sim)
+# [R1] defect 1: malformed messages on every decoded channel, live and in replay.
+stewart_add_test(test_daemon_malformed_messages LABELS unit
+  SOURCES test_malformed_messages.cpp
+  LIBS stewart_daemon)
+# [D3] item 5: each thread entry point catches; losses to the calibration loop in the heartbeat.
+stewart_add_test(test_daemon_thread_faults LABELS integration
+  SOURCES test_thread_faults.cpp
+  LIBS stewart_daemon)

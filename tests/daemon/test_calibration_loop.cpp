@@ -18,6 +18,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 
 using namespace stewart;
@@ -241,7 +242,8 @@ TEST_CASE("calibration loop: start by command, abort, reset, and a used session 
   const std::string dir = freshDir("commands");
   CalibrationSetup s = setupFor(g, dir);
   s.config.autostart = false;
-  CalibrationLoop loop(s, out);
+  auto loop_owner = std::make_unique<CalibrationLoop>(s, out);
+  CalibrationLoop& loop = *loop_owner;
   REQUIRE(loop.open().empty());
   FrameRecord r;
   r.utime = 1'765'000'000'000'000LL;
@@ -265,8 +267,14 @@ TEST_CASE("calibration loop: start by command, abort, reset, and a used session 
   loop.onCommand(42, "", "test", r.utime);
   CHECK(out.status.back().message.find("unknown command 42") != std::string::npos);
 
-  // The skip went into the journal: a new loop on the same directory without resume is refused.
+  // The skip went into the journal: a new loop on the same directory without resume is refused —
+  // while the first one runs by the session lock, after it stopped by the journal.
   Outbox o2;
+  {
+    CalibrationLoop concurrent(setupFor(g, dir), o2);
+    CHECK(concurrent.open().find("in use by another stewart-calibd") != std::string::npos);
+  }
+  loop_owner.reset();
   CalibrationLoop other(setupFor(g, dir), o2);
   const std::string err = other.open();
   CHECK(err.find("--resume") != std::string::npos);
@@ -311,4 +319,52 @@ TEST_CASE("calibration loop: --params starts from identified parameters, which t
   const LegVector q_current = inverseKinematics(s.current, target).q, q_nominal = inverseKinematics(g, target).q;
   CHECK(std::abs(requests[0].q_expected_mm[0] - q_current(0)) < 1e-9);
   CHECK(std::abs(q_current(0) - q_nominal(0)) > 0.1);  // the request really follows --params
+}
+
+// [R1] defect 5: two daemons could share a session (the journal then held every pose twice and
+// --resume accepted "48 samples" for 24 poses), and two daemons on one URL both drove the platform.
+TEST_CASE("calibration loop: one daemon per session, and another daemon's pose requests stop the schedule", "[R1]") {
+  SimRig rig;
+  const Geometry& g = rig.g;
+  Outbox& out = rig.out;
+  const std::string dir = freshDir("two-daemons");
+  CalibrationSetup s = setupFor(g, dir);
+  s.config.autostart = false;
+  s.resume = true;  // opens the journal at once
+  CalibrationLoop first(s, out);
+  REQUIRE(first.open().empty());
+  {
+    Outbox o2;
+    CalibrationLoop second(s, o2);
+    const std::string err = second.open();
+    CHECK(err.find("is in use by another stewart-calibd (pid ") != std::string::npos);
+  }
+  {  // a replay into the same directory is refused the same way
+    Outbox o3;
+    CalibrationSetup r = s;
+    r.resume = false;
+    r.config.autostart = true;
+    CalibrationLoop third(r, o3);
+    CHECK_FALSE(third.open().empty());
+  }
+
+  FrameRecord f;
+  f.utime = 1'765'000'000'000'000LL;
+  f.legs_status = LegLookupStatus::Interpolated;
+  f.q = rig.ctrl.readings();
+  for (int i = 0; i < 5; ++i, f.utime += 50000) first.onFrame(f);
+  first.onCommand(stewart::command_t::COMMAND_START, "", "test", f.utime);
+  REQUIRE(first.state() == ScheduleState::Moving);
+  // A second daemon (another session) starts requesting poses on the same channel.
+  first.onForeignPoseRequest("cal-20261215-other", f.utime);
+  CHECK(first.state() == ScheduleState::Aborted);
+  CHECK(out.status.back().message.find("another stewart-calibd (session cal-20261215-other)") != std::string::npos);
+  CHECK(first.counters().foreign_pose_requests == 1);
+  // While its requests keep coming, START is refused; 10 s after the last one it is accepted again.
+  first.onCommand(stewart::command_t::COMMAND_RESET, "", "test", f.utime);
+  first.onCommand(stewart::command_t::COMMAND_START, "", "test", f.utime + 1'000'000);
+  CHECK(first.state() == ScheduleState::Idle);
+  CHECK(out.status.back().message.find("start refused") != std::string::npos);
+  first.onCommand(stewart::command_t::COMMAND_START, "", "test", f.utime + 11'000'000);
+  CHECK(first.state() == ScheduleState::Moving);
 }

@@ -6,6 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <set>
+
 using namespace stewart;
 using namespace stewart::daemon;
 using namespace stewart::vision::test;
@@ -57,4 +60,54 @@ TEST_CASE("coded-target stage: bb_T_ee online, then poses within the rendered-ri
   cv::Mat small(100, 100, CV_8UC1, cv::Scalar(0));
   stage.measure({&small, &small, 2002}, out);
   CHECK(out.status == MeasureStatus::InvalidInput);
+}
+
+// [R1] defect 2: bb_T_ee averaged during the initial survey was not in the session, so after a
+// restart every pose failed "reference cluster not measured" (the platform hides {bb}) and every
+// remaining pose was skipped. Measured online, it is now kept in the session and read back on --resume.
+TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a resumed stage measures at once",
+          "[daemon][R1]") {
+  namespace fs = std::filesystem;
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  const fs::path dir = fs::temp_directory_path() / "stewart-test-stage-session";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string kept = (dir / "bb_T_ee.yaml").string();
+  CodedTargetStageConfig cfg;
+  cfg.bb_T_ee_frames = 4;
+  cfg.bb_T_ee_save_path = kept;
+  cv::Mat l, r;
+  Measurement first, again;
+  const std::set<int> no_bb = {53, 54, 55, 56};  // the platform in front of the base targets
+  Pose p = s.home;
+  p.t[0] += 12;
+  p.angles[2] += deg2rad(2);
+  {
+    CodedTargetStage stage(s.rig, s.layout, cfg);
+    for (int k = 0; k < 4; ++k) {
+      renderPair(s, s.home, {}, 400 + k, l, r);
+      stage.measure({&l, &r, k}, first);
+    }
+    REQUIRE(stage.haveBbTee());
+    REQUIRE(fs::exists(kept));
+    renderPair(s, p, no_bb, 500, l, r);
+    stage.measure({&l, &r, 10}, first);
+    REQUIRE(first.status == MeasureStatus::Ok);
+  }
+  // The daemon restarts: without the session's file, {bb} hidden means no pose at all.
+  CodedTargetStageConfig fresh;
+  CodedTargetStage cold(s.rig, s.layout, fresh);
+  cold.measure({&l, &r, 11}, again);
+  CHECK(again.status == MeasureStatus::TooFewTargets);
+  // With it (what makeStageFactory does on --resume): the very same pose, bit for bit.
+  CodedTargetStageConfig resumed;
+  resumed.bb_T_ee_path = kept;
+  CodedTargetStage warm(s.rig, s.layout, resumed);
+  CHECK(warm.haveBbTee());
+  warm.measure({&l, &r, 11}, again);
+  INFO(again.reason);
+  REQUIRE(again.status == MeasureStatus::Ok);
+  CHECK((again.pose.t.array() == first.pose.t.array()).all());
+  CHECK((again.pose.angles.array() == first.pose.angles.array()).all());
+  CHECK((again.covariance.array() == first.covariance.array()).all());
 }

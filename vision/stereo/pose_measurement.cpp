@@ -142,7 +142,7 @@ BbTee measureBbTee(const ClusterSurvey& bb, const ClusterSurvey& ee,
 
 std::string bbTeeToYaml(const BbTee& b) {
   std::ostringstream os;
-  os.precision(12);
+  os.precision(17);  // round-trips exactly: a resumed session measures with the very same bb_T_ee
   os << "# bb_T_ee (Eq. 15): pose of {ee} in {bb}, averaged over " << b.frames << " frames.\n";
   os << "# covariance: 6x6 of the mean, left perturbation (rho mm, phi rad), row-major.\n";
   os << "frames: " << b.frames << "\nrotation: [";

@@ -134,3 +134,40 @@ TEST_CASE("session files: written atomically, geometry only when accepted") {
   CHECK((loadGeometry(dir + "/geometry.yaml").parameters() - id.parameters()).norm() == 0.0);
   CHECK(readTextFile(dir + "/report.txt").find("NOT ACCEPTED") != std::string::npos);
 }
+
+// [R1] defect 2: a resumed session whose remaining poses were all skipped ran the identification on
+// 11 calibration and 0 held-out poses and accepted it (`accepted: true, n_validation: 0`).
+TEST_CASE("calibration job gate: never accepted without the held-out poses the schedule asks for", "[R1]") {
+  const Geometry g = reference();
+  const sim::Truth truth = sim::drawTruth(g, sim::TruthOptions{});
+  std::mt19937_64 rng(7);
+  auto cal = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  cal.resize(11);
+  CalibrationOptions o;
+  o.expected_validation = 30;
+  CHECK(o.requiredValidation() == 24);  // 80 % of 30
+  CalibrationResult r = runCalibration(g, cal, o);
+  INFO(r.reason);
+  CHECK_FALSE(r.accepted);
+  CHECK(r.n_validation == 0);
+  CHECK(r.reason.find("0 of the schedule's 30 held-out poses were measured, 24 are required") != std::string::npos);
+  // 23 of 30 held out: still too few; 24: judged (and accepted, the data are good).
+  auto all = capture(g, truth.geometry, gridPoseSet(g, PoseSetSpec{}).poses, false, rng);
+  const auto val = capture(g, truth.geometry, randomWorkspacePoses(g, PoseSetSpec{}, 24, rng), true, rng);
+  auto some = all;
+  some.insert(some.end(), val.begin(), val.end() - 1);
+  CHECK_FALSE(runCalibration(g, some, o).accepted);
+  some.push_back(val.back());
+  r = runCalibration(g, some, o);
+  INFO(r.reason);
+  CHECK(r.accepted);
+  // An explicit minimum overrides the fraction; 0 turns the minimum off.
+  o.min_validation = 30;
+  CHECK(o.requiredValidation() == 30);
+  CHECK_FALSE(runCalibration(g, some, o).accepted);
+  o.min_validation = 0;
+  CHECK(runCalibration(g, some, o).accepted);
+  // A schedule without validation poses asks for none (the hold-out share or the residuals judge).
+  CalibrationOptions none;
+  CHECK(none.requiredValidation() == 0);
+}
