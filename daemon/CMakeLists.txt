@@ -14,6 +14,7 @@ add_library(stewart_daemon STATIC
   daemon.cpp
   dot_rig.cpp
   dot_stage.cpp
+  frame_assembler.cpp
   frame_queue.cpp
   image_decode.cpp
   image_view.cpp

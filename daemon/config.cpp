@@ -267,13 +267,24 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
 
 }  // namespace
 
+/// Keys given twice, and keys this loader does not know (a typo would otherwise be silently
+/// ignored), as start-up remarks: the `sim:` section is stewart-sim's, the other stage's section unused.
+DaemonConfig withKeyRemarks(const yaml::Ctx& root, DaemonConfig cfg) {
+  const std::string other = cfg.measurement.stage == "dots" ? "measurement.coded_targets" : "measurement.dots";
+  for (const std::string& w : yaml::duplicateKeys(root)) cfg.notes.push_back(w);
+  for (const std::string& w : yaml::unusedKeys(root, {"sim", other})) cfg.notes.push_back(w);
+  return cfg;
+}
+
 DaemonConfig loadDaemonConfig(const std::string& path) {
   const std::string base = fs::path(path).parent_path().string();
-  return fromCtx(yaml::loadFile(path), base.empty() ? "." : base);
+  const yaml::Ctx root = yaml::loadFile(path);
+  return withKeyRemarks(root, fromCtx(root, base.empty() ? "." : base));
 }
 
 DaemonConfig parseDaemonConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
-  return fromCtx(yaml::loadString(text, name), base_dir);
+  const yaml::Ctx root = yaml::loadString(text, name);
+  return withKeyRemarks(root, fromCtx(root, base_dir));
 }
 
 }  // namespace stewart::daemon

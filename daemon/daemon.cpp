@@ -136,11 +136,7 @@ void Daemon::start() {
 
   queue_ = std::make_unique<FrameQueue>(cfg_.stereo_queue_capacity, cfg_.workers, cfg_.width, cfg_.height);
   legs_ = std::make_unique<LegBuffer>(cfg_.leg_buffer_capacity);
-  for (auto& h : half_) {
-    h.create(cfg_.height, cfg_.width, CV_8UC1);
-    h.setTo(0);
-  }
-  scratch_.decoded.create(cfg_.height, cfg_.width, CV_8UC1);
+  assembler_ = std::make_unique<FrameAssembler>(cfg_);  // receive thread only (both LCMs are served there)
 
   auto sub = [&](lcm::Subscription* s) {
     if (s) s->setQueueCapacity(cfg_.lcm_queue_capacity);
@@ -241,34 +237,16 @@ void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_u
 void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   const std::int64_t t0 = steadyMicros();
   counters_.image_messages_in.fetch_add(1);
-  const Reason r = parseImagesMessage(rbuf->data, rbuf->data_size, images_view_);
-  if (r != Reason::None && r != Reason::ImageMissingLeftRight) {
-    counters_.decode_errors.fetch_add(1);
-    count(r, cfg_.channels.stereo + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid bot_core.images_t");
-    return;
-  }
-  const ImagesView& m = images_view_;
-  int li = -1, ri = -1, nl = 0, nr = 0;
-  for (int i = 0; r == Reason::None && i < m.n_images; ++i) {
-    if (m.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) { li = i; ++nl; }
-    if (m.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) { ri = i; ++nr; }
-  }
-  if (nl != 1 || nr != 1) {
-    counters_.decode_errors.fetch_add(1);
-    count(Reason::ImageMissingLeftRight, cfg_.channels.stereo + ": images_t with " + std::to_string(nl) + " LEFT and " +
-                                             std::to_string(nr) + " RIGHT images (need one of each)");
-    return;
-  }
   StereoFrame* f = queue_->acquire();
-  ImageDecodeResult d = decodeToGrey(m.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, f->left, scratch_);
-  if (d.ok()) d = decodeToGrey(m.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, f->right, scratch_);
-  if (!d.ok()) {
+  std::int64_t utime = 0;
+  const Reason r = assembler_->images(rbuf->data, rbuf->data_size, f->left, f->right, utime);
+  if (r != Reason::None) {
     queue_->release(f);
     counters_.decode_errors.fetch_add(1);
-    count(d.reason, cfg_.channels.stereo + ": " + d.detail);
+    count(r, cfg_.channels.stereo + ": " + assembler_->detail());
     return;
   }
-  enqueue(f, m.utime, t0);
+  enqueue(f, utime, t0);
 }
 
 void Daemon::onLeft(const lcm::ReceiveBuffer* rbuf, const std::string&) { onHalf(0, rbuf); }
@@ -276,61 +254,31 @@ void Daemon::onRight(const lcm::ReceiveBuffer* rbuf, const std::string&) { onHal
 
 void Daemon::onHalf(int cam, const lcm::ReceiveBuffer* rbuf) {
   const std::int64_t t0 = steadyMicros();
-  const std::string& ch = cam == 0 ? cfg_.channels.left : cfg_.channels.right;
   counters_.image_messages_in.fetch_add(1);
-  const Reason r = parseImageMessage(rbuf->data, rbuf->data_size, half_view_);
-  if (r != Reason::None) {
+  const HalfResult h = assembler_->half(cam, rbuf->data, rbuf->data_size, t0);
+  for (int i = 0; i < h.unpaired; ++i) count(Reason::ImageUnpaired, h.unpaired_detail);
+  if (h.refused != Reason::None) {
     counters_.decode_errors.fetch_add(1);
-    count(r, ch + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid bot_core.image_t");
+    count(h.refused, assembler_->detail());
     return;
   }
-  const auto c = static_cast<std::size_t>(cam), o = static_cast<std::size_t>(1 - cam);
-  if (half_valid_[c]) {  // the previous half of this camera never found its partner
-    half_valid_[c] = false;
-    count(Reason::ImageUnpaired, ch + ": image at utime " + std::to_string(half_utime_[c]) +
-                                     " had no partner within the pair tolerance");
-  }
-  const ImageDecodeResult d = decodeToGrey(half_view_, cfg_.width, cfg_.height, half_[c], scratch_);
-  if (!d.ok()) {
-    counters_.decode_errors.fetch_add(1);
-    count(d.reason, ch + ": " + d.detail);
-    return;
-  }
-  half_utime_[c] = half_view_.utime;
-  half_received_[c] = t0;
-  half_valid_[c] = true;
-  if (!half_valid_[o]) return;
-  const std::int64_t dt = half_utime_[c] - half_utime_[o];
-  if (std::abs(dt) > cfg_.pair_tolerance_us) {
-    // Keep the newer half, count the older one.
-    const std::size_t older = dt > 0 ? o : c;
-    half_valid_[older] = false;
-    count(Reason::ImageUnpaired, std::string(older == 0 ? cfg_.channels.left : cfg_.channels.right) + ": image at utime " +
-                                     std::to_string(half_utime_[older]) + " is " + std::to_string(std::abs(dt)) +
-                                     " µs from its partner (tolerance " + std::to_string(cfg_.pair_tolerance_us) + " µs)");
-    return;
-  }
+  if (!h.complete) return;
   StereoFrame* f = queue_->acquire();
-  std::swap(f->left, half_[0]);  // exchange buffers: no copy, no allocation
-  std::swap(f->right, half_[1]);
-  half_valid_ = {false, false};
-  enqueue(f, half_utime_[0], std::min(half_received_[0], half_received_[1]));
+  std::int64_t utime = 0, received = 0;
+  assembler_->takePair(f->left, f->right, utime, received);
+  enqueue(f, utime, received);
 }
 
 void Daemon::onLegs(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   counters_.leg_messages_in.fetch_add(1);
   last_legs_us_.store(steadyMicros());
-  const Reason r = decodeInto(legs_msg_, rbuf->data, rbuf->data_size, Reason::LegBadFingerprint, Reason::LegTruncated);
+  LegSample s;
+  const Reason r = assembler_->legs(rbuf->data, rbuf->data_size, s);
   if (r != Reason::None) {
     counters_.leg_messages_rejected.fetch_add(1);
-    count(r, cfg_.channels.legs + ": message of " + std::to_string(rbuf->data_size) + " bytes is not a valid stewart.leg_readings_t");
+    count(r, assembler_->detail());
     return;
   }
-  LegSample s;
-  s.utime = legs_msg_.utime;
-  s.seq = legs_msg_.seq;
-  for (int i = 0; i < kLegs; ++i) s.q(i) = legs_msg_.q_mm[i];
-  s.controller_state = legs_msg_.controller_state;
   const LegPushResult p = legs_->push(s);
   if (!p.accepted) counters_.leg_messages_rejected.fetch_add(1);
   if (p.reason != Reason::None)
@@ -459,15 +407,7 @@ void Daemon::workerLoop(int index) {
     }
     if (legs.status == LegLookupStatus::Unavailable) counters_.reasons.add(Reason::PoseLegsUnavailable);
     if (feed_) {
-      record.utime = utime;
-      record.seq = seq;
-      record.dropped = false;
-      record.valid = m.status == MeasureStatus::Ok;
-      record.pose = m.pose;
-      record.covariance = m.covariance;
-      record.legs_status = legs.status;
-      record.q = legs.q;
-      record.reason.assign(m.reason);
+      fillFrameRecord(m, legs, utime, seq, record);
       feed_->pushFrame(record);
     }
 

@@ -14,6 +14,7 @@
 #include "daemon/calibration_feed.hpp"
 #include "daemon/calibration_loop.hpp"
 #include "daemon/config.hpp"
+#include "daemon/frame_assembler.hpp"
 #include "daemon/frame_queue.hpp"
 #include "daemon/image_decode.hpp"
 #include "daemon/latency.hpp"
@@ -127,15 +128,8 @@ class Daemon {
   std::vector<std::string> startup_messages_;
 
   // Receive thread only (no locking).
-  ImagesView images_view_;
-  ImageView half_view_;
-  stewart::leg_readings_t legs_msg_;
+  std::unique_ptr<FrameAssembler> assembler_;
   stewart::pose_request_t pose_request_msg_;
-  ImageDecodeScratch scratch_;
-  std::array<cv::Mat, 2> half_;                 ///< image_pair mode: staged halves
-  std::array<std::int64_t, 2> half_utime_{};
-  std::array<std::int64_t, 2> half_received_{};
-  std::array<bool, 2> half_valid_{};
 
   std::atomic<std::int64_t> last_image_us_{-1}, last_legs_us_{-1};
   std::int64_t started_us_ = 0;

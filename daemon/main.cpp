@@ -14,6 +14,7 @@
 #include "kinematics/config_error.hpp"
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <malloc.h>
@@ -85,6 +86,8 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   mallopt(M_ARENA_MAX, 2);
+  // Logs on stderr; stdout carries only results (the replay's summary lines).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("stewart-calibd"));
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ stewart-calibd: %v");
 

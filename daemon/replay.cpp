@@ -1,6 +1,7 @@
 #include "daemon/replay.hpp"
 
 #include "daemon/daemon.hpp"
+#include "daemon/frame_assembler.hpp"
 #include "daemon/image_decode.hpp"
 #include "daemon/image_view.hpp"
 #include "daemon/leg_buffer.hpp"
@@ -72,7 +73,7 @@ class LogReplay {
   LogReplay(const DaemonConfig& cfg, const CalibrationSetup& setup, const StageFactory& factory,
             const ReplayOptions& opt, const std::string& log, const std::string& session_dir,
             const std::optional<std::string>& out_log)
-      : cfg_(cfg), opt_(opt), log_path_(log), legs_(cfg.leg_buffer_capacity), stage_(factory()) {
+      : cfg_(cfg), opt_(opt), log_path_(log), legs_(cfg.leg_buffer_capacity), stage_(factory()), assembler_(cfg) {
     res_.log = log;
     res_.session_dir = session_dir;
     if (out_log) {
@@ -95,7 +96,6 @@ class LogReplay {
       p.right.create(cfg.height, cfg.width, CV_8UC1);
       free_.push_back(std::move(p));
     }
-    scratch_.decoded.create(cfg.height, cfg.width, CV_8UC1);
     m_.reason.reserve(256);
     rec_.reason.reserve(256);
   }
@@ -195,8 +195,21 @@ class LogReplay {
     const bool done = loop_->state() == ScheduleState::Done;
     // Damage inside the log (skipped bytes, lost events) fails it; a torn last event alone does not.
     res_.ok = done && resyncs == 0 && lost_events == 0;
-    const std::string outcome =
-        done ? loop_->lastMessage() : "schedule ended in " + res_.final_state + ": " + loop_->lastMessage();
+    if (res_.events == 0) {
+      // Nothing to replay: say what the file is instead of a damage report or an empty reason.
+      res_.message = size <= 0 ? "the file is empty: no LCM event to replay"
+                               : "not an LCM log: no event found in " + std::to_string(static_cast<long long>(size)) +
+                                     " bytes (an LCM log starts with the event sync word 0xEDA1DA01)";
+      if (out_file_) out_file_.reset();
+      return res_;
+    }
+    std::string why = loop_->lastMessage();
+    if (why.empty() && loop_->state() == ScheduleState::Idle)
+      why = res_.pairs == 0 ? "no stereo pair in the log on " + inputChannels() + " (input.mode " +
+                                  (cfg_.input_mode == InputMode::ImagesT ? "images_t" : "image_pair") + ")"
+                            : "the schedule was never started: give --start (as the live run had it) or log a START "
+                              "command on " + cfg_.channels.command;
+    const std::string outcome = done ? why : "schedule ended in " + res_.final_state + ": " + why;
     res_.message = res_.message.empty() ? outcome : outcome + "; " + res_.message;
     if (res_.bad_messages > 0) res_.message += "; " + refusedSummary();
     if (out_file_) out_file_.reset();  // flush and close
@@ -206,55 +219,55 @@ class LogReplay {
  private:
   void handle(const lcm::LogEvent& ev) {
     const Channels& ch = cfg_.channels;
+    const auto size = static_cast<std::size_t>(std::max(ev.datalen, 0));
     if (ev.channel == ch.legs) {
-      if (refuse(decodeInto(legs_msg_, ev.data, static_cast<std::size_t>(ev.datalen), Reason::LegBadFingerprint,
-                            Reason::LegTruncated)))
-        return;
-      ++res_.legs;
       LegSample s;
-      s.utime = legs_msg_.utime;
-      s.seq = legs_msg_.seq;
-      for (int i = 0; i < kLegs; ++i) s.q(i) = legs_msg_.q_mm[i];
+      if (refuse(assembler_.legs(ev.data, size, s))) return;
+      ++res_.legs;
       legs_.push(s);
       // Pairs whose utime this reading passed now interpolate as they did live.
       while (!pending_.empty() && pending_.front().utime < s.utime) emitOldest();
       // No pair for a second: the timeouts still run (as the live calibration thread does).
       if (last_pair_utime_ >= 0 && s.utime - last_pair_utime_ > 1'000'000) loop_->tick(s.utime - 1'000'000);
-    } else if (ev.channel == ch.stereo && cfg_.input_mode == InputMode::ImagesT) {
-      onImages(ev);
+    } else if (cfg_.input_mode == InputMode::ImagesT && ev.channel == ch.stereo) {
+      PendingPair& p = claimPair();
+      if (refuse(assembler_.images(ev.data, size, p.left, p.right, p.utime))) return;
+      queuePair();
+    } else if (cfg_.input_mode == InputMode::ImagePair && (ev.channel == ch.left || ev.channel == ch.right)) {
+      // The same halves, paired by the same rule as live (the log's order is the arrival order).
+      const HalfResult h = assembler_.half(ev.channel == ch.left ? 0 : 1, ev.data, size, 0);
+      for (int i = 0; i < h.unpaired; ++i) refuse(Reason::ImageUnpaired);
+      if (refuse(h.refused) || !h.complete) return;
+      PendingPair& p = claimPair();
+      std::int64_t received = 0;
+      assembler_.takePair(p.left, p.right, p.utime, received);
+      queuePair();
     } else if (ev.channel == ch.command) {
       stewart::command_t c;
-      if (refuse(decodeInto(c, ev.data, static_cast<std::size_t>(ev.datalen), Reason::CommandInvalid,
-                            Reason::CommandInvalid)))
+      if (refuse(decodeInto(c, ev.data, size, Reason::CommandInvalid, Reason::CommandInvalid))) return;
+      if (c.command < 0) {  // internal event codes are not commands (as live)
+        refuse(Reason::CommandInvalid);
         return;
+      }
       loop_->onCommand(c.command, c.argument, c.sender, last_pair_utime_ >= 0 ? last_pair_utime_ : ev.timestamp);
     }
   }
 
-  void onImages(const lcm::LogEvent& ev) {
-    if (refuse(parseImagesMessage(ev.data, static_cast<std::size_t>(ev.datalen), view_))) return;
-    int li = -1, ri = -1;
-    for (int i = 0; i < view_.n_images; ++i) {
-      if (view_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::LEFT) li = i;
-      if (view_.image_types[static_cast<std::size_t>(i)] == bot_core::images_t::RIGHT) ri = i;
-    }
-    if (li < 0 || ri < 0) {
-      refuse(Reason::ImageMissingLeftRight);
-      return;
-    }
-    if (free_.empty()) emitOldest();  // legs stopped: give the oldest pair what there is
+  std::string inputChannels() const {
+    return cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right;
+  }
+
+  /// The free pair the next images go into (the oldest pending one is given what there is
+  /// when none is free: the legs stopped).
+  PendingPair& claimPair() {
+    if (free_.empty()) emitOldest();
+    return free_.back();
+  }
+  /// The claimed pair is complete: on to the pending pairs, which wait for the legs past their utime.
+  void queuePair() {
     PendingPair p = std::move(free_.back());
     free_.pop_back();
-    ImageDecodeResult d = decodeToGrey(view_.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, p.left, scratch_);
-    if (d.ok()) d = decodeToGrey(view_.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, p.right, scratch_);
-    if (!d.ok()) {
-      refuse(d.reason);
-      free_.push_back(std::move(p));
-      return;
-    }
-    ++res_.pairs;
-    p.utime = view_.utime;
-    p.seq = res_.pairs;
+    p.seq = ++res_.pairs;
     pending_.push_back(std::move(p));
   }
 
@@ -297,10 +310,7 @@ class LogReplay {
     if (wanted || stateful || out_file_ || opt_.measure_all) {
       stage_->measure(StereoInput{&p.left, &p.right, p.utime}, m_);
       ++res_.measured;
-      rec_.valid = m_.status == MeasureStatus::Ok;
-      rec_.pose = m_.pose;
-      rec_.covariance = m_.covariance;
-      rec_.reason.assign(m_.reason);
+      fillFrameRecord(m_, legs, p.utime, p.seq, rec_);
       if (out_file_) {
         fillMeasuredPose(m_, legs, p.utime, p.seq, pose_msg_);
         pose_msg_.stage = stage_->name();
@@ -327,9 +337,7 @@ class LogReplay {
   std::unique_ptr<CalibrationLoop> loop_;
   std::deque<PendingPair> pending_;
   std::vector<PendingPair> free_;
-  ImagesView view_;
-  ImageDecodeScratch scratch_;
-  stewart::leg_readings_t legs_msg_;
+  FrameAssembler assembler_;
   stewart::measured_pose_t pose_msg_;
   Measurement m_;
   FrameRecord rec_;

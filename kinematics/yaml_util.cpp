@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace stewart::yaml {
 
 Ctx Ctx::child(const std::string& k) const {
-  Ctx c{file, key.empty() ? k : key + "." + k, YAML::Node()};
+  Ctx c{file, path(k), YAML::Node(), used};
+  used->insert(c.key);
   if (!node.IsMap()) fail("expected a mapping with key '" + k + "'");
   const YAML::Node n = node[k];
   if (!n.IsDefined() || n.IsNull()) {
@@ -20,7 +22,7 @@ Ctx Ctx::child(const std::string& k) const {
 }
 
 Ctx Ctx::at(std::size_t i) const {
-  return Ctx{file, key + "[" + std::to_string(i) + "]", node[i]};
+  return Ctx{file, key + "[" + std::to_string(i) + "]", node[i], used};
 }
 
 int Ctx::line() const {
@@ -70,7 +72,7 @@ Vec3 Ctx::vec3() const {
 namespace {
 Ctx parse(const std::string& text, const std::string& name) {
   try {
-    return Ctx{name, "", YAML::Load(text)};
+    return Ctx{name, "", YAML::Load(text), std::make_shared<std::set<std::string>>()};
   } catch (const YAML::ParserException& e) {
     std::ostringstream os;
     os << name << ":" << e.mark.line + 1 << ":" << e.mark.column + 1 << ": YAML syntax error: " << e.msg;
@@ -78,6 +80,68 @@ Ctx parse(const std::string& text, const std::string& name) {
   }
 }
 }  // namespace
+
+namespace {
+
+std::string where(const std::string& file, const YAML::Node& n) {
+  const YAML::Mark m = n.Mark();
+  return file + ":" + (m.line >= 0 ? std::to_string(m.line + 1) + ":" : "");
+}
+
+void walkUnused(const Ctx& root, const YAML::Node& n, const std::string& at, const std::vector<std::string>& ignore,
+                std::vector<std::string>& out) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) walkUnused(root, n[i], at + "[" + std::to_string(i) + "]", ignore, out);
+    return;
+  }
+  if (!n.IsMap()) return;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!it->first.IsScalar()) continue;
+    const std::string k = at.empty() ? it->first.Scalar() : at + "." + it->first.Scalar();
+    bool ignored = false;
+    for (const auto& p : ignore) ignored = ignored || k == p || k.rfind(p + ".", 0) == 0;
+    if (ignored) continue;
+    if (root.used->count(k) == 0) {
+      out.push_back(where(root.file, it->first) + " " + k + ": unknown key, ignored — a typo, or a key of another "
+                                                        "version? (see the documented configuration)");
+      continue;
+    }
+    walkUnused(root, it->second, k, ignore, out);
+  }
+}
+
+void walkDuplicates(const std::string& file, const YAML::Node& n, const std::string& at, std::vector<std::string>& out) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) walkDuplicates(file, n[i], at + "[" + std::to_string(i) + "]", out);
+    return;
+  }
+  if (!n.IsMap()) return;
+  std::map<std::string, int> first_line;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    if (!it->first.IsScalar()) continue;
+    const std::string k = at.empty() ? it->first.Scalar() : at + "." + it->first.Scalar();
+    const int line = it->first.Mark().line + 1;
+    const auto [pos, fresh] = first_line.emplace(k, line);
+    if (!fresh)
+      out.push_back(where(file, it->first) + " " + k + ": given twice (also at line " + std::to_string(pos->second) +
+                    "); only one of them is used — delete the other");
+    walkDuplicates(file, it->second, k, out);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> unusedKeys(const Ctx& root, const std::vector<std::string>& ignore) {
+  std::vector<std::string> out;
+  walkUnused(root, root.node, root.key, ignore, out);
+  return out;
+}
+
+std::vector<std::string> duplicateKeys(const Ctx& root) {
+  std::vector<std::string> out;
+  walkDuplicates(root.file, root.node, root.key, out);
+  return out;
+}
 
 std::string readTextFile(const std::string& path) {
   std::ifstream in(path);

@@ -12,6 +12,7 @@
 #include "sim/simulator.hpp"
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <csignal>
@@ -89,6 +90,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // a parse error is bad input (2), not CLI11's own codes
   }
+  // Logs on stderr, as stewart-calibd's.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("stewart-sim"));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ stewart-sim: %v");
   if (quiet) spdlog::set_level(spdlog::level::warn);
 

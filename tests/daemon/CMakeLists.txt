@@ -31,3 +31,7 @@ stewart_add_test(test_daemon_malformed_messages LABELS unit
 stewart_add_test(test_daemon_thread_faults LABELS integration
   SOURCES test_thread_faults.cpp
   LIBS stewart_daemon)
+# [D3] item 1: replay reads every input layout live reads (one frame assembler).
+stewart_add_test(test_daemon_replay_inputs LABELS integration
+  SOURCES test_replay_inputs.cpp
+  LIBS stewart_daemon)

@@ -86,3 +86,24 @@ TEST_CASE("the coded_targets stage: its options, and the V2 files it requires", 
   t.replace(t.find("# bb_T_ee: bb_T_ee.yaml"), 23, "bb_T_ee: missing.yaml");
   CHECK(errorOf(t).find("does not exist") != std::string::npos);
 }
+
+// [R1] defect 9: unknown and duplicate keys were accepted silently (a typo such as `stereo_capcity`
+// left the default in force without a word).
+TEST_CASE("unknown and duplicate keys become start-up remarks naming file:line", "[daemon][config][R1]") {
+  const DaemonConfig clean = loadDaemonConfig(kDir + "/rig.yaml");
+  for (const auto& n : clean.notes) {
+    INFO(n);
+    CHECK(n.find("unknown key") == std::string::npos);  // the shipped file is clean
+    CHECK(n.find("given twice") == std::string::npos);
+  }
+  const std::string typo = replaced("  stereo_capacity: 4", "  stereo_capcity: 4");
+  const DaemonConfig t = parseDaemonConfig(typo, "test.yaml", kDir);
+  bool found = false;
+  for (const auto& n : t.notes) found = found || std::regex_search(n, std::regex(R"(^test\.yaml:\d+: queues\.stereo_capcity: unknown key)"));
+  CHECK(found);
+  const std::string twice = replaced("  stereo_capacity: 4", "  stereo_capacity: 4\n  stereo_capacity: 8");
+  const DaemonConfig d = parseDaemonConfig(twice, "test.yaml", kDir);
+  found = false;
+  for (const auto& n : d.notes) found = found || std::regex_search(n, std::regex(R"(^test\.yaml:\d+: queues\.stereo_capacity: given twice \(also at line \d+\))"));
+  CHECK(found);
+}

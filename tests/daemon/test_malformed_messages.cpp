@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <random>
 #include <thread>
@@ -227,4 +228,36 @@ TEST_CASE("replay: a malformed leg event is refused by name and the rest of the 
   CHECK(r.legs == 10);
   CHECK(r.bad_messages == 2);
   CHECK(r.message.find("2 message(s) refused (legs.truncated 1, command.invalid 1)") != std::string::npos);
+  CHECK(r.message.find("no stereo pair in the log on STEWART_STEREO") != std::string::npos);  // not an empty reason
+}
+
+// [R1] defect 9: replay of an empty file gave no reason, a random file was "10000000 bytes of a torn last event".
+TEST_CASE("replay: an empty file and a file of random bytes are said to be what they are", "[daemon][bad-input][R1]") {
+  spdlog::set_level(spdlog::level::err);
+  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
+  const fs::path dir = fs::temp_directory_path() / "stewart-test-replay-not-a-log";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string empty = (dir / "empty.lcm").string(), noise = (dir / "noise.lcm").string();
+  { std::ofstream(empty, std::ios::binary); }
+  {
+    std::ofstream f(noise, std::ios::binary);
+    std::mt19937_64 rng(3);
+    for (int i = 0; i < 100000; ++i) f.put(static_cast<char>(rng() & 0xff));
+  }
+  CalibrationSetup setup;
+  setup.channels = cfg.channels;
+  setup.nominal = cfg.platform;
+  setup.current = cfg.platform;
+  setup.config = cfg.calibration;
+  ReplayOptions ro;
+  ro.logs = {empty, noise};
+  ro.out_dir = (dir / "out").string();
+  ro.progress = false;
+  const auto results = runReplay(cfg, setup, makeStageFactory(cfg), ro);
+  REQUIRE(results.size() == 2);
+  CHECK_FALSE(results[0].ok);
+  CHECK(results[0].message == "the file is empty: no LCM event to replay");
+  CHECK_FALSE(results[1].ok);
+  CHECK(results[1].message.find("not an LCM log: no event found in 100000 bytes") == 0);
 }

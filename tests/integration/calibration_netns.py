@@ -216,7 +216,10 @@ print(len(dp), math.sqrt(sum(x * x for x in dp) / len(dp)), max(dp), math.degree
                                  "--session", B], stdout=open(os.path.join(tmp, "daemon-B.log"), "w"),
                                 stderr=subprocess.STDOUT)
     time.sleep(0.5)
-    player = spawn([os.path.join(venv_bin, "lcm-logplayer"), f"--lcm-url={URL}", log],
+    # Only the rig's channels: the log also holds daemon A's pose requests, and a daemon that sees another
+    # session's pose requests refuses to drive the platform ([R1] defect 5).
+    player = spawn([os.path.join(venv_bin, "lcm-logplayer"), f"--lcm-url={URL}",
+                    "--regexp=^STEWART_(LEGS|STEREO|CAM_LEFT|CAM_RIGHT|COMMAND)$", log],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     if not wait_file(os.path.join(B, "report.json"), 300, [("stewart-calibd B", daemon_b)]):
         fail("the second daemon produced no report.json")

@@ -170,3 +170,26 @@ TEST_CASE("bad input: clear messages, non-zero exits, nothing half-written") {
   CHECK(r.code == 1);
   CHECK_FALSE(exists("/nonexistent-dir/s.yaml"));
 }
+
+// [R1] defect 9: `stewart fk` on a platform without `home:` returned the mirror pose below the base
+// (exit 0), and q beyond the stroke gave no warning.
+TEST_CASE("fk: no home pose still finds the platform above its base, and q beyond the stroke is said", "[R1]") {
+  const std::string d = tempDir();
+  std::ifstream in(std::string(STEWART_SOURCE_DIR) + "/config/platforms/reference.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto h = text.find("home:");
+  REQUIRE(h != std::string::npos);
+  text.erase(h, text.find("limits:") - h);  // home: and its two lines
+  write(d + "/nohome.yaml", text);
+  Run r = run("fk --platform " + d + "/nohome.yaml --q 0 0 0 0 0 0 --json");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  CHECK(j["pose"]["t_mm"][2].get<double>() == Approx(520).margin(1e-6));  // not -440 below the base
+  r = run("fk --q 160 0 0 0 0 0");
+  CHECK(r.out.find("warning: q1 = 160 mm is outside the stroke [-150, 150] mm") != std::string::npos);
+  // A seed below the base gives the mirror solution: refused with what to do, not printed as the pose.
+  r = run("fk --q 0 0 0 0 0 0 --seed 0 0 -400 0 0 0");
+  CHECK(r.code == 1);
+  CHECK(r.out.find("mirror pose below the base") != std::string::npos);
+}
