@@ -69,6 +69,9 @@ CalibrationLoop::CalibrationLoop(CalibrationSetup setup, MessageOut& out) : setu
 
 CalibrationLoop::~CalibrationLoop() {
   if (worker_.joinable()) worker_.join();
+  if (journal_.pending() > 0 && !journal_.flush().empty())
+    spdlog::error("stopping with {} journal entries not written ({}): a --resume will measure those poses again",
+                  journal_.pending(), journal_error_);
 }
 
 std::string CalibrationLoop::open() {
@@ -273,7 +276,8 @@ void CalibrationLoop::tick(std::int64_t now) {
   collectIdentification(setup_.synchronous_identification);
   if (runner_) runner_->tick(now_);
   if (now_ >= next_status_) {
-    publishStatus({});
+    retryJournal();
+    publishStatus(journal_.pending() ? "journal: " + journal_error_ : std::string());
     publishParams();
     while (next_status_ <= now_) next_status_ += setup_.status_period_us;
   }
@@ -317,12 +321,29 @@ void CalibrationLoop::stateChanged(ScheduleState s, const PoseTarget* current, c
   publishStatus(message);
 }
 
+void CalibrationLoop::journalFailed(const std::string& err) {
+  journal_error_ = err;
+  spdlog::error("{} — free space on the disk of {}; the entries are retried every status period and lost only if "
+                "the daemon stops before", err, setup_.session_dir);
+  publishStatus("journal: " + err);
+}
+
+void CalibrationLoop::retryJournal() {
+  if (journal_.pending() == 0) return;
+  const std::size_t n = journal_.pending();
+  const std::string err = journal_.flush();
+  if (!err.empty()) {
+    journal_error_ = err;
+    return;
+  }
+  spdlog::info("journal: {} kept entries written after the disk error ({})", n, journal_error_);
+  publishStatus("journal: " + std::to_string(n) + " kept entries written; the disk has room again");
+  journal_error_.clear();
+}
+
 void CalibrationLoop::sampleCaptured(const CapturedSample& s) {
   const std::string err = journal_.append(s);
-  if (!err.empty())
-    spdlog::error("{} — the sample of pose {} is kept in memory; fix the disk or the session directory, or it is "
-                  "lost on a restart",
-                  err, s.index + 1);
+  if (!err.empty()) journalFailed(err);
   spdlog::info("pose {} captured: {} frames used, {} rejected", s.index + 1, s.pose.used, s.pose.rejected);
 }
 
@@ -333,7 +354,7 @@ void CalibrationLoop::poseSkipped(const PoseTarget& t, const std::string& reason
   k.utime = now_;
   k.reason = reason;
   const std::string err = journal_.appendSkip(k);
-  if (!err.empty()) spdlog::error("{}", err);
+  if (!err.empty()) journalFailed(err);
   spdlog::warn("pose {} skipped: {}", t.index + 1, reason);
 }
 

@@ -144,6 +144,8 @@ class CalibrationLoop : public ScheduleSink {
   void startIdentification(const std::vector<CapturedSample>& samples) override;
 
   std::string openJournal();
+  void journalFailed(const std::string& err);  ///< a write failed: say so (the journal keeps the entry)
+  void retryJournal();                         ///< every status period while entries wait
   void advanceClock(std::int64_t t);
   void maybeStart();
   void collectIdentification(bool wait);
@@ -158,6 +160,7 @@ class CalibrationLoop : public ScheduleSink {
   std::unique_ptr<PassiveCapture> passive_;
   std::string foreign_driver_;            ///< calibration id of another daemon requesting poses
   std::int64_t foreign_seen_ = -1;        ///< when (loop clock), -1 never
+  std::string journal_error_;  ///< the last write error while entries wait
   SessionLock lock_;  ///< taken before the journal is opened; held while the loop lives
   Journal journal_;
   bool journal_deferred_ = false;

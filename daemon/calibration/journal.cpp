@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <fstream>
 #include <unistd.h>
 
@@ -169,17 +170,38 @@ std::string Journal::open(const std::string& path, const JournalHeader& header, 
   return {};
 }
 
-std::string Journal::append(const CapturedSample& s) {
-  if (fd_ < 0) return "journal is not open";
-  const std::string err = writeAll(fd_, sampleToJsonLine(s));
-  return err.empty() ? std::string() : "cannot append to journal " + path_ + ": " + err;
-}
+std::string Journal::append(const CapturedSample& s) { return enqueue(sampleToJsonLine(s)); }
 
 std::string Journal::appendSkip(const SkipRecord& k) {
-  if (fd_ < 0) return "journal is not open";
   const nlohmann::json j{{"skipped", true}, {"index", k.index}, {"utime", k.utime}, {"reason", k.reason}};
-  const std::string err = writeAll(fd_, j.dump() + "\n");
-  return err.empty() ? std::string() : "cannot append to journal " + path_ + ": " + err;
+  return enqueue(j.dump() + "\n");
+}
+
+std::string Journal::enqueue(std::string line) {
+  if (fd_ < 0) return "journal is not open";
+  pending_.push_back(std::move(line));
+  return flush();
+}
+
+std::string Journal::flush() {
+  while (!pending_.empty()) {
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) return "cannot append to journal " + path_ + ": " + std::strerror(errno);
+    const std::string err = writeAll(fd_, pending_.front());
+    if (!err.empty()) {
+      // Cut a partly written line off again: the file ends on a whole line, and the line stays queued.
+      if (::ftruncate(fd_, st.st_size) != 0) {
+        // The next successful write still starts after the torn bytes; open() drops a torn line only
+        // at the end, so say so — this needs a person.
+        return "cannot append to journal " + path_ + ": " + err + ", and cutting the torn line off failed too (" +
+               std::strerror(errno) + ")";
+      }
+      return "cannot append to journal " + path_ + ": " + err + " (" + std::to_string(pending_.size()) +
+             " entr" + (pending_.size() == 1 ? "y" : "ies") + " kept in memory, written when the disk has room)";
+    }
+    pending_.pop_front();
+  }
+  return {};
 }
 
 void Journal::close() {

@@ -14,6 +14,7 @@
 
 #include "daemon/schedule/schedule_runner.hpp"
 
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -40,19 +41,27 @@ class Journal {
   /// unreadable file) — the caller refuses to start then.
   std::string open(const std::string& path, const JournalHeader& header, std::vector<CapturedSample>& loaded,
                    std::vector<std::string>& warnings, std::vector<SkipRecord>* skipped = nullptr);
-  /// Appends one sample and fsyncs; "" or the error (the sample is then kept
-  /// in memory by the caller and the error reported).
+  /// Appends one sample and fsyncs; "" or the error. When the write fails (a full
+  /// disk: ENOSPC) the file is cut back to its last whole line — never a torn line
+  /// in the middle — and the entry is kept, in order, for flush() to write later.
   std::string append(const CapturedSample& s);
-  /// Appends a skipped pose (so that a resumed run does not try it again) and fsyncs.
+  /// Appends a skipped pose (so that a resumed run does not try it again) and fsyncs; as append().
   std::string appendSkip(const SkipRecord& s);
+  /// Writes the entries kept after a failed write; "" when none is left.
+  std::string flush();
+  /// Entries waiting to be written (0 normally).
+  std::size_t pending() const { return pending_.size(); }
   void close();
   ~Journal() { close(); }
 
   const std::string& path() const { return path_; }
 
  private:
+  std::string enqueue(std::string line);
+
   int fd_ = -1;
   std::string path_;
+  std::deque<std::string> pending_;  ///< whole lines not yet on disk, oldest first
 };
 
 /// One journal line ⇄ sample (exposed for tests and replay tools).
