@@ -131,9 +131,8 @@ void CalibrationLoop::maybeStart() {
   if (!start_pending_) return;
   if (runner_ && foreign_seen_ >= 0 && now_ - foreign_seen_ < kForeignDriverHold_us) {
     start_pending_ = false;
-    publishStatus("start refused: another stewart-calibd (session " + foreign_driver_ + ") requested poses " +
-                  std::to_string((now_ - foreign_seen_) / 1000) + " ms ago on " + setup_.channels.pose_request +
-                  " — stop it, then START again");
+    publishStatus("start refused: another stewart-calibd (session " + foreign_driver_ + ") was driving the platform " +
+                  std::to_string((now_ - foreign_seen_) / 1000) + " ms ago — stop it, then START again");
     return;
   }
   start_pending_ = false;
@@ -206,8 +205,9 @@ void CalibrationLoop::onForeignPoseRequest(const std::string& other_id, std::int
   foreign_driver_ = other_id;
   if (now >= 0) advanceClock(now);
   foreign_seen_ = now_;
-  const std::string why = "another stewart-calibd (session " + other_id + ") requests poses on " +
-                          setup_.channels.pose_request + ": two daemons must not drive one platform — stop one of them";
+  const std::string why = "another stewart-calibd (session " + other_id + ") drives the platform (its pose requests / "
+                          "schedule status on " + setup_.channels.pose_request + ", " + setup_.channels.schedule_status +
+                          "): two daemons must not drive one platform — stop one of them";
   if (first) spdlog::error("{}", why);
   if (runner_) {
     const ScheduleState st = runner_->state();

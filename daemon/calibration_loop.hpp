@@ -108,7 +108,7 @@ class CalibrationLoop : public ScheduleSink {
   bool onFrameLegs(const FrameRecord& r);
   void onFramePose(const FrameRecord& r);
 
-  /// Another daemon's pose request (a calibration id not ours) was seen on the pose-request channel:
+  /// Another daemon's pose request, or its schedule status in a driving state (a calibration id not ours):
   /// two daemons must not drive one platform. A running active schedule is aborted, and START is
   /// refused while such requests keep coming (for `kForeignDriverHold_us` after the last one).
   void onForeignPoseRequest(const std::string& other_id, std::int64_t now);

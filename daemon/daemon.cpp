@@ -154,6 +154,7 @@ void Daemon::start() {
     feed_ = std::make_unique<CalibrationFeed>(cfg_.calibration_feed_capacity);
     lcm_.subscribe(cfg_.channels.command, &Daemon::onCommand, this);
     lcm_.subscribe(cfg_.channels.pose_request, &Daemon::onPoseRequest, this);
+    lcm_.subscribe(cfg_.channels.schedule_status, &Daemon::onScheduleStatus, this);
     calibration_thread_ = std::thread([this] { guarded("calibration", [this] { calibrationLoop(); }); });
   }
   for (int i = 0; i < cfg_.workers; ++i)
@@ -296,6 +297,26 @@ void Daemon::onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channe
     return;
   }
   if (feed_) feed_->pushCommand(cmd.command, cmd.argument, cmd.sender);
+}
+
+// Another daemon's schedule status (at 1 Hz) in a driving state: the same as its pose requests, and
+// seen within a second even between two requests.
+void Daemon::onScheduleStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  if (decodeInto(schedule_status_msg_, rbuf->data, rbuf->data_size, Reason::ForeignPoseRequestInvalid,
+                 Reason::ForeignPoseRequestInvalid) != Reason::None) {
+    count(Reason::ForeignPoseRequestInvalid, channel + ": message of " + std::to_string(rbuf->data_size) +
+                                                 " bytes is not a valid stewart.schedule_status_t");
+    return;
+  }
+  using S = stewart::schedule_status_t;
+  const std::int8_t st = schedule_status_msg_.state;
+  const bool driving = st == S::STATE_REQUEST || st == S::STATE_MOVING || st == S::STATE_SETTLING ||
+                       st == S::STATE_CAPTURING;
+  if (!driving || schedule_status_msg_.passive || schedule_status_msg_.calibration_id == calibration_->calibrationId())
+    return;
+  count(Reason::ForeignPoseRequest, channel + ": session " + schedule_status_msg_.calibration_id + " is " +
+                                        schedule_status_msg_.state_name + " (ours is " + calibration_->calibrationId() + ")");
+  feed_->pushCommand(kForeignPoseRequestEvent, schedule_status_msg_.calibration_id, "");
 }
 
 // Pose requests on our channel: ours come back (multicast loops back; memq too); one with another

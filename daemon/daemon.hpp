@@ -29,6 +29,7 @@
 #include <stewart/leg_readings_t.hpp>
 #include <stewart/measured_pose_t.hpp>
 #include <stewart/pose_request_t.hpp>
+#include <stewart/schedule_status_t.hpp>
 
 #include <atomic>
 #include <condition_variable>
@@ -104,6 +105,7 @@ class Daemon {
   void onLegs(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void onScheduleStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void calibrationLoop();
   void enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us);
   void count(Reason r, const std::string& detail);
@@ -130,6 +132,7 @@ class Daemon {
   // Receive thread only (no locking).
   std::unique_ptr<FrameAssembler> assembler_;
   stewart::pose_request_t pose_request_msg_;
+  stewart::schedule_status_t schedule_status_msg_;
 
   std::atomic<std::int64_t> last_image_us_{-1}, last_legs_us_{-1};
   std::int64_t started_us_ = 0;

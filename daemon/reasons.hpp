@@ -42,8 +42,8 @@ enum class Reason : std::uint8_t {
   CalibrationFeedOverwritten,  ///< the calibration thread fell behind: oldest frame events overwritten
   CalibrationFrameLost,    ///< a pair never reached the calibration loop (seq gap)
   CalibrationFrameLate,    ///< a pair reached it after later ones had been given out (ignored)
-  ForeignPoseRequest,      ///< another daemon's pose request on our channel (the schedule is not driven)
-  ForeignPoseRequestInvalid,  ///< a message on the pose-request channel that is not a stewart.pose_request_t
+  ForeignPoseRequest,      ///< another daemon's pose request or driving schedule status (ours is not driven)
+  ForeignPoseRequestInvalid,  ///< a message on the pose-request / schedule-status channel that does not decode
   kCount
 };
 

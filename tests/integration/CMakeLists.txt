@@ -20,3 +20,9 @@ set_tests_properties(integration_demo_quick PROPERTIES LABELS "integration;slow"
 add_test(NAME integration_passive_replay
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/passive_replay.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(integration_passive_replay PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
+# [R1] item 3: faults a rig has (controller restart, legs pause, clock step, a camera stopping / late / out of
+# order, two daemons on one URL and session root) against the real daemon (faults_netns.py).
+add_test(NAME integration_netns_faults
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/faults_netns.py
+                 --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(integration_netns_faults PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
