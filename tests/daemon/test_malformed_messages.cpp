@@ -4,10 +4,10 @@
 // the whole log. Every decode now goes through lcmio::decodeMessage: a counted,
 // named refusal, and the pipeline goes on.
 #include "daemon/daemon.hpp"
+#include "daemon_test_support.hpp"
 #include "daemon/message_out.hpp"
 #include "daemon/replay.hpp"
 #include "daemon/stage_factory.hpp"
-#include "kinematics/schedule_io.hpp"
 #include "lcmtypes/decode.hpp"
 
 #include <catch2/catch.hpp>
@@ -135,20 +135,13 @@ TEST_CASE("decodeMessage: 20000 seeded mutations of leg and command messages nev
 
 TEST_CASE("daemon over memq: malformed leg and command messages are counted and the daemon goes on", "[daemon][bad-input][R1]") {
   spdlog::set_level(spdlog::level::err);
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
-  cfg.lcm_url = "memq://";
+  DaemonConfig cfg = test::memqConfig();
   cfg.status_period_us = 100'000;
   lcm::LCM lcm("memq://");
   REQUIRE(lcm.good());
   // An idle calibration loop: the command channel is subscribed only with one.
-  CalibrationSetup setup;
-  setup.channels = cfg.channels;
-  setup.nominal = cfg.platform;
-  setup.current = cfg.platform;
-  setup.schedule = loadSchedule(std::string(STEWART_SOURCE_DIR) + "/config/schedules/quick.yaml");
-  setup.config = cfg.calibration;
-  setup.config.autostart = false;
-  setup.session_dir = (fs::temp_directory_path() / "stewart-test-malformed-live").string();
+  CalibrationSetup setup = test::setupOf(cfg, /*quick_schedule=*/true);
+  setup.session_dir = test::freshTempDir("malformed-live").string();
   LcmOut out(lcm);
   CalibrationLoop loop(setup, out);
   REQUIRE(loop.open().empty());
@@ -183,10 +176,8 @@ TEST_CASE("daemon over memq: malformed leg and command messages are counted and 
 
 TEST_CASE("replay: a malformed leg event is refused by name and the rest of the log is processed", "[daemon][bad-input][R1]") {
   spdlog::set_level(spdlog::level::err);
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
-  const fs::path dir = fs::temp_directory_path() / "stewart-test-malformed-replay";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const DaemonConfig cfg = test::memqConfig();
+  const fs::path dir = test::freshTempDir("malformed-replay");
   const std::string log_path = (dir / "bad.lcm").string();
   const auto bad_legs = malformedLegs();
   const auto bad_cmd = malformedCommand();
@@ -210,11 +201,7 @@ TEST_CASE("replay: a malformed leg event is refused by name and the rest of the 
       }
     }
   }
-  CalibrationSetup setup;
-  setup.channels = cfg.channels;
-  setup.nominal = cfg.platform;
-  setup.current = cfg.platform;
-  setup.config = cfg.calibration;
+  const CalibrationSetup setup = test::setupOf(cfg);
   ReplayOptions ro;
   ro.logs = {log_path};
   ro.out_dir = (dir / "out").string();
@@ -234,10 +221,8 @@ TEST_CASE("replay: a malformed leg event is refused by name and the rest of the 
 // [R1] defect 9: replay of an empty file gave no reason, a random file was "10000000 bytes of a torn last event".
 TEST_CASE("replay: an empty file and a file of random bytes are said to be what they are", "[daemon][bad-input][R1]") {
   spdlog::set_level(spdlog::level::err);
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
-  const fs::path dir = fs::temp_directory_path() / "stewart-test-replay-not-a-log";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const DaemonConfig cfg = test::memqConfig();
+  const fs::path dir = test::freshTempDir("replay-not-a-log");
   const std::string empty = (dir / "empty.lcm").string(), noise = (dir / "noise.lcm").string();
   { std::ofstream(empty, std::ios::binary); }
   {
@@ -245,11 +230,7 @@ TEST_CASE("replay: an empty file and a file of random bytes are said to be what 
     std::mt19937_64 rng(3);
     for (int i = 0; i < 100000; ++i) f.put(static_cast<char>(rng() & 0xff));
   }
-  CalibrationSetup setup;
-  setup.channels = cfg.channels;
-  setup.nominal = cfg.platform;
-  setup.current = cfg.platform;
-  setup.config = cfg.calibration;
+  const CalibrationSetup setup = test::setupOf(cfg);
   ReplayOptions ro;
   ro.logs = {empty, noise};
   ro.out_dir = (dir / "out").string();

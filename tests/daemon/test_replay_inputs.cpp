@@ -3,6 +3,7 @@
 // skipped by replay without a word (0 pairs); now both layouts of the same
 // synthetic rig replay to the same measured poses, bit for bit.
 #include "daemon/replay.hpp"
+#include "daemon_test_support.hpp"
 #include "daemon/stage_factory.hpp"
 #include "daemon/synth_publisher.hpp"
 
@@ -36,8 +37,7 @@ struct Logger {
 };
 
 DaemonConfig configFor(InputMode mode) {
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
-  cfg.lcm_url = "memq://";
+  DaemonConfig cfg = test::memqConfig();
   cfg.measurement.stage = "dots";  // the fast stand-in stage: the subject is the input path
   cfg.input_mode = mode;
   return cfg;
@@ -73,11 +73,7 @@ std::int64_t recordLog(const DaemonConfig& cfg, const std::string& path) {
 /// Replays `log` measuring every pair; the measured poses by utime (in order).
 std::map<std::int64_t, stewart::measured_pose_t> replayPoses(const DaemonConfig& cfg, const std::string& log,
                                                              const fs::path& dir, std::int64_t& pairs) {
-  CalibrationSetup setup;
-  setup.channels = cfg.channels;
-  setup.nominal = cfg.platform;
-  setup.current = cfg.platform;
-  setup.config = cfg.calibration;
+  const CalibrationSetup setup = test::setupOf(cfg);
   ReplayOptions ro;
   ro.logs = {log};
   ro.out_dir = (dir / "out").string();
@@ -105,8 +101,7 @@ std::map<std::int64_t, stewart::measured_pose_t> replayPoses(const DaemonConfig&
 
 TEST_CASE("replay reads image_pair logs like live, to the same poses as an images_t log of the same rig", "[daemon][D3]") {
   spdlog::set_level(spdlog::level::err);
-  const fs::path dir = fs::temp_directory_path() / "stewart-test-replay-inputs";
-  fs::remove_all(dir);
+  const fs::path dir = test::freshTempDir("replay-inputs");
   fs::create_directories(dir / "a");
   fs::create_directories(dir / "b");
   const DaemonConfig together = configFor(InputMode::ImagesT), apart = configFor(InputMode::ImagePair);

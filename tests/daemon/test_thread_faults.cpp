@@ -5,6 +5,7 @@
 // of std::terminate. And the losses between the workers and the calibration loop
 // (feed overwritten, pairs lost in the re-ordering) are counted in the heartbeat.
 #include "daemon/daemon.hpp"
+#include "daemon_test_support.hpp"
 #include "daemon/message_out.hpp"
 #include "daemon/stage_factory.hpp"
 #include "daemon/synth_publisher.hpp"
@@ -25,25 +26,15 @@ namespace fs = std::filesystem;
 namespace {
 
 DaemonConfig testConfig() {
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
-  cfg.lcm_url = "memq://";
+  DaemonConfig cfg = test::memqConfig();
   cfg.measurement.stage = "dots";  // the fast stand-in stage: the subject here is the threads
   cfg.status_period_us = 100'000;
   return cfg;
 }
 
 CalibrationSetup idleSetup(const DaemonConfig& cfg, const std::string& name) {
-  CalibrationSetup s;
-  s.channels = cfg.channels;
-  s.nominal = cfg.platform;
-  s.current = cfg.platform;
-  s.schedule_path = std::string(STEWART_SOURCE_DIR) + "/config/schedules/quick.yaml";
-  s.schedule = loadSchedule(s.schedule_path);
-  s.config = cfg.calibration;
-  s.config.autostart = false;  // idle: the calibration thread runs, nothing is requested
-  const fs::path dir = fs::temp_directory_path() / ("stewart-test-faults-" + name);
-  fs::remove_all(dir);
-  s.session_dir = dir.string();
+  CalibrationSetup s = test::setupOf(cfg, /*quick_schedule=*/true);  // idle: the thread runs, nothing is requested
+  s.session_dir = (test::freshTempDir("faults-" + name) / "session").string();
   return s;
 }
 

@@ -19,6 +19,7 @@ need — the subject is the link and clock handling), on the host clock plus an 
 Every daemon stops on SIGINT with exit 0; none crashed.
 """
 import argparse
+import contextlib
 import os
 import re
 import signal
@@ -119,6 +120,19 @@ class Rig:
             return self.status[-1][1] if self.status else None
 
 
+@contextlib.contextmanager
+def running(T, mode):
+    """The rig publishing on its own thread for the duration of the block."""
+    rig = Rig(T, mode)
+    th = threading.Thread(target=rig.run)
+    th.start()
+    try:
+        yield rig
+    finally:
+        rig.stop = True
+        th.join()
+
+
 def reasons(st):
     return dict(zip(st.reason, st.reason_count))
 
@@ -163,11 +177,8 @@ def stop_clean(p, what):
 
 def legs_faults(T, build, src, tmp):
     cfg = config(src, tmp, "images_t", "legs.yaml")
-    rig = Rig(T, "images_t")
-    th = threading.Thread(target=rig.run)
-    th.start()
-    d = daemon(build, cfg, os.path.join(tmp, "daemon-legs.log"))
-    try:
+    with running(T, "images_t") as rig:
+        d = daemon(build, cfg, os.path.join(tmp, "daemon-legs.log"))
         wait_status(rig, lambda s: s.legs == 1 and s.cameras == 1, 15, "legs and cameras OK")
         time.sleep(1.0)
         # 1a. controller restart: seq from 1 again, its clock going on.
@@ -204,19 +215,13 @@ def legs_faults(T, build, src, tmp):
             fail("no pose said LEGS_UNAVAILABLE during the 1.2 s pause of the legs")
         print(f"1. legs: restart and clock step counted once each, 0 readings refused; {unavailable} poses without "
               f"legs during the pause, legs interpolated again after each fault ({len(poses)} poses)", flush=True)
-    finally:
-        rig.stop = True
-        th.join()
     stop_clean(d, "stewart-calibd (legs faults)")
 
 
 def camera_faults(T, build, src, tmp):
     cfg = config(src, tmp, "image_pair", "cameras.yaml")
-    rig = Rig(T, "image_pair")
-    th = threading.Thread(target=rig.run)
-    th.start()
-    d = daemon(build, cfg, os.path.join(tmp, "daemon-cameras.log"))
-    try:
+    with running(T, "image_pair") as rig:
+        d = daemon(build, cfg, os.path.join(tmp, "daemon-cameras.log"))
         st = wait_status(rig, lambda s: s.cameras == 1 and s.frames_in >= 5, 15, "pairs from both cameras")
         rig.right_on = False
         time.sleep(1.6)
@@ -230,19 +235,13 @@ def camera_faults(T, build, src, tmp):
         print(f"2. cameras: right camera stopped 1.6 s, then late by 30 ms and once out of order: "
               f"image.unpaired {reasons(st)['image.unpaired']}, pairs {before} -> {st.frames_in}, cameras OK",
               flush=True)
-    finally:
-        rig.stop = True
-        th.join()
     stop_clean(d, "stewart-calibd (camera faults)")
 
 
 def two_daemons(T, build, src, tmp):
     cfg = config(src, tmp, "images_t", "two.yaml")
-    rig = Rig(T, "images_t")
-    th = threading.Thread(target=rig.run)
-    th.start()
-    a = daemon(build, cfg, os.path.join(tmp, "daemon-A.log"), "--start")
-    try:
+    with running(T, "images_t") as rig:
+        a = daemon(build, cfg, os.path.join(tmp, "daemon-A.log"), "--start")
         t0 = time.monotonic()
         while time.monotonic() - t0 < 15:
             with rig.lock:
@@ -276,9 +275,6 @@ def two_daemons(T, build, src, tmp):
         print(f"3. two daemons: {len(driving)} drives ({', '.join(driving) or 'none'}); the other says: "
               f"{said[0][:110]}...; a third on the same session: exit 2, refused", flush=True)
         stop_clean(b, "stewart-calibd B")
-    finally:
-        rig.stop = True
-        th.join()
     stop_clean(a, "stewart-calibd A")
 
 
