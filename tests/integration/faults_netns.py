@@ -7,7 +7,7 @@ The test itself is the rig (Python LCM): leg readings at 200 Hz and blank 2048x1
 (the stand-in dots stage finds nothing in them: every pose fails with its reason, which is all these faults
 need — the subject is the link and clock handling), on the host clock plus an offset that can jump.
 
-1. legs:    the controller restarts (seq from 1 again, clock going on), its readings pause for longer than the
+1. legs:    malformed leg messages (a string length of 0) are counted and the daemon goes on; the controller restarts (seq from 1 again, clock going on), its readings pause for longer than the
             hold limit and the legs' silence timeout, then the host clock steps back by 60 s (legs and cameras).
             Expected: legs.publisher_restart 1 and legs.clock_backwards 1, no reading refused, the legs link
             SILENT during the pause and OK after it, poses with interpolated legs again after each fault.
@@ -181,12 +181,25 @@ def legs_faults(T, build, src, tmp):
         d = daemon(build, cfg, os.path.join(tmp, "daemon-legs.log"))
         wait_status(rig, lambda s: s.legs == 1 and s.cameras == 1, 15, "legs and cameras OK")
         time.sleep(1.0)
+        # 1o. malformed leg and command messages (string length 0: lcm-gen's decode threw std::length_error,
+        # which killed the daemon, [R1] defect 1).
+        m = T[4]()
+        m.utime, m.seq, m.q_mm, m.controller_state, m.controller_message = 1, 1, [0.0] * 6, 3, "x"
+        b = bytearray(m.encode())
+        b[8 + 8 + 8 + 48 + 1:8 + 8 + 8 + 48 + 1 + 4] = (0).to_bytes(4, "big")
+        for _ in range(3):
+            rig.lc.publish("STEWART_LEGS", bytes(b))
+            rig.lc.publish("STEWART_COMMAND", bytes(b))  # a leg message on the command channel, too
+        st = wait_status(rig, lambda s: reasons(s).get("legs.truncated", 0) == 3, 5, "malformed legs counted")
+        if d.poll() is not None:
+            fail(f"the daemon died on malformed messages (exit {d.returncode})")
+        rejected_before = st.leg_messages_rejected
         # 1a. controller restart: seq from 1 again, its clock going on.
         rig.seq = 0
         t_restart = time.monotonic()
         time.sleep(1.5)
         st = wait_status(rig, lambda s: reasons(s).get("legs.publisher_restart", 0) == 1, 5, "publisher restart counted")
-        if st.leg_messages_rejected != 0 or reasons(st).get("legs.duplicate_seq", 0) != 0:
+        if st.leg_messages_rejected != rejected_before or reasons(st).get("legs.duplicate_seq", 0) != 0:
             fail(f"after the restart readings were refused: rejected {st.leg_messages_rejected}, {reasons(st)}")
         t_restart_ok = time.monotonic()
         # 1b. readings pause for 1.2 s (hold 50 ms, silence 500 ms).
@@ -200,8 +213,8 @@ def legs_faults(T, build, src, tmp):
         rig.offset_us = -60_000_000
         time.sleep(2.0)
         st = wait_status(rig, lambda s: reasons(s).get("legs.clock_backwards", 0) == 1, 5, "clock step counted")
-        if st.leg_messages_rejected != 0:
-            fail(f"after the clock step readings were refused: {st.leg_messages_rejected}")
+        if st.leg_messages_rejected != rejected_before:
+            fail(f"after the clock step readings were refused: {st.leg_messages_rejected - rejected_before}")
         with rig.lock:
             poses = list(rig.poses)
         after_restart = [p for t, p in poses if t_restart + 0.3 < t < t_restart_ok]  # before the pause began
