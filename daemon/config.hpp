@@ -45,8 +45,7 @@ struct DotCamera {
 };
 
 /// Stand-in measurement ("dots"): round dots of known positions in {aa} seen by a
-/// calibrated pinhole pair. Used until the coded-target measurement of [V1]/[V2]
-/// is wired (daemon/README.md).
+/// calibrated pinhole pair (the stand-in rig of stewart-synth-rig; daemon/README.md).
 struct DotStageConfig {
   std::array<DotCamera, 2> camera;     ///< LEFT, RIGHT
   std::vector<Vec3> targets_mm;        ///< dot centres in {aa} (target i has id i+1)

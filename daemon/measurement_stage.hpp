@@ -3,9 +3,9 @@
 // used and a status with its reason out. Each vision worker owns one stage
 // (its buffers are its own: no locking, no allocation per frame after warm-up).
 //
-// Implementations: DotStage (daemon/dot_stage.hpp, the stand-in of the stand-in
-// rig) now; the coded-target stage over vision/targets and vision/stereo of
-// [V1]/[V2] after their merge (daemon/README.md, "Wiring the vision measurement").
+// Implementations: CodedTargetStage (daemon/coded_target_stage.hpp: the ring-coded
+// targets of vision/targets and the pose chain of vision/stereo) and DotStage
+// (daemon/dot_stage.hpp, the stand-in rig's dots, for tests and benchmarks).
 #pragma once
 
 #include "kinematics/pose.hpp"

@@ -1,4 +1,4 @@
-// `stewart`: the command line over kinematics/ (and later vision/).
+// `stewart`: the command line over kinematics/ and vision/.
 #include "common.hpp"
 
 #include "kinematics/config_error.hpp"
