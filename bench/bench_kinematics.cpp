@@ -1,8 +1,16 @@
 // Benchmarks of kinematics/ (not tests): FK solve and a complete 72-pose
 // identification on one core. Goals ([K1]): FK ≤ 5 µs, identification ≤ 10 ms.
+// [K2]: robust estimation + model check on 72 poses ≤ 10 ms, the 48-parameter
+// model likewise; and the K2 figures: true accuracy (command X → IK of the
+// identified geometry → FK of the truth, 576-pose workspace grid) of the real-rig
+// cases — clean, 3 gross outliers, ±0.2 % leg scale errors, 20 poses, a prior,
+// 24 optimised poses — over seeded datasets (truth = nominal ± 1.5 mm on all 42
+// parameters, noise 15 µm / 0.005°).
 // Usage: build/bin/bench_kinematics [--quick]
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/pose_design.hpp"
 #include "kinematics/simulation.hpp"
+#include "kinematics/synthetic_rig.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +27,135 @@ namespace {
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(p * (v.size() - 1))];
+}
+
+IdentificationOptions knownSigma(RobustLoss robust, const char* model = "paper") {
+  IdentificationOptions o;
+  o.robust = robust;
+  o.model = model;
+  o.sigma_position_mm = 0.015;
+  o.sigma_orientation_rad = deg2rad(0.005);
+  return o;
+}
+
+void benchRobust(const Geometry& g, bool quick) {
+  SyntheticRigOptions ro;
+  ro.outliers = 3;
+  const SyntheticRig rig = makeSyntheticRig(g, ro);
+  struct Case {
+    const char* label;
+    IdentificationOptions opt;
+  };
+  for (const Case& c : {Case{"paper, least squares (--robust none)", knownSigma(RobustLoss::None)},
+                        Case{"paper, huber + rejection + model check", knownSigma(RobustLoss::Huber)},
+                        Case{"paper+scale (48), huber + model check", knownSigma(RobustLoss::Huber, "paper+scale")}}) {
+    IdentificationWorkspace iws;
+    std::vector<double> ms;
+    IdentificationSummary s;
+    for (int k = 0; k < (quick ? 5 : 50); ++k) {
+      const auto a = Clock::now();
+      s = identify(g, rig.calibration, c.opt, iws);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+    }
+    std::printf("identification, 72 poses (3 outliers), %-40s p50 %.2f ms  max %.2f ms  (%zu iterations, %zu rejected)\n",
+                c.label, percentile(ms, 0.5), percentile(ms, 1.0), s.history.size(), s.rejected.size());
+  }
+}
+
+struct Row {
+  std::vector<double> mean_um, max_um;
+  int ok = 0, runs = 0;
+  void add(const SyntheticCalibration& c, bool good) {
+    mean_um.push_back(c.accuracy.stats.mean_mm * 1e3);
+    max_um.push_back(c.accuracy.stats.max_mm * 1e3);
+    ok += good;
+    ++runs;
+  }
+  double mean(const std::vector<double>& v) const {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0 : s / static_cast<double>(v.size());
+  }
+  void print(const char* label, const char* what) const {
+    std::printf("  %-44s %7.1f / %6.1f um   %s %d/%d\n", label, mean(mean_um), mean(max_um), what, ok, runs);
+  }
+};
+
+/// The K2 table over seeds 1..n (means over seeds of the per-dataset mean and max error).
+void k2Figures(const Geometry& g, int seeds) {
+  const std::vector<Pose> grid = accuracyGrid(g);
+  std::printf("\nK2 true accuracy over %zu workspace poses, %d seeded datasets (72 poses unless stated):\n",
+              grid.size(), seeds);
+  Row clean_ls, clean_rob, outl_ls, outl_rob, scale_paper, scale_ext, p20, prior, prior20, opt24, uni24;
+  int false_rej = 0, inadequate_clean = 0;
+  double worst_prior_ratio = 0, worst_prior20_ratio = 0, worst_noprior20 = 0;
+  PoseSetSpec spec;
+  const PoseSet cand = haltonPoseSet(g, spec, 500);
+  const PoseDesign design = optimisePoseSet(g, cand.poses, 24, grid);
+  std::vector<Pose> opt_poses;
+  for (int k : design.chosen) opt_poses.push_back(cand.poses[static_cast<std::size_t>(k)]);
+  for (int seed = 1; seed <= seeds; ++seed) {
+    SyntheticRigOptions ro;
+    ro.seed = static_cast<std::uint64_t>(seed);
+    const auto c0 = calibrateSynthetic(g, ro, knownSigma(RobustLoss::None), grid);
+    const auto c1 = calibrateSynthetic(g, ro, knownSigma(RobustLoss::Huber), grid);
+    clean_ls.add(c0, c0.summary.model_check.adequate);
+    clean_rob.add(c1, c1.summary.rejected.empty());
+    false_rej += static_cast<int>(c1.summary.rejected.size());
+    inadequate_clean += !c1.summary.model_check.adequate;
+    SyntheticRigOptions ro_out = ro;
+    ro_out.outliers = 3;
+    const auto o0 = calibrateSynthetic(g, ro_out, knownSigma(RobustLoss::None), grid);
+    const auto o1 = calibrateSynthetic(g, ro_out, knownSigma(RobustLoss::Huber), grid);
+    outl_ls.add(o0, !o0.summary.model_check.adequate);
+    outl_rob.add(o1, o1.summary.rejected == o1.rig.outlier_indices);
+    SyntheticRigOptions ro_k = ro;
+    ro_k.scale_error = 0.002;
+    const auto k0 = calibrateSynthetic(g, ro_k, knownSigma(RobustLoss::Huber), grid);
+    const auto k1 = calibrateSynthetic(g, ro_k, knownSigma(RobustLoss::Huber, "paper+scale"), grid);
+    scale_paper.add(k0, !k0.summary.model_check.adequate && k0.summary.model_check.largest_systematic == "leg scale");
+    scale_ext.add(k1, k1.summary.model_check.adequate);
+    SyntheticRigOptions ro20 = ro;
+    ro20.poses = 20;
+    const auto t0 = calibrateSynthetic(g, ro20, knownSigma(RobustLoss::Huber), grid);
+    p20.add(t0, t0.summary.converged);
+    IdentificationOptions po = knownSigma(RobustLoss::Huber);
+    po.prior_sigma_mm = 1.5;
+    const auto pr = calibrateSynthetic(g, ro, po, grid);
+    const auto pr20 = calibrateSynthetic(g, ro20, po, grid);
+    const double r1 = pr.summary.delta_zeta.cwiseAbs().maxCoeff() / 1.5,
+                 r20 = pr20.summary.delta_zeta.cwiseAbs().maxCoeff() / 1.5;
+    worst_prior_ratio = std::max(worst_prior_ratio, r1);
+    worst_prior20_ratio = std::max(worst_prior20_ratio, r20);
+    worst_noprior20 = std::max(worst_noprior20, t0.summary.delta_zeta.cwiseAbs().maxCoeff() / 1.5);
+    prior.add(pr, r1 <= 3 && pr.accuracy.stats.mean_mm <= c1.accuracy.stats.mean_mm * 1.02);
+    prior20.add(pr20, r20 <= 3 && pr20.accuracy.stats.mean_mm <= t0.accuracy.stats.mean_mm * 1.02);
+    SyntheticRigOptions ro24 = ro;
+    ro24.commanded = opt_poses;
+    const auto d24 = calibrateSynthetic(g, ro24, knownSigma(RobustLoss::Huber), grid);
+    opt24.add(d24, d24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
+    SyntheticRigOptions rou = ro;
+    rou.poses = 24;
+    uni24.add(calibrateSynthetic(g, rou, knownSigma(RobustLoss::Huber), grid), true);
+  }
+  std::printf("  case                                          mean / max true error   check\n");
+  clean_ls.print("clean, least squares, known sigma", "adequate");
+  clean_rob.print("clean, huber (default)", "no rejection");
+  outl_ls.print("3 outliers of 1.7 mm, least squares", "inadequate");
+  outl_rob.print("3 outliers of 1.7 mm, huber", "exactly the 3 rejected");
+  scale_paper.print("+/-0.2 % leg scale, --model paper", "inadequate + 'leg scale'");
+  scale_ext.print("+/-0.2 % leg scale, --model paper+scale", "adequate");
+  p20.print("20 poses (Halton), huber", "converged");
+  prior.print("clean, huber, prior 1.5 mm", "|d|<=3 sigma, not worse");
+  prior20.print("20 poses, huber, prior 1.5 mm", "|d|<=3 sigma, not worse");
+  opt24.print("24 I-optimal poses (of 500), huber", "<= 1.2x clean 72");
+  uni24.print("24 uniform poses (Halton), huber", "-");
+  std::printf("  false rejections in clean datasets: %d of %d samples; clean datasets judged inadequate: %d of %d\n",
+              false_rej, 72 * seeds, inadequate_clean, seeds);
+  std::printf("  largest |identified| / prior sigma: 72 poses %.2f, 20 poses %.2f (without prior %.2f)\n",
+              worst_prior_ratio, worst_prior20_ratio, worst_noprior20);
+  std::printf("  optimised 24: cond %.4g, predicted RMS %.2f um\n", design.quality.condition_number,
+              design.quality.predicted_rms_mm * 1e3);
 }
 
 }  // namespace
@@ -91,5 +228,7 @@ int main(int argc, char** argv) {
     std::printf("identification, 72 poses, noise %.3f mm: p50 %.2f ms  min %.2f ms  max %.2f ms  (%d iterations)\n",
                 noise, percentile(ms, 0.5), percentile(ms, 0.0), percentile(ms, 1.0), iterations);
   }
+  benchRobust(g, quick);
+  k2Figures(g, quick ? 3 : 20);
   return 0;
 }

@@ -6,15 +6,22 @@ add_library(stewart_kinematics STATIC
   forward_kinematics.cpp
   geometry.cpp
   geometry_yaml.cpp
+  chi2.cpp
+  error_model.cpp
+  holdout.cpp
   identification.cpp
+  model_check.cpp
   inverse_kinematics.cpp
   jacobians.cpp
   least_squares.cpp
   pose.cpp
   pose_average.cpp
+  pose_design.cpp
   pose_set.cpp
   schedule_io.cpp
   simulation.cpp
+  synthetic_rig.cpp
+  true_accuracy.cpp
   workspace.cpp
   yaml_util.cpp
 )

@@ -27,6 +27,30 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
+/// A decimal floating-point literal: [+-] digits [. digits] [(e|E) [+-] digits].
+/// strtod alone would also take hexadecimal ("0x10" = 16), "inf" and "nan".
+bool isDecimal(const std::string& s) {
+  std::size_t i = 0, n = s.size();
+  auto digits = [&] {
+    const std::size_t b = i;
+    while (i < n && s[i] >= '0' && s[i] <= '9') ++i;
+    return i - b;
+  };
+  if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
+  std::size_t mant = digits();
+  if (i < n && s[i] == '.') {
+    ++i;
+    mant += digits();
+  }
+  if (mant == 0) return false;
+  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == n;
+}
+
 [[noreturn]] void fail(const std::string& name, int line, const std::string& col, const std::string& what) {
   std::ostringstream os;
   os << name << ":" << line << ": " << (col.empty() ? "" : col + ": ") << what;
@@ -39,7 +63,7 @@ Dataset parseDataset(const std::string& text, const std::string& name) {
   Dataset d;
   std::istringstream in(text);
   std::string line;
-  int lineno = 0;
+  int lineno = 0, row = 0;
   std::map<std::string, int> col;
   bool have_header = false, angles_deg = true;
   while (std::getline(in, line)) {
@@ -68,9 +92,8 @@ Dataset parseDataset(const std::string& text, const std::string& name) {
            "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(col.size()));
     auto num = [&](const std::string& c) {
       const std::string& s = cells[col.at(c)];
-      char* end = nullptr;
-      const double v = std::strtod(s.c_str(), &end);
-      if (s.empty() || end != s.c_str() + s.size()) fail(name, lineno, c, "not a number: '" + s + "'");
+      if (!isDecimal(s)) fail(name, lineno, c, "not a decimal number: '" + s + "'");
+      const double v = std::strtod(s.c_str(), nullptr);
       if (!std::isfinite(v)) fail(name, lineno, c, "value must be finite, got '" + s + "'");
       return v;
     };
@@ -81,18 +104,35 @@ Dataset parseDataset(const std::string& text, const std::string& name) {
     const double f = angles_deg ? M_PI / 180.0 : 1.0;
     s.measured.angles = Vec3(num(std::string("alpha") + suffix), num(std::string("beta") + suffix),
                              num(std::string("gamma") + suffix)) * f;
-    if (col.count("sigma_pos_mm") && col.count("sigma_ang_deg")) {
-      const double sp = num("sigma_pos_mm"), so = num("sigma_ang_deg") * M_PI / 180.0;
-      if (!(sp > 0) || !(so > 0)) fail(name, lineno, "sigma_pos_mm", "sigmas must be > 0");
-      Vec6 v;
-      v << Vec3::Constant(sp * sp), Vec3::Constant(so * so);
-      s.covariance = v.asDiagonal();
-      s.has_covariance = true;
+    // Per-axis σ (the daemon's samples.csv) or one σ for positions / angles.
+    static const char* axis_cols[6] = {"sigma_x_mm",      "sigma_y_mm",     "sigma_z_mm",
+                                       "sigma_alpha_deg", "sigma_beta_deg", "sigma_gamma_deg"};
+    bool per_axis = true;
+    for (const char* c : axis_cols) per_axis = per_axis && col.count(c);
+    const bool shared = col.count("sigma_pos_mm") && col.count("sigma_ang_deg");
+    if (per_axis || shared) {
+      Vec6 sd;
+      for (int k = 0; k < 6; ++k) {
+        const char* c = per_axis ? axis_cols[k] : (k < 3 ? "sigma_pos_mm" : "sigma_ang_deg");
+        sd[k] = num(c) * (k < 3 ? 1.0 : M_PI / 180.0);
+        if (sd[k] < 0) fail(name, lineno, c, "sigma must be >= 0");
+      }
+      // A zero σ (e.g. a single captured frame) gives no covariance: the sample
+      // then uses --sigma-mm / --sigma-deg like a dataset without σ columns.
+      s.has_covariance = (sd.array() > 0).all();
+      if (s.has_covariance) s.covariance = sd.cwiseAbs2().asDiagonal();
     }
     std::string set = col.count("set") ? cells[col.at("set")] : "calibration";
-    if (set.empty() || set == "calibration") d.calibration.push_back(s);
-    else if (set == "validation") d.validation.push_back(s);
-    else fail(name, lineno, "set", "must be 'calibration' or 'validation', got '" + set + "'");
+    if (set.empty() || set == "calibration") {
+      d.calibration.push_back(s);
+      d.calibration_rows.push_back(row);
+    } else if (set == "validation") {
+      d.validation.push_back(s);
+      d.validation_rows.push_back(row);
+    } else {
+      fail(name, lineno, "set", "must be 'calibration' or 'validation', got '" + set + "'");
+    }
+    ++row;
   }
   if (!have_header) fail(name, lineno, "", "no header row found (empty dataset?)");
   return d;

@@ -4,8 +4,13 @@
 //   q1_mm,q2_mm,q3_mm,q4_mm,q5_mm,q6_mm,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg[,set][,sigma_pos_mm,sigma_ang_deg]
 //
 // Angles may be given as alpha_rad, beta_rad, gamma_rad instead. Column order
-// is free; the header names them. `set` is "calibration" (default) or
-// "validation". sigma_* give a per-sample diagonal covariance.
+// is free; the header names them; other columns (the daemon's index, utime,
+// frames_used, …) are ignored. `set` is "calibration" (default) or
+// "validation". A per-sample diagonal covariance comes from either
+// sigma_pos_mm,sigma_ang_deg (one σ for the three positions / angles) or the
+// daemon's per-axis columns sigma_x_mm,sigma_y_mm,sigma_z_mm,sigma_alpha_deg,
+// sigma_beta_deg,sigma_gamma_deg (samples.csv). Numbers are decimal only
+// ("0x10" or "inf" is refused, not read as 16).
 #pragma once
 
 #include "kinematics/identification.hpp"
@@ -18,6 +23,9 @@ namespace stewart {
 struct Dataset {
   std::vector<Sample> calibration;
   std::vector<Sample> validation;
+  /// 0-based data-row index (header, comments and blank lines not counted) of
+  /// each sample, parallel to calibration / validation: the indices reports use.
+  std::vector<int> calibration_rows, validation_rows;
 };
 
 /// Parses a dataset; throws ConfigError("file:line: column: what") on any

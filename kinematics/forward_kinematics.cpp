@@ -25,7 +25,7 @@ double residualInto(const Geometry& g, const LegVector& q, const Pose& x, FkWork
   computeLegState(g, x, R, ws.legs);
   double worst = 0;
   for (int i = 0; i < kLegs; ++i) {
-    ws.f[i] = ws.legs.length[i] - (g.S[i] + q[i]);
+    ws.f[i] = ws.legs.length[i] - g.legLength(i, q[i]);
     worst = std::max(worst, std::abs(ws.f[i]));
   }
   return worst;
@@ -45,9 +45,9 @@ FkResult forwardKinematics(const Geometry& g, const LegVector& q, const Pose& se
     return r;
   }
   for (int i = 0; i < kLegs; ++i) {
-    if (g.S[i] + q[i] <= 0) {
+    if (g.legLength(i, q[i]) <= 0) {
       std::ostringstream os;
-      os << "leg " << i + 1 << " length S+q = " << g.S[i] + q[i] << " mm is not positive";
+      os << "leg " << i + 1 << " length S+q(1+k) = " << g.legLength(i, q[i]) << " mm is not positive";
       r.reason = os.str();
       return r;
     }

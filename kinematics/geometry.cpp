@@ -12,6 +12,7 @@ Geometry::Geometry() {
     B[i].setZero();
     A[i].setZero();
     S[i] = 0.0;
+    k[i] = 0.0;
     base_axis[i] = Vec3::UnitZ();
     platform_axis[i] = -Vec3::UnitZ();
   }
@@ -48,6 +49,12 @@ Geometry Geometry::withParameters(const Vec42& z) const {
   return g;
 }
 
+bool Geometry::hasActuatorScale() const {
+  for (double v : k)
+    if (v != 0.0) return true;
+  return false;
+}
+
 std::string Geometry::validate() const {
   std::ostringstream os;
   for (int i = 0; i < kLegs; ++i) {
@@ -55,6 +62,8 @@ std::string Geometry::validate() const {
     else if (!A[i].allFinite()) os << "platform joint A" << i + 1 << " is not finite";
     else if (!std::isfinite(S[i])) os << "initial offset S" << i + 1 << " is not finite";
     else if (S[i] <= 0.0) os << "initial offset S" << i + 1 << " = " << S[i] << " mm must be > 0";
+    else if (!std::isfinite(k[i]) || std::abs(k[i]) >= 0.5)
+      os << "actuator scale k" << i + 1 << " = " << k[i] << " must be finite and within (-0.5, 0.5)";
     else if (base_axis[i].norm() < 0.5 || !base_axis[i].allFinite())
       os << "base joint axis " << i + 1 << " must be a unit vector";
     else if (platform_axis[i].norm() < 0.5 || !platform_axis[i].allFinite())

@@ -2,7 +2,9 @@
 // Model/Data split, DESIGN.md): joint centres, initial offsets and limits.
 //
 // Closed loop of leg i (Eq. 1):  S_i·s_i = t + R·A_i − B_i,
-// with leg length S_i + q_i where q_i is the actuator reading.
+// with leg length S_i + q_i·(1 + k_i) where q_i is the actuator reading and
+// k_i the actuator scale factor (0 in the paper's model; the `paper+scale`
+// error model of error_model.hpp identifies it).
 #pragma once
 
 #include "kinematics/pose.hpp"
@@ -30,6 +32,9 @@ struct Geometry {
   std::array<Vec3, kLegs> B{};     ///< base joint centres B_i in {B} (mm)
   std::array<Vec3, kLegs> A{};     ///< platform joint centres A_i in {A} (mm)
   std::array<double, kLegs> S{};   ///< initial offsets S_i (mm): leg length at q_i = 0
+  /// Actuator scale factors k_i (dimensionless): leg length = S_i + q_i·(1 + k_i).
+  /// Zero (the paper's model) unless a `paper+scale` identification set them.
+  std::array<double, kLegs> k{};
   /// Axis of each base joint's cone in {B} (unit; default +z of {B}).
   std::array<Vec3, kLegs> base_axis{};
   /// Axis of each platform joint's cone in {A} (unit; default −z of {A}).
@@ -54,6 +59,12 @@ struct Geometry {
   Geometry withParameters(const Vec42& zeta) const;
   /// A copy with ζ + δζ.
   Geometry perturbed(const Vec42& delta_zeta) const { return withParameters(parameters() + delta_zeta); }
+
+  /// Leg length of leg i at actuator reading q: S_i + q·(1 + k_i).
+  double legLength(int i, double q) const { return S[i] + q * (1.0 + k[i]); }
+  /// Actuator reading that gives leg length L: (L − S_i) / (1 + k_i).
+  double actuatorReading(int i, double L) const { return (L - S[i]) / (1.0 + k[i]); }
+  bool hasActuatorScale() const;
 
   /// Checks finiteness, distinct joints and a sane r_a; returns an empty
   /// string when valid, else a description of the first problem.

@@ -3,6 +3,7 @@
 #include "kinematics/atomic_file.hpp"
 #include "kinematics/yaml_util.hpp"
 
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -29,6 +30,14 @@ Geometry fromCtx(const yaml::Ctx& top) {
   for (int i = 0; i < kLegs; ++i) {
     if (!(S[i] > 0)) s.at(i).fail("initial offset must be > 0 mm");
     g.S[i] = S[i];
+  }
+  if (top.has("actuator_scale")) {  // k_i: leg length = S_i + q_i·(1 + k_i)
+    const yaml::Ctx ks = top.child("actuator_scale");
+    const auto K = ks.numbers(kLegs);
+    for (int i = 0; i < kLegs; ++i) {
+      if (!(std::abs(K[i]) < 0.5)) ks.at(i).fail("actuator scale factor must be within (-0.5, 0.5), e.g. 0.002 for +0.2 %");
+      g.k[i] = K[i];
+    }
   }
   if (top.has("home")) {
     const yaml::Ctx h = top.child("home");
@@ -104,6 +113,11 @@ std::string geometryToYaml(const Geometry& g, const std::map<std::string, std::s
   e << YAML::Key << "initial_offsets_mm" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (double s : g.S) e << s;
   e << YAML::EndSeq;
+  if (g.hasActuatorScale()) {
+    e << YAML::Key << "actuator_scale" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (double v : g.k) e << v;
+    e << YAML::EndSeq;
+  }
   e << YAML::Key << "home" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "t_mm" << YAML::Value;
   emitVec(e, g.home.t);

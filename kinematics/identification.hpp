@@ -11,8 +11,26 @@
 //      the residual no longer changes, or after the maximum number of
 //      iterations.
 // r_a is that of the nominal geometry and stays fixed during the iteration.
+//
+// Beyond the paper (a real rig, issue K2):
+//  - robust estimation (on by default): the iteration starts as iteratively
+//    reweighted least squares — each sample weighted by Huber's or Cauchy's
+//    function of its σ-normalised pose residual, the scale estimated robustly
+//    from the median residual — then samples whose χ² (6 dof, in units of that
+//    scale) exceeds the (1 − α/n) quantile are rejected, and the iteration
+//    finishes as plain (weighted) least squares on the accepted samples;
+//  - a model check: χ²/dof of the normalised residuals after the fit and its
+//    p-value; when the residuals are significantly larger than the noise, the
+//    extension (error_model.hpp) that explains most of the excess is named;
+//  - other error models than the paper's 42 parameters (options.model);
+//  - priors (MAP): each parameter ~ N(nominal, σ_prior²), appended to Eq. 13 as
+//    pseudo-observations (Levenberg–Marquardt-style regularisation towards the
+//    nominal, which keeps weakly observed combinations near it);
+//  - an observability report: singular values, O1 index (Borm & Menq), the
+//    weakest parameter combinations in words and correlations above 0.95.
 #pragma once
 
+#include "kinematics/error_model.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/least_squares.hpp"
 
@@ -29,6 +47,12 @@ struct Sample {
   bool has_covariance = false;
   Mat6 covariance = Mat6::Identity();
 };
+
+/// Robust loss on the σ-normalised pose residual u = |W·δX_r| / s (s: robust scale).
+enum class RobustLoss { None, Huber, Cauchy };
+const char* toString(RobustLoss l);
+/// "none", "huber", "cauchy"; false for anything else.
+bool parseRobustLoss(const std::string& text, RobustLoss& out);
 
 struct IdentificationOptions {
   int max_iterations = 10;   ///< §3: "the maximum iteration number is 10"
@@ -57,10 +81,71 @@ struct IdentificationOptions {
   /// Fewest usable poses; 7 is the mathematical minimum of §2 (42 unknowns, 6 per pose).
   int min_poses = 7;
   FkOptions fk;
+
+  /// Error model (error_model.hpp): "paper" (the 42 parameters of Eq. 11, the
+  /// reference) or "paper+scale" (+ k_i, leg length = S_i + q_i·(1 + k_i)).
+  std::string model = "paper";
+  /// Robust estimation; None reproduces the paper's plain least squares.
+  RobustLoss robust = RobustLoss::Huber;
+  /// Threshold c of the loss on u = |e|/s, where |e| of a good sample follows a χ
+  /// distribution with 6 dof: 3.55 is its 95 % point (Huber: w = min(1, c/u);
+  /// Cauchy: w = 1/(1 + (u/c)²)).
+  double robust_threshold = 3.55;
+  int robust_max_iterations = 20;
+  /// Final rejection: a sample is rejected when (|e|/s)² exceeds the χ²(6)
+  /// quantile 1 − α/n, so that a clean dataset of n samples loses a good sample
+  /// with probability about α.
+  double rejection_alpha = 0.01;
+  /// Model check: the model is inadequate when the p-value of the final χ² is
+  /// below this (needs measurement σ: sigma_* or the samples' covariances).
+  double model_check_alpha = 0.001;
+  /// Priors (MAP): σ (mm) of every length parameter about its nominal value,
+  /// e.g. the manufacturing tolerance; 0 = no prior (the paper). Needs σ of the
+  /// measurements (sigma_* or covariances) to weigh the prior against the data.
+  double prior_sigma_mm = 0;
+  /// σ of every dimensionless parameter (k_i) about nominal when priors are on.
+  double prior_sigma_scale = 0.01;
+};
+
+/// One sample in the robust fit.
+struct SampleResidual {
+  int index = 0;            ///< position in the samples given to identify()
+  double normalised = 0;    ///< RMS of the 6 whitened residual components |W·δX_r|/√6 (≈ 1: at the noise)
+  double chi2 = 0;          ///< (|W·δX_r| / s)², s the robust scale: the rejection statistic, ~χ²(6)
+  double weight = 1;        ///< final robust weight (0 rejected)
+  bool rejected = false;
+  std::string reason;       ///< why it was rejected (empty otherwise)
+};
+
+/// Residual test after the fit (issue K2 item 2).
+struct ModelCheck {
+  bool available = false;   ///< false without measurement σ
+  std::string note;         ///< why not available, or what the verdict means
+  double chi2 = 0, dof = 0, chi2_per_dof = 0, p_value = 1;
+  bool adequate = true;
+  /// Label of the extension whose parameters explain most of the excess χ²
+  /// (e.g. "leg scale"), empty when none does significantly.
+  std::string largest_systematic;
+  double systematic_share = 0;   ///< fraction of the excess χ² − dof it explains
+  double systematic_p_value = 1; ///< of its χ² drop (dof = its parameter count)
+};
+
+struct ParameterCorrelation {
+  std::string a, b;
+  double r = 0;
+};
+
+/// Observability of the parameters from the poses used (Borm & Menq; Nahvi & Hollerbach).
+struct Observability {
+  Eigen::VectorXd singular_values;   ///< of the whitened (or plain) stacked model, r-units
+  double O1 = 0;                     ///< (σ_1·…·σ_p)^(1/p) / √n
+  std::vector<std::string> weakest;  ///< the least observed combinations, in words
+  std::vector<ParameterCorrelation> correlations;  ///< |r| > 0.95 (data only, without prior)
 };
 
 struct IterationRecord {
   int iteration = 0;            ///< k: parameters after k compensations
+  bool robust = false;          ///< an IRLS iteration (before the final rejection)
   double residual_norm = 0;     ///< ‖δX_r‖₂ over all poses (dimensionless; mm/rad when not)
   double mean_position_mm = 0, max_position_mm = 0;        ///< dP (Eq. 20) over poses
   double mean_orientation_deg = 0, max_orientation_deg = 0; ///< dΦ (Eq. 20) over poses
@@ -85,6 +170,18 @@ struct IdentificationSummary {
   std::vector<std::string> excluded; ///< samples left out, with the reason
   int n_poses = 0;
 
+  std::string model = "paper";                ///< the error model identified
+  std::vector<std::string> parameter_names;   ///< of delta_params
+  Eigen::VectorXd delta_params, std_dev_params;  ///< all parameters of the model (mm or dimensionless)
+  RobustLoss robust = RobustLoss::None;
+  double robust_scale = 0;          ///< s: robust scale of |W·δX_r| per component (σ units when σ known)
+  double rejection_chi2 = 0;        ///< χ²(6) threshold of the final rejection
+  std::vector<int> rejected;        ///< indices into the samples of rejected ones
+  std::vector<SampleResidual> sample_residuals;  ///< every sample given (NaN ones flagged as rejected)
+  double prior_sigma_mm = 0;
+  ModelCheck model_check;
+  Observability observability;
+
   /// Text report citing the paper's steps and equations (Ceres style).
   std::string FullReport() const;
   std::string BriefReport() const;
@@ -93,8 +190,11 @@ struct IdentificationSummary {
 /// Per-call buffers (the "Data" for identification); reuse across calls to
 /// avoid re-allocating.
 struct IdentificationWorkspace {
-  Eigen::MatrixXd A, A_plain;
-  Eigen::VectorXd b;
+  Eigen::MatrixXd A, A_plain, A_white, N;
+  Eigen::VectorXd b, b_white;
+  Eigen::MatrixXd G;
+  std::vector<Mat6> W;
+  std::vector<double> d, w;
   std::vector<Pose> current;
   std::vector<char> usable;
   FkWorkspace fk;
@@ -106,8 +206,13 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
 IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample>& samples,
                                const IdentificationOptions& opt = {});
 
+/// Whitening W of a sample's pose error δX_r (W·C_r·Wᵀ = I; C_r the covariance of
+/// δX_r at `scale`, from the sample's covariance or opt's σ), or identity.
+Mat6 sampleWhitening(const Sample& s, const IdentificationOptions& opt, double scale);
+
 /// Table 3 of the paper: identified parameter errors (mm) per leg, with the
-/// true ones and the difference when `truth` is given (simulation).
+/// true ones and the difference when `truth` is given (simulation); the
+/// parameters of an extended model follow (k_i dimensionless).
 std::string formatTable3(const IdentificationSummary& s, const Vec42* truth = nullptr);
 
 /// Stacked error model (Eq. 13) of a pose set at scale r_a (r_a = 1 gives the

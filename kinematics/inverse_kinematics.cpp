@@ -22,7 +22,7 @@ IkResult inverseKinematics(const Geometry& g, const Pose& pose) {
   computeLegState(g, pose, rotationFromEuler(pose.angles), st);
   for (int i = 0; i < kLegs; ++i) {
     r.length[i] = st.length[i];
-    r.q[i] = st.length[i] - g.S[i];
+    r.q[i] = g.actuatorReading(i, st.length[i]);
   }
   r.ok = true;
   return r;

@@ -52,7 +52,7 @@ WorkspaceCheck checkWorkspace(const Geometry& g, const Pose& pose) {
   std::array<Vec3, kLegs> top;
   for (int i = 0; i < kLegs; ++i) {
     top[i] = pose.t + st.RA[i];
-    c.q[i] = st.length[i] - g.S[i];
+    c.q[i] = g.actuatorReading(i, st.length[i]);
     if ((g.limits.q_min && c.q[i] < *g.limits.q_min) || (g.limits.q_max && c.q[i] > *g.limits.q_max))
       c.violations |= kWsStroke;
     const double ab = angleBetween(st.s[i], g.base_axis[i]);

@@ -2,10 +2,16 @@
 // FK of each sample's leg readings (Eq. 1) against its measured pose, dP and dΦ as
 // in Table 4 / Fig. 5. The demo uses it for the before/after errors per validation
 // pose and for the oracle (the true geometry of the simulated rig).
+//
+// With --truth TRUE.yaml: the true accuracy after compensation instead (issue K2):
+// over a dense workspace grid, command X, legs q = IK_G(X) from each --geometry G,
+// the pose FK_TRUE(q) the true platform reaches; mean / max / RMS of dP, dΦ, and
+// per pose (for scripts/plot_workspace_map.py).
 #include "common.hpp"
 
 #include "kinematics/config_error.hpp"
 #include "kinematics/dataset.hpp"
+#include "kinematics/true_accuracy.hpp"
 
 #include <cstdio>
 #include <iostream>
@@ -15,18 +21,52 @@ namespace stewart::cli {
 
 void registerEvaluate(CLI::App& app) {
   struct Opts {
-    std::string data, out;
+    std::string data, out, truth;
     std::vector<std::string> geometries;
     bool all = false;
+    int grid_min = 400;
+    std::vector<double> prange{50, 50, 30}, orange{10, 10, 10};
   };
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand(
       "evaluate", "Pose errors per sample of geometries on a dataset (FK of the legs vs the measured pose; Table 4, Fig. 5)");
-  c->add_option("--data", o->data, "dataset CSV (stewart identify's format; the daemon's samples.csv)")->required();
+  c->add_option("--data", o->data, "dataset CSV (stewart identify's format; the daemon's samples.csv)");
+  c->add_option("--truth", o->truth,
+                "true geometry YAML: report the true accuracy over a workspace grid instead (command X -> IK of "
+                "each --geometry -> FK of the truth)");
+  c->add_option("--grid-min", o->grid_min, "with --truth: at least this many grid poses")->capture_default_str();
+  addRangeOptions(*c, o->prange, o->orange);  // with --truth: the grid's box
   c->add_option("--geometry", o->geometries, "geometry YAML files to evaluate (repeat the option)")->required();
   c->add_flag("--all", o->all, "every sample, not only the validation ones");
   c->add_option("--out", o->out, "JSON file (default: stdout)");
   c->callback([o] {
+    if (!o->truth.empty()) {
+      if (o->grid_min < 1) throw Exit{2, "--grid-min must be >= 1"};
+      const Geometry truth = loadPlatform(o->truth);
+      PoseSetSpec spec;
+      spec.position_half_range = Vec3(o->prange[0], o->prange[1], o->prange[2]);
+      spec.orientation_half_range = Vec3(o->orange[0], o->orange[1], o->orange[2]) * (M_PI / 180.0);
+      const std::vector<Pose> grid = accuracyGrid(truth, spec, o->grid_min);
+      nlohmann::json out{{"truth", o->truth}, {"grid_poses", grid.size()}};
+      nlohmann::json results = nlohmann::json::array();
+      for (const std::string& path : o->geometries) {
+        const TrueAccuracy a = trueAccuracy(truth, loadPlatform(path), grid);
+        nlohmann::json poses = nlohmann::json::array();
+        for (std::size_t k = 0; k < a.commanded.size(); ++k)
+          poses.push_back({{"t_mm", {a.commanded[k].t[0], a.commanded[k].t[1], a.commanded[k].t[2]}},
+                           {"dP_mm", a.errors[k].dP},
+                           {"dPhi_deg", rad2deg(a.errors[k].dPhi)}});
+        results.push_back({{"geometry", path}, {"failures", a.failures}, {"stats", toJson(a.stats)}, {"poses", poses}});
+        std::fprintf(stderr, "%s: true accuracy over %d poses: mean %.4f / max %.4f / RMS %.4f mm, mean %.5f / max %.5f deg\n",
+                     path.c_str(), a.stats.n, a.stats.mean_mm, a.stats.max_mm, a.stats.rms_mm, a.stats.mean_deg,
+                     a.stats.max_deg);
+      }
+      out["results"] = results;
+      if (o->out.empty()) std::cout << out.dump(2) << "\n";
+      else writeOutput(o->out, out.dump(2) + "\n");
+      return;
+    }
+    if (o->data.empty()) throw Exit{2, "give --data DATASET.csv (per-sample errors) or --truth TRUE.yaml (true accuracy)"};
     Dataset d;
     try {
       d = loadDataset(o->data);

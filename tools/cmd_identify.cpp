@@ -4,27 +4,14 @@
 #include "kinematics/config_error.hpp"
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/holdout.hpp"
 
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 namespace stewart::cli {
-
-namespace {
-
-/// Table 4 on held-out samples: nominal vs identified model against the measurement
-/// (a sample whose FK fails with either model counts once in `failures`).
-AccuracyTable validate(const Geometry& nominal, const Geometry& identified, const std::vector<Sample>& v,
-                       int& failures) {
-  int fa = 0, fb = 0;
-  const std::vector<PoseError> before = sampleErrors(nominal, v, fa);
-  const std::vector<PoseError> after = sampleErrors(identified, v, fb);
-  failures = std::max(fa, fb);
-  return {errorStats(before), errorStats(after)};
-}
-
-}  // namespace
 
 void registerIdentify(CLI::App& app) {
   struct Opts {
@@ -32,6 +19,8 @@ void registerIdentify(CLI::App& app) {
     double sigma_mm = 0, sigma_deg = 0;
     bool weighted = false, dimensional = false, json = false;
     int max_iterations = 10;
+    std::string robust = "huber", model = "paper";
+    double prior_mm = 0;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand(
@@ -45,7 +34,16 @@ void registerIdentify(CLI::App& app) {
   c->add_option("--text", o->text, "Text report file (FullReport)");
   c->add_option("--sigma-mm", o->sigma_mm, "Position measurement sigma (mm), for parameter std. devs");
   c->add_option("--sigma-deg", o->sigma_deg, "Orientation measurement sigma (deg), for parameter std. devs");
-  c->add_flag("--weighted", o->weighted, "Weight poses by their covariance (sigma columns or --sigma-*)");
+  c->add_flag("--weighted", o->weighted,
+              "Weight poses by their covariance (sigma_pos_mm/sigma_ang_deg or the daemon's sigma_x_mm.. "
+              "sigma_gamma_deg columns, else --sigma-*)");
+  c->add_option("--robust", o->robust,
+                "Robust estimation: huber (default), cauchy, or none (plain least squares, the paper)")
+      ->capture_default_str();
+  c->add_option("--model", o->model, "Error model: paper (42 parameters, default) or paper+scale (+6 leg scales k_i)")
+      ->capture_default_str();
+  c->add_option("--prior-mm", o->prior_mm,
+                "Prior sigma (mm) of every parameter about nominal, e.g. the manufacturing tolerance (needs sigmas)");
   c->add_flag("--dimensional", o->dimensional, "Solve in plain mm / rad instead of the dimensionless model");
   c->add_option("--max-iterations", o->max_iterations, "Iteration limit (paper: 10)")->capture_default_str();
   c->add_flag("--json", o->json, "Print the JSON report to stdout instead of the text report");
@@ -58,32 +56,65 @@ void registerIdentify(CLI::App& app) {
       throw Exit{2, e.what()};
     }
     if (o->sigma_mm < 0 || o->sigma_deg < 0) throw Exit{2, "--sigma-mm and --sigma-deg must be >= 0"};
+    if (!(o->prior_mm >= 0)) throw Exit{2, "--prior-mm must be >= 0"};
     IdentificationOptions opt;
+    if (!parseRobustLoss(o->robust, opt.robust))
+      throw Exit{2, "--robust '" + o->robust + "': use huber, cauchy or none"};
+    ErrorModel em;
+    std::string why;
+    if (!makeErrorModel(o->model, em, &why)) throw Exit{2, "--model: " + why};
+    opt.model = o->model;
+    opt.prior_sigma_mm = o->prior_mm;
     opt.max_iterations = o->max_iterations;
     opt.dimensionless = !o->dimensional;
     opt.weight_by_covariance = o->weighted;
     opt.sigma_position_mm = o->sigma_mm;
     opt.sigma_orientation_rad = deg2rad(o->sigma_deg);
     const IdentificationSummary s = identify(nominal, d.calibration, opt);
-    nlohmann::json j = toJson(s);
+    nlohmann::json j = toJson(s, &d.calibration_rows);
     j["dataset"] = o->data;
     j["platform"] = o->platform;
+    std::string text = s.FullReport();
+    bool worse = false;
     if (!d.validation.empty()) {
-      int failures = 0;
-      const AccuracyTable t = validate(nominal, s.identified, d.validation, failures);
+      const HoldOutValidation v = validateHoldOut(nominal, s, d.validation, opt);
+      const AccuracyTable& t = v.table;
+      nlohmann::json vr = nlohmann::json::array();
+      std::ostringstream vt;
+      vt << "\nHeld-out validation: " << d.validation.size() << " samples, " << v.rejected.size()
+         << " rejected as outliers (dataset rows):\n";
+      for (std::size_t k = 0; k < v.rejected.size(); ++k) {
+        const int row = d.validation_rows[static_cast<std::size_t>(v.rejected[k])];
+        vr.push_back({{"index", row}, {"set", "validation"}, {"reason", v.reasons[k]}});
+        vt << "  row " << row << ": " << v.reasons[k] << "\n";
+      }
+      vt << formatTable4(t);
+      worse = !v.identified_not_worse;
       j["validation"] = {{"before", toJson(t.before)},
                          {"after", toJson(t.after)},
-                         {"fk_failures", failures},
+                         {"fk_failures", v.fk_failures},
+                         {"rejected_samples", vr},
+                         {"identified_not_worse", v.identified_not_worse},
                          {"improvement_position_pct", t.improvement_mean_position_pct()},
                          {"improvement_orientation_pct", t.improvement_mean_orientation_pct()}};
-      if (!o->json) std::cout << formatTable4(t);
+      text += vt.str();
     }
-    std::string text = s.FullReport();
+    // The per-sample table with dataset rows instead of calibration indices.
+    std::ostringstream rows;
+    rows << "\nRejected calibration samples (dataset rows, 0-based, header and comments not counted):";
+    for (int k : s.rejected) rows << " " << d.calibration_rows[static_cast<std::size_t>(k)];
+    rows << (s.rejected.empty() ? " none\n" : "\n");
+    text += rows.str();
     if (!o->report.empty()) writeOutput(o->report, j.dump(2) + "\n");
     if (!o->text.empty()) writeOutput(o->text, text);
     if (o->json) std::cout << j.dump(2) << "\n";
     else std::cout << text;
     if (!s.converged) throw Exit{1, "identification did not converge (" + s.termination + "); " + o->out + " not written"};
+    if (worse)
+      throw Exit{1, "the identified geometry is worse than the nominal on the held-out samples (mean dP " +
+                        std::to_string(j["validation"]["after"]["mean_mm"].get<double>()) + " mm against " +
+                        std::to_string(j["validation"]["before"]["mean_mm"].get<double>()) +
+                        " mm): check the rejected samples and the model check; " + o->out + " not written"};
     Geometry out = s.identified;
     out.name = nominal.name + "-identified";
     const std::string err = saveGeometry(o->out, out,
@@ -91,7 +122,10 @@ void registerIdentify(CLI::App& app) {
                                           {"nominal", o->platform},
                                           {"dataset", o->data},
                                           {"poses", std::to_string(s.n_poses)},
-                                          {"iterations", std::to_string(s.iterations)}});
+                                          {"iterations", std::to_string(s.iterations)},
+                                          {"model", s.model},
+                                          {"robust", toString(s.robust)},
+                                          {"rejected_samples", std::to_string(s.rejected.size())}});
     if (!err.empty()) throw Exit{1, err};
     if (!o->json) std::printf("wrote %s\n", o->out.c_str());
   });

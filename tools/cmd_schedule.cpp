@@ -2,7 +2,9 @@
 #include "common.hpp"
 
 #include "kinematics/inverse_kinematics.hpp"
+#include "kinematics/pose_design.hpp"
 #include "kinematics/pose_set.hpp"
+#include "kinematics/true_accuracy.hpp"
 #include "kinematics/schedule_io.hpp"
 
 #include <cstdio>
@@ -46,10 +48,7 @@ void registerSchedule(CLI::App& app) {
       ->capture_default_str();
   gen->add_option("--validation", g->validation, "Random held-out validation poses")->capture_default_str();
   gen->add_option("--seed", g->seed, "Seed for the validation poses")->capture_default_str();
-  gen->add_option("--position-range", g->prange, "±X ±Y ±Z (mm) about home")->expected(3)->capture_default_str();
-  gen->add_option("--orientation-range-deg", g->orange, "±ALPHA ±BETA ±GAMMA (deg) about home")
-      ->expected(3)
-      ->capture_default_str();
+  addRangeOptions(*gen, g->prange, g->orange);
   gen->add_option("--position-nodes", g->pnodes, "Grid nodes per position axis")->expected(3)->capture_default_str();
   gen->add_option("--orientation-nodes", g->onodes, "Grid nodes per orientation axis")
       ->expected(3)
@@ -90,6 +89,76 @@ void registerSchedule(CLI::App& app) {
     s.generator = how.str();
     writeOutput(g->out, endsWith(g->out, ".csv") ? scheduleToCsv(s) : scheduleToYaml(s));
     std::printf("wrote %s: %s\n", g->out.c_str(), s.generator.c_str());
+  });
+
+  struct Opt {
+    std::string platform, out, criterion = "i";
+    int candidates = 500, poses = 24, validation = 30;
+    unsigned long long seed = 1;
+    double sigma_mm = 0.015, sigma_deg = 0.005;
+    std::vector<double> prange{50, 50, 30}, orange{10, 10, 10};
+  };
+  auto op = std::make_shared<Opt>();
+  CLI::App* opt = sched->add_subcommand(
+      "optimize", "Choose --poses of --candidates workspace-checked Halton poses (I- or D-optimal), same schedule format");
+  addPlatformOption(*opt, op->platform);
+  opt->add_option("--candidates", op->candidates, "Candidate poses (Halton, inside the workspace)")->capture_default_str();
+  opt->add_option("--poses", op->poses, "Poses to choose")->capture_default_str();
+  opt->add_option("--criterion", op->criterion,
+                  "i: I-optimal (mean predicted pose variance over the workspace grid), d: D-optimal (log det)")
+      ->capture_default_str();
+  opt->add_option("--sigma-mm", op->sigma_mm, "Measurement sigma per position axis (mm)")->capture_default_str();
+  opt->add_option("--sigma-deg", op->sigma_deg, "Measurement sigma per angle (deg)")->capture_default_str();
+  opt->add_option("--validation", op->validation, "Random held-out validation poses")->capture_default_str();
+  opt->add_option("--seed", op->seed, "Seed for the validation poses")->capture_default_str();
+  addRangeOptions(*opt, op->prange, op->orange);
+  opt->add_option("--out", op->out, "Output file: .yaml (for the daemon) or .csv")->required();
+  opt->callback([op] {
+    const Geometry geo = loadPlatform(op->platform);
+    if (op->poses < 7 || op->candidates < op->poses)
+      throw Exit{2, "need --poses >= 7 (42 unknowns, 6 equations per pose) and --candidates >= --poses"};
+    if (!(op->sigma_mm > 0) || !(op->sigma_deg > 0)) throw Exit{2, "--sigma-mm and --sigma-deg must be > 0"};
+    if (op->criterion != "i" && op->criterion != "d") throw Exit{2, "--criterion must be i or d"};
+    PoseSetSpec spec;
+    spec.position_half_range = Vec3(op->prange[0], op->prange[1], op->prange[2]);
+    spec.orientation_half_range = Vec3(op->orange[0], op->orange[1], op->orange[2]) * (M_PI / 180.0);
+    const PoseSet cand = haltonPoseSet(geo, spec, op->candidates);
+    if (static_cast<int>(cand.poses.size()) < op->poses)
+      throw Exit{1, "only " + std::to_string(cand.poses.size()) + " candidate poses are inside the workspace"};
+    PoseDesignOptions po;
+    po.criterion = op->criterion == "d" ? DesignCriterion::DOptimal : DesignCriterion::IOptimal;
+    po.sigma_mm = op->sigma_mm;
+    po.sigma_rad = deg2rad(op->sigma_deg);
+    const std::vector<Pose> grid = accuracyGrid(geo, spec);
+    const PoseDesign d = optimisePoseSet(geo, cand.poses, op->poses, grid, po);
+    if (!d.quality.failure.empty()) throw Exit{1, d.quality.failure};
+    Schedule s;
+    s.platform = geo.name;
+    for (int k : d.chosen) s.calibration.push_back(cand.poses[static_cast<std::size_t>(k)]);
+    std::mt19937_64 rng(op->seed);
+    s.validation = randomWorkspacePoses(geo, spec, op->validation, rng);
+    std::ostringstream how;
+    how << toString(po.criterion) << " pose set: " << s.calibration.size() << " of " << cand.poses.size()
+        << " Halton candidates, " << s.validation.size() << " random validation poses (seed " << op->seed
+        << "), position +/-" << op->prange[0] << "/" << op->prange[1] << "/" << op->prange[2]
+        << " mm, orientation +/-" << op->orange[0] << "/" << op->orange[1] << "/" << op->orange[2] << " deg about home";
+    s.generator = how.str();
+    writeOutput(op->out, endsWith(op->out, ".csv") ? scheduleToCsv(s) : scheduleToYaml(s));
+    // Comparison with uniform sets: the same number of Halton poses, and the Fig. 2 grid.
+    const DesignQuality uni = evaluatePoseSet(geo, haltonPoseSet(geo, spec, op->poses).poses, grid, po);
+    PoseSetSpec fig2 = spec;
+    const DesignQuality g72 = evaluatePoseSet(geo, gridPoseSet(geo, fig2).poses, grid, po);
+    std::printf("wrote %s: %s\n", op->out.c_str(), s.generator.c_str());
+    std::printf("                          poses   cond(J_Sr^-1 J_Pr)        O1   predicted RMS dP mm   dPhi deg\n");
+    auto row = [](const char* label, const DesignQuality& q) {
+      std::printf("  %-22s %6d   %18.4g  %8.4g   %19.5f   %8.5f\n", label, q.poses, q.condition_number, q.O1,
+                  q.predicted_rms_mm, q.predicted_rms_deg);
+    };
+    row("optimised", d.quality);
+    row("uniform (Halton)", uni);
+    row("uniform (Fig. 2 grid)", g72);
+    std::printf("  predicted from sigma %.4g mm / %.4g deg over %zu workspace grid poses (first order)\n", op->sigma_mm,
+                op->sigma_deg, grid.size());
   });
 
   struct Val {

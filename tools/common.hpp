@@ -28,6 +28,8 @@ std::string defaultPlatformPath();
 /// Adds --platform FILE (default: the reference platform).
 CLI::Option* addPlatformOption(CLI::App& app, std::string& path);
 
+/// Adds --position-range X Y Z (mm) and --orientation-range-deg A B G (deg), the box about home.
+void addRangeOptions(CLI::App& app, std::vector<double>& position_mm, std::vector<double>& orientation_deg);
 /// Loads a geometry; configuration errors become Exit{2}.
 Geometry loadPlatform(const std::string& path);
 
@@ -39,7 +41,10 @@ nlohmann::json toJson(const ErrorStats& s);
 nlohmann::json paramsToJson(const Vec42& z);        ///< {"B1.x": …, …} in Eq. 11 order
 nlohmann::json parameterOrder();                   ///< names in Eq. 11 order (JSON objects sort keys)
 nlohmann::json historyToJson(const IdentificationSummary& s);
-nlohmann::json toJson(const IdentificationSummary& s);
+nlohmann::json toJson(const ModelCheck& m);
+/// The summary as JSON; sample indices become dataset rows through `rows` (Dataset::calibration_rows).
+nlohmann::json toJson(const IdentificationSummary& s, const std::vector<int>* rows = nullptr,
+                      const char* set = "calibration");
 
 /// dP, dΦ of each sample: FK of its legs with `g` (from the measured pose) vs the
 /// measured pose; samples whose FK fails are counted in `failures` and left out.

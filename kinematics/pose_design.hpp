@@ -1,0 +1,56 @@
+// Optimal measurement pose sets (issue K2 item 5): choose M of N
+// workspace-checked candidate poses so that the identified parameters — and
+// through them the compensated poses — are as well determined as possible.
+//
+// The information of a pose set is M = Σ_j G_jᵀ·W_jᵀ·W_j·G_j, with G_j the
+// error model J_Sr⁻¹·J_Pr of pose j at the nominal geometry (Eq. 12) and W_j
+// the whitening of its measurement noise. Criteria:
+//  - D-optimal: maximise log det M (the volume of the parameter confidence
+//    ellipsoid shrinks), greedy from an empty set, then sequential exchange;
+//  - I-optimal: minimise trace(Q·M⁻¹), Q = Σ_x G_xᵀ·G_x over the accuracy grid:
+//    the mean predicted variance of the compensated pose over the workspace
+//    (what true accuracy measures); started from the D-optimal set.
+#pragma once
+
+#include "kinematics/error_model.hpp"
+#include "kinematics/pose.hpp"
+
+#include <string>
+#include <vector>
+
+namespace stewart {
+
+enum class DesignCriterion { DOptimal, IOptimal };
+const char* toString(DesignCriterion c);
+
+struct PoseDesignOptions {
+  DesignCriterion criterion = DesignCriterion::IOptimal;
+  std::string model = "paper";
+  double sigma_mm = 0.015;                       ///< measurement σ per position axis
+  double sigma_rad = 0.005 * M_PI / 180.0;       ///< per angle
+  int exchange_passes = 3;
+};
+
+/// Predicted accuracy of a pose set: RMS over the grid of the compensated pose's
+/// standard deviation (first order, from the parameter covariance M⁻¹).
+struct DesignQuality {
+  int poses = 0;
+  double log_det = 0;            ///< log det M (whitened, r-units)
+  double condition_number = 0;   ///< of the stacked, unweighted error model (Eq. 13)
+  double O1 = 0;                 ///< observability index of the whitened model
+  double predicted_rms_mm = 0, predicted_rms_deg = 0;
+  std::string failure;           ///< non-empty when M is singular (too few or degenerate poses)
+};
+
+struct PoseDesign {
+  std::vector<int> chosen;       ///< indices into the candidates
+  DesignQuality quality;
+};
+
+DesignQuality evaluatePoseSet(const Geometry& g, const std::vector<Pose>& poses, const std::vector<Pose>& grid,
+                              const PoseDesignOptions& opt = {});
+
+PoseDesign optimisePoseSet(const Geometry& g, const std::vector<Pose>& candidates, int m,
+                           const std::vector<Pose>& grid, const PoseDesignOptions& opt = {});
+
+}  // namespace stewart
