@@ -90,10 +90,12 @@ void k2Figures(const Geometry& g, int seeds) {
   int false_rej = 0, inadequate_clean = 0;
   double worst_prior_ratio = 0, worst_prior20_ratio = 0, worst_noprior20 = 0;
   PoseSetSpec spec;
-  const PoseSet cand = haltonPoseSet(g, spec, 500);
-  const PoseDesign design = optimisePoseSet(g, cand.poses, 24, grid);
-  std::vector<Pose> opt_poses;
-  for (int k : design.chosen) opt_poses.push_back(cand.poses[static_cast<std::size_t>(k)]);
+  const std::vector<Pose> cand = designCandidates(g, spec, 500), cand2 = designCandidates(g, spec, 500, 2.0);
+  const PoseDesign design = optimisePoseSet(g, cand, 24, grid), design2 = optimisePoseSet(g, cand2, 24, grid);
+  std::vector<Pose> opt_poses, opt_poses2;
+  for (int k : design.chosen) opt_poses.push_back(cand[static_cast<std::size_t>(k)]);
+  for (int k : design2.chosen) opt_poses2.push_back(cand2[static_cast<std::size_t>(k)]);
+  Row opt24x2;
   for (int seed = 1; seed <= seeds; ++seed) {
     SyntheticRigOptions ro;
     ro.seed = static_cast<std::uint64_t>(seed);
@@ -134,6 +136,9 @@ void k2Figures(const Geometry& g, int seeds) {
     ro24.commanded = opt_poses;
     const auto d24 = calibrateSynthetic(g, ro24, knownSigma(RobustLoss::Huber), grid);
     opt24.add(d24, d24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
+    ro24.commanded = opt_poses2;
+    const auto e24 = calibrateSynthetic(g, ro24, knownSigma(RobustLoss::Huber), grid);
+    opt24x2.add(e24, e24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
     SyntheticRigOptions rou = ro;
     rou.poses = 24;
     uni24.add(calibrateSynthetic(g, rou, knownSigma(RobustLoss::Huber), grid), true);
@@ -148,14 +153,18 @@ void k2Figures(const Geometry& g, int seeds) {
   p20.print("20 poses (Halton), huber", "converged");
   prior.print("clean, huber, prior 1.5 mm", "|d|<=3 sigma, not worse");
   prior20.print("20 poses, huber, prior 1.5 mm", "|d|<=3 sigma, not worse");
-  opt24.print("24 I-optimal poses (of 500), huber", "<= 1.2x clean 72");
+  opt24.print("24 I-optimal poses, candidates in the box", "<= 1.2x clean 72");
+  opt24x2.print("24 I-optimal poses, candidates in 2x the box", "<= 1.2x clean 72");
   uni24.print("24 uniform poses (Halton), huber", "-");
   std::printf("  false rejections in clean datasets: %d of %d samples; clean datasets judged inadequate: %d of %d\n",
               false_rej, 72 * seeds, inadequate_clean, seeds);
   std::printf("  largest |identified| / prior sigma: 72 poses %.2f, 20 poses %.2f (without prior %.2f)\n",
               worst_prior_ratio, worst_prior20_ratio, worst_noprior20);
-  std::printf("  optimised 24: cond %.4g, predicted RMS %.2f um\n", design.quality.condition_number,
-              design.quality.predicted_rms_mm * 1e3);
+  const DesignQuality q72 = evaluatePoseSet(g, gridPoseSet(g, spec).poses, grid);
+  std::printf("  predicted RMS dP (first order): 72 Fig. 2 grid %.2f um (cond %.4g); 24 optimised %.2f um (cond %.4g), "
+              "from 2x box %.2f um (cond %.4g)\n",
+              q72.predicted_rms_mm * 1e3, q72.condition_number, design.quality.predicted_rms_mm * 1e3,
+              design.quality.condition_number, design2.quality.predicted_rms_mm * 1e3, design2.quality.condition_number);
 }
 
 }  // namespace

@@ -92,8 +92,11 @@ Dataset parseDataset(const std::string& text, const std::string& name) {
            "row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(col.size()));
     auto num = [&](const std::string& c) {
       const std::string& s = cells[col.at(c)];
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      const bool parsed = !s.empty() && end == s.c_str() + s.size();
+      if (parsed && !std::isfinite(v)) fail(name, lineno, c, "value must be finite, got '" + s + "'");
       if (!isDecimal(s)) fail(name, lineno, c, "not a decimal number: '" + s + "'");
-      const double v = std::strtod(s.c_str(), nullptr);
       if (!std::isfinite(v)) fail(name, lineno, c, "value must be finite, got '" + s + "'");
       return v;
     };

@@ -53,6 +53,20 @@ double gain(const Mat& G, const Mat& Minv, const Mat& P, DesignCriterion c) {
 
 }  // namespace
 
+std::vector<Pose> designCandidates(const Geometry& g, const PoseSetSpec& spec, int n_halton, double box_scale) {
+  PoseSetSpec box = spec;
+  box.position_half_range *= box_scale;
+  box.orientation_half_range *= box_scale;
+  box.position_nodes = {3, 3, 3};
+  box.orientation_nodes = {3, 3, 3};
+  box.position_centre = false;
+  box.orientation_centre = false;
+  std::vector<Pose> out = gridPoseSet(g, box).poses;
+  const PoseSet h = haltonPoseSet(g, box, n_halton);
+  out.insert(out.end(), h.poses.begin(), h.poses.end());
+  return out;
+}
+
 DesignQuality evaluatePoseSet(const Geometry& g, const std::vector<Pose>& poses, const std::vector<Pose>& grid,
                               const PoseDesignOptions& opt) {
   DesignQuality q;
@@ -102,7 +116,13 @@ PoseDesign optimisePoseSet(const Geometry& g, const std::vector<Pose>& candidate
   }
   const std::vector<Mat> G = poseModels(g, model, candidates, opt, true);
   Mat Q = Mat::Zero(np, np);
-  for (const Mat& Gx : poseModels(g, model, grid, opt, false)) Q.noalias() += Gx.transpose() * Gx;
+  for (const Mat& Gx : poseModels(g, model, grid, opt, false)) {  // position rows: what dP measures
+    Q.noalias() += Gx.topRows(3).transpose() * Gx.topRows(3);
+    if (opt.orientation_weight_mm > 0) {
+      const double w = opt.orientation_weight_mm / g.r_a();
+      Q.noalias() += w * w * Gx.bottomRows(3).transpose() * Gx.bottomRows(3);
+    }
+  }
   double avg = 0;
   for (const Mat& Gj : G) avg += Gj.squaredNorm();
   const double ridge = 1e-8 * avg / std::max(1, n) / np;  // keeps M invertible while it has < 7 poses

@@ -7,13 +7,15 @@
 // the whitening of its measurement noise. Criteria:
 //  - D-optimal: maximise log det M (the volume of the parameter confidence
 //    ellipsoid shrinks), greedy from an empty set, then sequential exchange;
-//  - I-optimal: minimise trace(Q·M⁻¹), Q = Σ_x G_xᵀ·G_x over the accuracy grid:
-//    the mean predicted variance of the compensated pose over the workspace
-//    (what true accuracy measures); started from the D-optimal set.
+//  - I-optimal: minimise trace(Q·M⁻¹), Q = Σ_x G_x,tᵀ·G_x,t over the accuracy
+//    grid (position rows; orientation optional): the mean predicted variance of
+//    the compensated position over the workspace (what true accuracy's dP
+//    measures); started from the D-optimal set.
 #pragma once
 
 #include "kinematics/error_model.hpp"
 #include "kinematics/pose.hpp"
+#include "kinematics/pose_set.hpp"
 
 #include <string>
 #include <vector>
@@ -28,7 +30,10 @@ struct PoseDesignOptions {
   std::string model = "paper";
   double sigma_mm = 0.015;                       ///< measurement σ per position axis
   double sigma_rad = 0.005 * M_PI / 180.0;       ///< per angle
-  int exchange_passes = 3;
+  int exchange_passes = 10;
+  /// I-optimal: weight of the orientation variance (mm per rad, e.g. r_a to count a
+  /// rotation by its displacement at the platform joints); 0: position only, as dP.
+  double orientation_weight_mm = 0;
 };
 
 /// Predicted accuracy of a pose set: RMS over the grid of the compensated pose's
@@ -46,6 +51,11 @@ struct PoseDesign {
   std::vector<int> chosen;       ///< indices into the candidates
   DesignQuality quality;
 };
+
+/// Candidate poses: the 3×3×3 position × 3×3×3 orientation nodes (−, 0, +) of
+/// the spec's box scaled by `box_scale`, plus n_halton Halton poses in it, all
+/// inside the workspace (extreme poses carry the most information).
+std::vector<Pose> designCandidates(const Geometry& g, const PoseSetSpec& spec, int n_halton, double box_scale = 1.0);
 
 DesignQuality evaluatePoseSet(const Geometry& g, const std::vector<Pose>& poses, const std::vector<Pose>& grid,
                               const PoseDesignOptions& opt = {});

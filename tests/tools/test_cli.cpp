@@ -1,7 +1,9 @@
 // Runs build/bin/stewart as a user would and checks outputs, exit codes and messages.
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/schedule_io.hpp"
 #include "kinematics/simulation.hpp"
+#include "kinematics/synthetic_rig.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -9,6 +11,8 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -169,4 +173,171 @@ TEST_CASE("bad input: clear messages, non-zero exits, nothing half-written") {
   r = run("schedule generate --out /nonexistent-dir/s.yaml");
   CHECK(r.code == 1);
   CHECK_FALSE(exists("/nonexistent-dir/s.yaml"));
+}
+
+// ---- [K2] robust identification, model check, models, true accuracy, pose sets ----
+
+namespace {
+
+using namespace stewart;
+
+Geometry referenceGeometry() {
+  return loadGeometry(std::string(STEWART_SOURCE_DIR) + "/config/platforms/reference.yaml");
+}
+
+/// The daemon's samples.csv (daemon/calibration/calibration_job.cpp samplesCsv): per-axis sigma columns.
+/// `lead` validation rows come first, so calibration sample j is dataset row lead + j.
+std::string daemonCsv(const std::vector<Sample>& cal, const std::vector<Sample>& val, std::size_t lead) {
+  std::ostringstream os;
+  os << std::setprecision(17);
+  os << "index,set,utime,q1_mm,q2_mm,q3_mm,q4_mm,q5_mm,q6_mm,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg,"
+        "sigma_x_mm,sigma_y_mm,sigma_z_mm,sigma_alpha_deg,sigma_beta_deg,sigma_gamma_deg,frames_used,frames_rejected\n";
+  int index = 0;
+  auto row = [&](const Sample& s, const char* set) {
+    os << index++ << "," << set << ",0";
+    for (int i = 0; i < kLegs; ++i) os << "," << s.q[i];
+    for (int c = 0; c < 3; ++c) os << "," << s.measured.t[c];
+    for (int c = 0; c < 3; ++c) os << "," << rad2deg(s.measured.angles[c]);
+    os << ",0.015,0.015,0.015,0.005,0.005,0.005,10,0\n";
+  };
+  for (std::size_t k = 0; k < lead && k < val.size(); ++k) row(val[k], "validation");
+  for (const Sample& s : cal) row(s, "calibration");
+  for (std::size_t k = lead; k < val.size(); ++k) row(val[k], "validation");
+  return os.str();
+}
+
+nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST_CASE("identify --weighted on the daemon's samples.csv: 3 outliers named by dataset row, model check reported") {
+  const std::string d = tempDir();
+  const Geometry g = referenceGeometry();
+  SyntheticRigOptions o;
+  o.seed = 3;
+  o.outliers = 3;
+  o.validation = 10;
+  const SyntheticRig rig = makeSyntheticRig(g, o);
+  write(d + "/samples.csv", daemonCsv(rig.calibration, rig.validation, 4));
+  Run r = run("identify --weighted --data " + d + "/samples.csv --out " + d + "/id.yaml --report " + d +
+              "/r.json --text " + d + "/r.txt");
+  INFO(r.out.substr(0, 3000));
+  REQUIRE(r.code == 0);
+  nlohmann::json j = readJson(d + "/r.json");
+  std::vector<int> want;
+  for (int k : rig.outlier_indices) want.push_back(4 + k);
+  CHECK(j["rejected_samples"].get<std::vector<int>>() == want);
+  // The per-axis sigma columns were read: standard deviations and a model check without --sigma-*.
+  CHECK(j.contains("std_dev_mm"));
+  const auto& mc = j["model_check"];
+  REQUIRE(mc["available"].get<bool>());
+  CHECK(mc["adequate"].get<bool>());
+  for (const char* k : {"chi2_per_dof", "dof", "p_value", "largest_systematic"}) CHECK(mc.contains(k));
+  CHECK(j["samples"].size() == 72);
+  CHECK(j["samples"][0]["index"].get<int>() == 4);
+  CHECK(j["observability"]["weakest"].size() == 3);
+  CHECK(r.out.find("Per-sample residuals") != std::string::npos);
+  CHECK(r.out.find("Rejected calibration samples (dataset rows") != std::string::npos);
+  CHECK(j["validation"]["identified_not_worse"].get<bool>());
+
+  r = run("identify --robust none --weighted --data " + d + "/samples.csv --out " + d + "/id2.yaml --report " + d +
+          "/r2.json");
+  j = readJson(d + "/r2.json");
+  CHECK(j["rejected_samples"].empty());
+  CHECK_FALSE(j["model_check"]["adequate"].get<bool>());
+  r = run("identify --robust maybe --data " + d + "/samples.csv --out " + d + "/id3.yaml");
+  CHECK(r.code == 2);
+  CHECK(r.out.find("huber, cauchy or none") != std::string::npos);
+}
+
+TEST_CASE("leg scale errors: --model paper is inadequate and names it, paper+scale fits; evaluate --truth") {
+  const std::string d = tempDir();
+  const Geometry g = referenceGeometry();
+  SyntheticRigOptions o;
+  o.seed = 2;
+  o.scale_error = 0.002;
+  const SyntheticRig rig = makeSyntheticRig(g, o);
+  Dataset ds;
+  ds.calibration = rig.calibration;
+  write(d + "/data.csv", datasetToCsv(ds));
+  REQUIRE(saveGeometry(d + "/truth.yaml", rig.truth).empty());
+  const std::string sig = " --sigma-mm 0.015 --sigma-deg 0.005 --data " + d + "/data.csv";
+  Run r = run("identify" + sig + " --out " + d + "/paper.yaml --report " + d + "/p.json");
+  REQUIRE(r.code == 0);
+  nlohmann::json j = readJson(d + "/p.json");
+  CHECK_FALSE(j["model_check"]["adequate"].get<bool>());
+  CHECK(j["model_check"]["largest_systematic"] == "leg scale");
+  r = run("identify --model paper+scale" + sig + " --out " + d + "/scale.yaml --report " + d + "/s.json");
+  REQUIRE(r.code == 0);
+  j = readJson(d + "/s.json");
+  CHECK(j["model_check"]["adequate"].get<bool>());
+  CHECK(j["extension_params"].size() == 6);
+  const Geometry id = loadGeometry(d + "/scale.yaml");
+  for (int i = 0; i < kLegs; ++i) CHECK(id.k[i] == Approx(rig.truth.k[i]).margin(2e-4));
+
+  r = run("evaluate --truth " + d + "/truth.yaml --geometry " + d + "/scale.yaml --geometry " + d +
+          "/paper.yaml --geometry " + d + "/truth.yaml --out " + d + "/e.json");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  j = readJson(d + "/e.json");
+  CHECK(j["grid_poses"].get<int>() >= 400);
+  const double scale_mean = j["results"][0]["stats"]["mean_mm"], paper_mean = j["results"][1]["stats"]["mean_mm"];
+  CHECK(scale_mean < 0.5 * paper_mean);
+  CHECK(j["results"][2]["stats"]["max_mm"].get<double>() < 1e-9);
+  CHECK(j["results"][0]["poses"].size() == j["results"][0]["stats"]["n"].get<std::size_t>());
+  CHECK(j["results"][0]["stats"].contains("rms_deg"));
+}
+
+TEST_CASE("identify never writes a geometry worse than the nominal on the held-out samples") {
+  const std::string d = tempDir();
+  const Geometry g = referenceGeometry();
+  SyntheticRigOptions o;
+  o.seed = 5;
+  o.poses = 16;
+  o.outliers = 1;
+  o.outlier_mm = 10;
+  const SyntheticRig rig = makeSyntheticRig(g, o);
+  // Held-out samples of a platform that IS the nominal: any identified change makes them worse.
+  SyntheticRigOptions nom = o;
+  nom.error_mm = 0;
+  nom.outliers = 0;
+  nom.validation = 12;
+  const SyntheticRig exact = makeSyntheticRig(g, nom);
+  Dataset ds;
+  ds.calibration = rig.calibration;
+  ds.validation = exact.validation;
+  write(d + "/data.csv", datasetToCsv(ds));
+  for (const char* robust : {"none", "huber"}) {
+    const std::string out = d + "/id-" + robust + ".yaml";
+    const Run r = run(std::string("identify --robust ") + robust + " --data " + d + "/data.csv --out " + out);
+    INFO(robust << ": " << r.out.substr(r.out.size() > 600 ? r.out.size() - 600 : 0));
+    CHECK(r.code == 1);
+    CHECK(r.out.find("worse than the nominal on the held-out samples") != std::string::npos);
+    CHECK_FALSE(exists(out));
+  }
+}
+
+TEST_CASE("schedule optimize writes the schedule format and compares with uniform sets, bad CSV numbers refused") {
+  const std::string d = tempDir();
+  Run r = run("schedule optimize --candidates 150 --poses 24 --out " + d + "/opt.yaml");
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("uniform (Halton)") != std::string::npos);
+  CHECK(r.out.find("cond") != std::string::npos);
+  const Schedule s = loadSchedule(d + "/opt.yaml");
+  CHECK(s.calibration.size() == 24);
+  r = run("schedule validate " + d + "/opt.yaml");
+  CHECK(r.code == 0);
+  r = run("schedule optimize --poses 5 --out " + d + "/few.yaml");
+  CHECK(r.code == 2);
+  CHECK_FALSE(exists(d + "/few.yaml"));
+
+  write(d + "/hex.csv", "q1_mm,q2_mm,q3_mm,q4_mm,q5_mm,q6_mm,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg\n"
+                        "0x10,0,0,0,0,0,0,0,520,0,0,0\n");
+  r = run("identify --data " + d + "/hex.csv --out " + d + "/hex.yaml");
+  CHECK(r.code == 2);
+  CHECK(r.out.find("hex.csv:2: q1_mm: not a decimal number: '0x10'") != std::string::npos);
 }

@@ -1,0 +1,88 @@
+// Error models (paper, paper+scale), actuator scale factors in IK / FK / YAML, true accuracy.
+#include "kinematics/error_model.hpp"
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/jacobians.hpp"
+#include "kinematics/true_accuracy.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace stewart;
+
+TEST_CASE("the paper block of the error model equals Eq. 12 (errorModel)") {
+  const Geometry g = test::reference();
+  ErrorModel m;
+  REQUIRE(makeErrorModel("paper", m));
+  CHECK(m.size() == 42);
+  for (const Pose& X : test::randomPoses(g, 10, 3)) {
+    Mat6x42 G0;
+    REQUIRE(errorModel(g, X, g.r_a(), G0));
+    Eigen::MatrixXd G(6, 42);
+    REQUIRE(modelJacobian(m, g, X, inverseKinematics(g, X).q, g.r_a(), G));
+    CHECK((G - G0).cwiseAbs().maxCoeff() < 1e-12);
+  }
+}
+
+TEST_CASE("leg scale columns are the derivative of the FK pose with respect to k_i (finite differences)") {
+  Geometry g = test::reference();
+  g.k = {0.001, -0.002, 0.0005, 0, 0.002, -0.001};
+  ErrorModel m;
+  REQUIRE(makeErrorModel("paper+scale", m));
+  REQUIRE(m.size() == 48);
+  CHECK(m.parameterName(42) == "k1");
+  CHECK_FALSE(m.isLength(47));
+  for (const Pose& X : test::randomPoses(g, 5, 9)) {
+    const LegVector q = inverseKinematics(g, X).q;
+    Eigen::MatrixXd G(6, 48);
+    REQUIRE(modelJacobian(m, g, X, q, 1.0, G));  // dimensional: δX (mm, rad) per unit parameter
+    for (int i = 0; i < kLegs; ++i) {
+      const double h = 1e-6;
+      Geometry gp = g, gm = g;
+      gp.k[i] += h;
+      gm.k[i] -= h;
+      const Vec6 d = poseDifference(forwardKinematics(gp, q, X).pose, forwardKinematics(gm, q, X).pose) / (2 * h);
+      CHECK((G.col(42 + i) - d).cwiseAbs().maxCoeff() < 1e-5 * std::max(1.0, d.cwiseAbs().maxCoeff()));
+    }
+  }
+  const Eigen::VectorXd p = m.parameters(g);
+  CHECK(p[43] == -0.002);
+  CHECK(m.withParameters(test::reference(), p).k[4] == 0.002);
+}
+
+TEST_CASE("actuator scale factors: leg length S + q(1 + k) in IK and FK, kept by the YAML") {
+  Geometry g = test::reference();
+  g.k = {0.002, -0.002, 0.001, -0.001, 0.0, 0.003};
+  CHECK(g.hasActuatorScale());
+  const Pose X{g.home.t + Vec3(10, -20, 15), g.home.angles + Vec3(0.05, -0.03, 0.1)};
+  const IkResult ik = inverseKinematics(g, X);
+  for (int i = 0; i < kLegs; ++i) CHECK(g.legLength(i, ik.q[i]) == Approx(ik.length[i]).epsilon(1e-14));
+  const IkResult ik0 = inverseKinematics(test::reference(), X);
+  CHECK(ik.q[0] == Approx(ik0.q[0] / 1.002));
+  const FkResult fk = forwardKinematics(g, ik.q, g.home);
+  REQUIRE(fk.ok());
+  CHECK(poseDifference(fk.pose, X).cwiseAbs().maxCoeff() < 1e-9);
+  const Geometry back = parseGeometry(geometryToYaml(g), "scaled.yaml");
+  CHECK(back.k == g.k);
+  // The nominal (all k = 0) writes no actuator_scale key: files of other tools are unchanged.
+  CHECK(geometryToYaml(test::reference()).find("actuator_scale") == std::string::npos);
+  CHECK_THROWS_WITH(parseGeometry(geometryToYaml(g).replace(geometryToYaml(g).find("actuator_scale: [") + 17, 5, "0.9"),
+                                  "bad.yaml"),
+                    Catch::Contains("actuator_scale") && Catch::Contains("bad.yaml"));
+}
+
+TEST_CASE("true accuracy: zero when the model is the truth, the commanded pose error otherwise") {
+  const Geometry g = test::reference();
+  const std::vector<Pose> grid = accuracyGrid(g);
+  CHECK(grid.size() >= 400);
+  const TrueAccuracy same = trueAccuracy(g, g, grid);
+  CHECK(same.failures == 0);
+  CHECK(same.stats.n == static_cast<int>(grid.size()));
+  CHECK(same.stats.max_mm < 1e-9);
+  // A truth whose S_1 is 1 mm longer: every commanded pose is off, by at most ~1 mm (one leg).
+  Geometry t = g;
+  t.S[0] += 1.0;
+  const TrueAccuracy off = trueAccuracy(t, g, grid);
+  CHECK(off.stats.mean_mm > 0.1);
+  CHECK(off.stats.max_mm < 5.0);
+  CHECK(off.stats.rms_mm >= off.stats.mean_mm);
+}
