@@ -23,8 +23,10 @@ struct HoldOutValidation {
 
 /// Each held-out sample's residual with the identified model, whitened like
 /// the calibration samples (opt's σ or its covariance), is tested against the
-/// calibration's robust scale and χ² threshold (summary.robust_scale,
-/// rejection_chi2); no rejection when summary.robust is None.
+/// χ² threshold of the calibration (summary.rejection_chi2) in units of the
+/// larger of the calibration's robust scale and the held-out set's own median
+/// scale; no rejection when summary.robust is None. A held-out set with no
+/// sample left to compare fails the gate.
 HoldOutValidation validateHoldOut(const Geometry& nominal, const IdentificationSummary& summary,
                                   const std::vector<Sample>& held_out, const IdentificationOptions& opt);
 
