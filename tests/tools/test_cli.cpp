@@ -253,7 +253,7 @@ TEST_CASE("identify --weighted on the daemon's samples.csv: 3 outliers named by 
   CHECK(r.out.find("huber, cauchy or none") != std::string::npos);
 }
 
-TEST_CASE("leg scale errors: --model paper is inadequate and names it, paper+scale fits; evaluate --truth") {
+TEST_CASE("leg scale errors: --model paper is inadequate and names it, paper+scale fits, evaluate --truth") {
   const std::string d = tempDir();
   const Geometry g = referenceGeometry();
   SyntheticRigOptions o;
