@@ -88,7 +88,7 @@ void k2Figures(const Geometry& g, int seeds) {
               grid.size(), seeds);
   Row clean_ls, clean_rob, outl_ls, outl_rob, scale_paper, scale_ext, p20, prior, prior20, opt24, uni24;
   int false_rej = 0, inadequate_clean = 0;
-  double worst_prior_ratio = 0, worst_prior20_ratio = 0, worst_noprior20 = 0;
+  double worst_prior_ratio = 0, worst_prior20_ratio = 0, worst_noprior20 = 0, worst_prior_acc = 0, worst_prior20_acc = 0;
   PoseSetSpec spec;
   const std::vector<Pose> cand = designCandidates(g, spec, 500), cand2 = designCandidates(g, spec, 500, 2.0);
   const PoseDesign design = optimisePoseSet(g, cand, 24, grid), design2 = optimisePoseSet(g, cand2, 24, grid);
@@ -131,6 +131,8 @@ void k2Figures(const Geometry& g, int seeds) {
     worst_prior20_ratio = std::max(worst_prior20_ratio, r20);
     worst_noprior20 = std::max(worst_noprior20, t0.summary.delta_zeta.cwiseAbs().maxCoeff() / 1.5);
     prior.add(pr, r1 <= 3 && pr.accuracy.stats.mean_mm <= c1.accuracy.stats.mean_mm * 1.02);
+    worst_prior_acc = std::max(worst_prior_acc, pr.accuracy.stats.mean_mm / c1.accuracy.stats.mean_mm);
+    worst_prior20_acc = std::max(worst_prior20_acc, pr20.accuracy.stats.mean_mm / t0.accuracy.stats.mean_mm);
     prior20.add(pr20, r20 <= 3 && pr20.accuracy.stats.mean_mm <= t0.accuracy.stats.mean_mm * 1.02);
     SyntheticRigOptions ro24 = ro;
     ro24.commanded = opt_poses;
@@ -160,6 +162,8 @@ void k2Figures(const Geometry& g, int seeds) {
               false_rej, 72 * seeds, inadequate_clean, seeds);
   std::printf("  largest |identified| / prior sigma: 72 poses %.2f, 20 poses %.2f (without prior %.2f)\n",
               worst_prior_ratio, worst_prior20_ratio, worst_noprior20);
+  std::printf("  worst (mean true error with prior) / (without), per dataset: 72 poses %.3f, 20 poses %.3f\n",
+              worst_prior_acc, worst_prior20_acc);
   const DesignQuality q72 = evaluatePoseSet(g, gridPoseSet(g, spec).poses, grid);
   std::printf("  predicted RMS dP (first order): 72 Fig. 2 grid %.2f um (cond %.4g); 24 optimised %.2f um (cond %.4g), "
               "from 2x box %.2f um (cond %.4g)\n",

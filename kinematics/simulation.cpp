@@ -90,6 +90,7 @@ SimulationReport simulateIdentification(const Geometry& nominal, const Simulatio
   rep.validation.before = errorStats(before);
   rep.validation.after = errorStats(after);
   rep.oracle = errorStats(oracle);
+  rep.true_accuracy = trueAccuracy(rep.truth, rep.summary.identified, accuracyGrid(nominal, opt.spec));
   return rep;
 }
 
@@ -116,6 +117,9 @@ std::string SimulationReport::text() const {
   os << std::fixed << std::setprecision(4);
   os << "  oracle (true geometry, the noise floor): mean dP " << oracle.mean_mm << " mm, mean dPhi " << oracle.mean_deg
      << " deg\n";
+  os << "  true accuracy after compensation (command X -> IK identified -> FK true, " << true_accuracy.stats.n
+     << " grid poses): mean dP " << true_accuracy.stats.mean_mm << " / max " << true_accuracy.stats.max_mm
+     << " mm, mean dPhi " << true_accuracy.stats.mean_deg << " deg\n";
   if (oracle.mean_mm > 0)
     os << "  after / oracle, mean position: " << std::setprecision(3) << validation.after.mean_mm / oracle.mean_mm << "\n";
   return os.str();

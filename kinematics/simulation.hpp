@@ -12,6 +12,7 @@
 #include "kinematics/accuracy.hpp"
 #include "kinematics/identification.hpp"
 #include "kinematics/pose_set.hpp"
+#include "kinematics/true_accuracy.hpp"
 
 #include <cstdint>
 
@@ -42,6 +43,8 @@ struct SimulationReport {
   /// Per validation pose: errors of the nominal, identified and true model (Fig. 5).
   std::vector<PoseError> validation_before, validation_after, validation_oracle;
   int validation_fk_failures = 0;
+  /// True accuracy after compensation (true_accuracy.hpp) over accuracyGrid(nominal, spec).
+  TrueAccuracy true_accuracy;
   std::string failure;                     ///< non-empty when the simulation could not run
 
   std::string text() const;

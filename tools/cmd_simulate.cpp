@@ -41,6 +41,7 @@ nlohmann::json simulationJson(const SimulationReport& r) {
         {"before_max_deg", v.before.max_deg},
         {"after_mean_deg", v.after.mean_deg},
         {"after_max_deg", v.after.max_deg},
+        {"true_accuracy", toJson(r.true_accuracy.stats)},
         {"oracle_mean_mm", r.oracle.mean_mm},
         {"oracle_max_mm", r.oracle.max_mm},
         {"oracle_mean_deg", r.oracle.mean_deg},
