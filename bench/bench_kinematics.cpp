@@ -57,8 +57,8 @@ void benchRobust(const Geometry& g, bool quick) {
       s = identify(g, rig.calibration, c.opt, iws);
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
     }
-    std::printf("identification, 72 poses (3 outliers), %-40s p50 %.2f ms  max %.2f ms  (%zu iterations, %zu rejected)\n",
-                c.label, percentile(ms, 0.5), percentile(ms, 1.0), s.history.size(), s.rejected.size());
+    std::printf("identification, 72 poses (3 outliers), %-40s p50 %.2f ms  min %.2f ms  max %.2f ms  (%zu iterations, %zu rejected)\n",
+                c.label, percentile(ms, 0.5), percentile(ms, 0.0), percentile(ms, 1.0), s.history.size(), s.rejected.size());
   }
 }
 
