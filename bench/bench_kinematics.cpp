@@ -29,15 +29,6 @@ double percentile(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p * (v.size() - 1))];
 }
 
-IdentificationOptions knownSigma(RobustLoss robust, const char* model = "paper") {
-  IdentificationOptions o;
-  o.robust = robust;
-  o.model = model;
-  o.sigma_position_mm = 0.015;
-  o.sigma_orientation_rad = deg2rad(0.005);
-  return o;
-}
-
 void benchRobust(const Geometry& g, bool quick) {
   SyntheticRigOptions ro;
   ro.outliers = 3;
@@ -46,9 +37,9 @@ void benchRobust(const Geometry& g, bool quick) {
     const char* label;
     IdentificationOptions opt;
   };
-  for (const Case& c : {Case{"paper, least squares (--robust none)", knownSigma(RobustLoss::None)},
-                        Case{"paper, huber + rejection + model check", knownSigma(RobustLoss::Huber)},
-                        Case{"paper+scale (48), huber + model check", knownSigma(RobustLoss::Huber, "paper+scale")}}) {
+  for (const Case& c : {Case{"paper, least squares (--robust none)", knownNoiseOptions(RobustLoss::None)},
+                        Case{"paper, huber + rejection + model check", knownNoiseOptions(RobustLoss::Huber)},
+                        Case{"paper+scale (48), huber + model check", knownNoiseOptions(RobustLoss::Huber, "paper+scale")}}) {
     IdentificationWorkspace iws;
     std::vector<double> ms;
     IdentificationSummary s;
@@ -99,29 +90,29 @@ void k2Figures(const Geometry& g, int seeds) {
   for (int seed = 1; seed <= seeds; ++seed) {
     SyntheticRigOptions ro;
     ro.seed = static_cast<std::uint64_t>(seed);
-    const auto c0 = calibrateSynthetic(g, ro, knownSigma(RobustLoss::None), grid);
-    const auto c1 = calibrateSynthetic(g, ro, knownSigma(RobustLoss::Huber), grid);
+    const auto c0 = calibrateSynthetic(g, ro, knownNoiseOptions(RobustLoss::None), grid);
+    const auto c1 = calibrateSynthetic(g, ro, knownNoiseOptions(RobustLoss::Huber), grid);
     clean_ls.add(c0, c0.summary.model_check.adequate);
     clean_rob.add(c1, c1.summary.rejected.empty());
     false_rej += static_cast<int>(c1.summary.rejected.size());
     inadequate_clean += !c1.summary.model_check.adequate;
     SyntheticRigOptions ro_out = ro;
     ro_out.outliers = 3;
-    const auto o0 = calibrateSynthetic(g, ro_out, knownSigma(RobustLoss::None), grid);
-    const auto o1 = calibrateSynthetic(g, ro_out, knownSigma(RobustLoss::Huber), grid);
+    const auto o0 = calibrateSynthetic(g, ro_out, knownNoiseOptions(RobustLoss::None), grid);
+    const auto o1 = calibrateSynthetic(g, ro_out, knownNoiseOptions(RobustLoss::Huber), grid);
     outl_ls.add(o0, !o0.summary.model_check.adequate);
     outl_rob.add(o1, o1.summary.rejected == o1.rig.outlier_indices);
     SyntheticRigOptions ro_k = ro;
     ro_k.scale_error = 0.002;
-    const auto k0 = calibrateSynthetic(g, ro_k, knownSigma(RobustLoss::Huber), grid);
-    const auto k1 = calibrateSynthetic(g, ro_k, knownSigma(RobustLoss::Huber, "paper+scale"), grid);
+    const auto k0 = calibrateSynthetic(g, ro_k, knownNoiseOptions(RobustLoss::Huber), grid);
+    const auto k1 = calibrateSynthetic(g, ro_k, knownNoiseOptions(RobustLoss::Huber, "paper+scale"), grid);
     scale_paper.add(k0, !k0.summary.model_check.adequate && k0.summary.model_check.largest_systematic == "leg scale");
     scale_ext.add(k1, k1.summary.model_check.adequate);
     SyntheticRigOptions ro20 = ro;
     ro20.poses = 20;
-    const auto t0 = calibrateSynthetic(g, ro20, knownSigma(RobustLoss::Huber), grid);
+    const auto t0 = calibrateSynthetic(g, ro20, knownNoiseOptions(RobustLoss::Huber), grid);
     p20.add(t0, t0.summary.converged);
-    IdentificationOptions po = knownSigma(RobustLoss::Huber);
+    IdentificationOptions po = knownNoiseOptions(RobustLoss::Huber);
     po.prior_sigma_mm = 1.5;
     const auto pr = calibrateSynthetic(g, ro, po, grid);
     const auto pr20 = calibrateSynthetic(g, ro20, po, grid);
@@ -136,14 +127,14 @@ void k2Figures(const Geometry& g, int seeds) {
     prior20.add(pr20, r20 <= 3 && pr20.accuracy.stats.mean_mm <= t0.accuracy.stats.mean_mm * 1.02);
     SyntheticRigOptions ro24 = ro;
     ro24.commanded = opt_poses;
-    const auto d24 = calibrateSynthetic(g, ro24, knownSigma(RobustLoss::Huber), grid);
+    const auto d24 = calibrateSynthetic(g, ro24, knownNoiseOptions(RobustLoss::Huber), grid);
     opt24.add(d24, d24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
     ro24.commanded = opt_poses2;
-    const auto e24 = calibrateSynthetic(g, ro24, knownSigma(RobustLoss::Huber), grid);
+    const auto e24 = calibrateSynthetic(g, ro24, knownNoiseOptions(RobustLoss::Huber), grid);
     opt24x2.add(e24, e24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
     SyntheticRigOptions rou = ro;
     rou.poses = 24;
-    uni24.add(calibrateSynthetic(g, rou, knownSigma(RobustLoss::Huber), grid), true);
+    uni24.add(calibrateSynthetic(g, rou, knownNoiseOptions(RobustLoss::Huber), grid), true);
   }
   std::printf("  case                                          mean / max true error   check\n");
   clean_ls.print("clean, least squares, known sigma", "adequate");

@@ -22,16 +22,12 @@ class PaperBlock final : public ParameterBlock {
     const Eigen::Map<const Vec42> z(v);
     g = g.withParameters(z);
   }
-  // Eq. 9 right side: [s_riᵀ, −s_riᵀ·R, 1] per leg, the same matrix in r-units.
+  // Eq. 9 right side: J_Pr, [s_riᵀ, −s_riᵀ·R, 1] per leg, the same matrix in r-units.
   void closureJacobian(const LegState& st, const Mat3& R, const LegVector&, double,
                        Eigen::Ref<Eigen::MatrixXd> J) const override {
-    J.setZero();
-    for (int i = 0; i < kLegs; ++i) {
-      const int c = kParamsPerLeg * i;
-      J.block<1, 3>(i, c) = st.s[i].transpose();
-      J.block<1, 3>(i, c + 3) = -(st.s[i].transpose() * R);
-      J(i, c + 6) = 1.0;
-    }
+    Mat6x42 J_Pr;
+    jacobianPr(st, R, J_Pr);
+    J = J_Pr;
   }
 };
 
@@ -148,16 +144,11 @@ std::vector<std::shared_ptr<const ParameterBlock>> candidateExtensions(const Err
 
 bool modelJacobian(const ErrorModel& model, const Geometry& g, const Pose& pose, const LegVector& q, double scale,
                    Eigen::Ref<Eigen::MatrixXd> G, double min_rcond) {
-  const Mat3 R = rotationFromEuler(pose.angles);
-  LegState st;
-  computeLegState(g, pose, R, st);
-  Mat6 J_Sr;
-  jacobianSr(st, eulerRateToOmega(pose.angles), scale, J_Sr);
-  const Eigen::PartialPivLU<Mat6> lu(J_Sr);
-  if (!(lu.rcond() >= min_rcond)) return false;
+  PoseLinearisation lin;
+  if (!linearise(g, pose, scale, lin, min_rcond)) return false;
   Eigen::Matrix<double, 6, Eigen::Dynamic> J_Pr(6, model.size());
-  model.closureJacobian(st, R, q, scale, J_Pr);
-  G = lu.solve(J_Pr);  // J_Sr⁻¹·J_Pr (Eq. 12)
+  model.closureJacobian(lin.st, lin.R, q, scale, J_Pr);
+  G = lin.lu.solve(J_Pr);  // J_Sr⁻¹·J_Pr (Eq. 12)
   return true;
 }
 

@@ -24,20 +24,27 @@ void jacobianPr(const LegState& st, const Mat3& R, Mat6x42& J) {
   }
 }
 
+bool linearise(const Geometry& g, const Pose& pose, double r_a, PoseLinearisation& out, double min_rcond) {
+  out.R = rotationFromEuler(pose.angles);
+  computeLegState(g, pose, out.R, out.st);
+  Mat6 J_Sr;
+  jacobianSr(out.st, eulerRateToOmega(pose.angles), r_a, J_Sr);
+  out.lu.compute(J_Sr);
+  out.rcond = out.lu.rcond();
+  return out.rcond >= min_rcond;
+}
+
 bool errorModel(const Geometry& g, const Pose& pose, double r_a, Mat6x42& G, double min_rcond,
                 double* rcond_out) {
-  const Mat3 R = rotationFromEuler(pose.angles);
-  LegState st;
-  computeLegState(g, pose, R, st);
-  Mat6 J_Sr;
-  jacobianSr(st, eulerRateToOmega(pose.angles), r_a, J_Sr);
+  PoseLinearisation lin;
+  const bool ok = linearise(g, pose, r_a, lin, min_rcond);
+  if (rcond_out) *rcond_out = lin.rcond;
+  if (!ok) return false;
   // J_Sr⁻¹·J_Pr: J_Pr is block diagonal (one 1×7 row block per leg), so
   // column block i of the product is (column i of J_Sr⁻¹)·(row block i).
-  const Eigen::PartialPivLU<Mat6> lu(J_Sr);
-  const double rc = lu.rcond();
-  if (rcond_out) *rcond_out = rc;
-  if (!(rc >= min_rcond)) return false;
-  const Mat6 Jinv = lu.inverse();
+  const LegState& st = lin.st;
+  const Mat3& R = lin.R;
+  const Mat6 Jinv = lin.lu.inverse();
   for (int i = 0; i < kLegs; ++i) {
     const int c = kParamsPerLeg * i;
     Eigen::Matrix<double, 1, kParamsPerLeg> row;

@@ -11,6 +11,8 @@
 
 #include "kinematics/inverse_kinematics.hpp"
 
+#include <Eigen/LU>
+
 namespace stewart {
 
 /// J_S (dimensional) from a leg state: row i = [s_iᵀ, (R·A_i × s_i)ᵀ·T_ω].
@@ -24,6 +26,16 @@ void jacobianSr(const LegState& st, const Mat3& T_omega, double r_a, Mat6& J_Sr)
 /// J_Pr of Eq. 12 (the same matrix in the dimensional model): row i holds
 /// [s_riᵀ, −s_riᵀ·R, 1] in columns 7i … 7i+6 (Eq. 11 order), zeros elsewhere.
 void jacobianPr(const LegState& st, const Mat3& R, Mat6x42& J_Pr);
+
+/// The pieces of Eq. 12 at a pose: R, the leg state and the LU of J_Sr at scale r_a.
+/// Returns false when J_Sr is singular (reciprocal condition below `min_rcond`).
+struct PoseLinearisation {
+  Mat3 R;
+  LegState st;
+  Eigen::PartialPivLU<Mat6> lu;
+  double rcond = 0;
+};
+bool linearise(const Geometry& g, const Pose& pose, double r_a, PoseLinearisation& out, double min_rcond = 1e-12);
 
 /// The error model of one pose, G = J_Sr⁻¹·J_Pr (Eq. 12). With r_a = 1 it is
 /// the dimensional model δX = J_S⁻¹·J_P·δζ (mm, rad). Returns false when J_Sr

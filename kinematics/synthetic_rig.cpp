@@ -57,6 +57,15 @@ SyntheticRig makeSyntheticRig(const Geometry& nominal, const SyntheticRigOptions
   return rig;
 }
 
+IdentificationOptions knownNoiseOptions(RobustLoss robust, const std::string& model, const SyntheticRigOptions& rig) {
+  IdentificationOptions o;
+  o.robust = robust;
+  o.model = model;
+  o.sigma_position_mm = rig.noise_mm;
+  o.sigma_orientation_rad = rig.noise_rad;
+  return o;
+}
+
 SyntheticCalibration calibrateSynthetic(const Geometry& nominal, const SyntheticRigOptions& rig_opt,
                                         const IdentificationOptions& id_opt, const std::vector<Pose>& grid) {
   SyntheticCalibration c;

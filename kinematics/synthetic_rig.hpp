@@ -41,6 +41,11 @@ struct SyntheticRig {
 
 SyntheticRig makeSyntheticRig(const Geometry& nominal, const SyntheticRigOptions& opt);
 
+/// Identification options that know the rig's measurement noise (σ of
+/// SyntheticRigOptions' defaults: 15 µm, 0.005°), with the given estimator and model.
+IdentificationOptions knownNoiseOptions(RobustLoss robust, const std::string& model = "paper",
+                                        const SyntheticRigOptions& rig = {});
+
 /// One synthetic calibration judged by its true accuracy: generate the rig,
 /// identify, then command every pose of `grid` through the identified geometry.
 struct SyntheticCalibration {

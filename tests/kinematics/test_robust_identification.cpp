@@ -12,15 +12,6 @@ using namespace stewart;
 
 namespace {
 
-IdentificationOptions knownSigma(RobustLoss robust, const char* model = "paper") {
-  IdentificationOptions o;
-  o.robust = robust;
-  o.model = model;
-  o.sigma_position_mm = 0.015;
-  o.sigma_orientation_rad = deg2rad(0.005);
-  return o;
-}
-
 SyntheticRigOptions rigOptions(int seed) {
   SyntheticRigOptions o;
   o.seed = static_cast<std::uint64_t>(seed);
@@ -44,8 +35,8 @@ TEST_CASE("clean data: robust default within 1.1x of least squares with known si
   REQUIRE(grid.size() >= 400);
   int rejected = 0, inadequate = 0;
   for (int seed = 1; seed <= 20; ++seed) {
-    const auto ls = calibrateSynthetic(g, rigOptions(seed), knownSigma(RobustLoss::None), grid);
-    const auto rob = calibrateSynthetic(g, rigOptions(seed), IdentificationOptions(knownSigma(RobustLoss::Huber)), grid);
+    const auto ls = calibrateSynthetic(g, rigOptions(seed), knownNoiseOptions(RobustLoss::None), grid);
+    const auto rob = calibrateSynthetic(g, rigOptions(seed), IdentificationOptions(knownNoiseOptions(RobustLoss::Huber)), grid);
     INFO("seed " << seed << ": LS " << ls.accuracy.stats.mean_mm << " mm, robust " << rob.accuracy.stats.mean_mm);
     REQUIRE(rob.summary.converged);
     CHECK(rob.accuracy.stats.mean_mm <= 1.1 * ls.accuracy.stats.mean_mm);
@@ -64,10 +55,10 @@ TEST_CASE("3 gross outliers of 72: all three rejected, true accuracy within 1.25
   const std::vector<Pose> grid = accuracyGrid(g);
   for (int seed = 1; seed <= 5; ++seed) {
     SyntheticRigOptions o = rigOptions(seed);
-    const auto clean = calibrateSynthetic(g, o, knownSigma(RobustLoss::Huber), grid);
+    const auto clean = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::Huber), grid);
     o.outliers = 3;
-    const auto bad = calibrateSynthetic(g, o, knownSigma(RobustLoss::Huber), grid);
-    const auto plain = calibrateSynthetic(g, o, knownSigma(RobustLoss::None), grid);
+    const auto bad = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::Huber), grid);
+    const auto plain = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::None), grid);
     INFO("seed " << seed << ": clean " << clean.accuracy.stats.mean_mm << ", outliers " << bad.accuracy.stats.mean_mm
                  << ", without robust " << plain.accuracy.stats.mean_mm);
     CHECK(bad.summary.rejected == bad.rig.outlier_indices);
@@ -89,10 +80,10 @@ TEST_CASE("+/-0.2 % leg scale errors: paper model inadequate naming 'leg scale',
   const std::vector<Pose> grid = accuracyGrid(g);
   for (int seed = 1; seed <= 3; ++seed) {
     SyntheticRigOptions o = rigOptions(seed);
-    const auto clean = calibrateSynthetic(g, o, knownSigma(RobustLoss::Huber), grid);
+    const auto clean = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::Huber), grid);
     o.scale_error = 0.002;
-    const auto paper = calibrateSynthetic(g, o, knownSigma(RobustLoss::Huber), grid);
-    const auto ext = calibrateSynthetic(g, o, knownSigma(RobustLoss::Huber, "paper+scale"), grid);
+    const auto paper = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::Huber), grid);
+    const auto ext = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::Huber, "paper+scale"), grid);
     INFO("seed " << seed << ": clean " << clean.accuracy.stats.mean_mm << ", paper " << paper.accuracy.stats.mean_mm
                  << ", paper+scale " << ext.accuracy.stats.mean_mm);
     CHECK_FALSE(paper.summary.model_check.adequate);
@@ -113,9 +104,9 @@ TEST_CASE("prior of 1.5 mm: no parameter beyond 3 sigma of the prior, pose accur
     for (int seed = 1; seed <= 3; ++seed) {
       SyntheticRigOptions o = rigOptions(seed);
       o.poses = poses;
-      IdentificationOptions with = knownSigma(RobustLoss::Huber);
+      IdentificationOptions with = knownNoiseOptions(RobustLoss::Huber);
       with.prior_sigma_mm = 1.5;
-      const auto a = calibrateSynthetic(g, o, knownSigma(RobustLoss::Huber), grid);
+      const auto a = calibrateSynthetic(g, o, knownNoiseOptions(RobustLoss::Huber), grid);
       const auto b = calibrateSynthetic(g, o, with, grid);
       INFO(poses << " poses, seed " << seed << ": max |d| " << a.summary.delta_zeta.cwiseAbs().maxCoeff() << " -> "
                  << b.summary.delta_zeta.cwiseAbs().maxCoeff() << " mm; accuracy " << a.accuracy.stats.mean_mm
@@ -133,7 +124,7 @@ TEST_CASE("robust weighting that leaves fewer than min_poses, or a prior without
   SyntheticRigOptions o = rigOptions(1);
   o.outliers = 3;
   const SyntheticRig rig = makeSyntheticRig(g, o);
-  IdentificationOptions opt = knownSigma(RobustLoss::Huber);
+  IdentificationOptions opt = knownNoiseOptions(RobustLoss::Huber);
   opt.min_poses = 70;
   IdentificationSummary s = identify(g, rig.calibration, opt);
   CHECK_FALSE(s.converged);
@@ -152,7 +143,7 @@ TEST_CASE("observability report: O1, weakest combinations in words, strong corre
   SyntheticRigOptions o = rigOptions(2);
   o.poses = 20;
   const SyntheticRig rig = makeSyntheticRig(g, o);
-  const IdentificationSummary s = identify(g, rig.calibration, knownSigma(RobustLoss::Huber));
+  const IdentificationSummary s = identify(g, rig.calibration, knownNoiseOptions(RobustLoss::Huber));
   const Observability& ob = s.observability;
   CHECK(ob.O1 > 0);
   REQUIRE(ob.weakest.size() == 3);
