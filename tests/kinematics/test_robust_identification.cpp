@@ -3,10 +3,13 @@
 // 576-pose workspace grid, on seeded synthetic rigs (truth = nominal ± 1.5 mm on
 // all 42 parameters, noise 15 µm / 0.005°, 72 poses of Fig. 2).
 #include "kinematics/chi2.hpp"
+#include "kinematics/holdout.hpp"
 #include "kinematics/synthetic_rig.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch.hpp>
+
+#include <algorithm>
 
 using namespace stewart;
 
@@ -153,4 +156,29 @@ TEST_CASE("observability report: O1, weakest combinations in words, strong corre
   CHECK(ob.singular_values[41] <= ob.singular_values[0]);
   for (const auto& c : ob.correlations) CHECK(std::abs(c.r) > 0.95);
   CHECK(s.FullReport().find("O1 =") != std::string::npos);
+}
+
+TEST_CASE("16 poses with one 10 mm outlier: huber rejects it, the held-out gate catches plain least squares") {
+  const Geometry g = test::reference();
+  int gate_failed_plain = 0;
+  for (int seed = 1; seed <= 10; ++seed) {
+    SyntheticRigOptions o = rigOptions(seed);
+    o.poses = 16;
+    o.outliers = 1;
+    o.outlier_mm = 10;
+    o.validation = 30;
+    const SyntheticRig rig = makeSyntheticRig(g, o);
+    IdentificationOptions robust, plain;
+    plain.robust = RobustLoss::None;
+    const IdentificationSummary s = identify(g, rig.calibration, robust);
+    const HoldOutValidation v = validateHoldOut(g, s, rig.validation, robust);
+    INFO("seed " << seed << ": held-out nominal " << v.table.before.mean_mm << ", identified " << v.table.after.mean_mm);
+    CHECK(s.converged);
+    CHECK(std::find(s.rejected.begin(), s.rejected.end(), rig.outlier_indices[0]) != s.rejected.end());
+    CHECK(v.identified_not_worse);
+    CHECK(v.table.after.mean_mm < 0.1 * v.table.before.mean_mm);
+    const IdentificationSummary p = identify(g, rig.calibration, plain);
+    gate_failed_plain += !validateHoldOut(g, p, rig.validation, plain).identified_not_worse;
+  }
+  CHECK(gate_failed_plain >= 1);  // 4 of these 10 seeds: the plain fit is worse than the nominal
 }
