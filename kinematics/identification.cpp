@@ -198,7 +198,7 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
     if (!rejected[j]) dv.push_back(ws.d[j]);
   }
   const double s_final = std::max(median(dv) / kChi6Median, 1e-300);
-  sum.robust_scale = opt.robust != RobustLoss::None ? s_robust : s_final;
+  sum.robust_scale = sum.robust != RobustLoss::None ? s_robust : s_final;
   for (std::size_t j = 0; j < n; ++j) {
     SampleResidual& r = sum.sample_residuals[j];
     if (!ws.usable[j]) continue;
@@ -298,6 +298,15 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
   std::vector<char> rejected(n, 0);
   std::vector<double> prev_w;
   bool robust_phase = opt.robust != RobustLoss::None;
+  const auto n_usable = std::count(ws.usable.begin(), ws.usable.end(), 1);
+  if (robust_phase && 6.0 * static_cast<double>(n_usable) < opt.robust_min_redundancy * np) {
+    robust_phase = false;
+    sum.robust = RobustLoss::None;
+    sum.robust_note = "robust estimation needs >= " +
+                      std::to_string(static_cast<int>(std::ceil(opt.robust_min_redundancy * np / 6.0))) +
+                      " poses for " + std::to_string(np) + " parameters (" + std::to_string(n_usable) +
+                      " given): plain least squares, no outlier rejection";
+  }
   int phase_iter = 0, compensations = 0;
   double prev_norm = -1, prev_cost = -1, s_robust = 0;
   double last_step_r = std::numeric_limits<double>::infinity();
@@ -535,6 +544,7 @@ std::string IdentificationSummary::FullReport() const {
   else
     os << "IRLS with " << toString(robust) << " loss, robust scale s = " << std::setprecision(3) << robust_scale
        << " (median |e|/2.313), then chi2(6) rejection above " << rejection_chi2;
+  if (!robust_note.empty()) os << " (" << robust_note << ")";
   if (prior_sigma_mm > 0) os << "; MAP with prior sigma " << prior_sigma_mm << " mm about nominal";
   os << "\n" << std::scientific << std::setprecision(3);
   os << "Stacked model    : " << 6 * used << " x " << np << " (Eq. 13), rank " << rank

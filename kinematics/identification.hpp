@@ -92,6 +92,11 @@ struct IdentificationOptions {
   /// Cauchy: w = 1/(1 + (u/c)²)).
   double robust_threshold = 3.55;
   int robust_max_iterations = 20;
+  /// Robust weighting and rejection need redundancy: with 6n equations and p
+  /// unknowns the residuals of a good fit shrink by the leverage p/6n and an
+  /// outlier hides in the fit. Below 6n ≥ robust_min_redundancy·p (2: 14 poses
+  /// for the paper's model) the fit stays plain least squares and says so.
+  double robust_min_redundancy = 2.0;
   /// Final rejection: a sample is rejected when (|e|/s)² exceeds the χ²(6)
   /// quantile 1 − α/n, so that a clean dataset of n samples loses a good sample
   /// with probability about α.
@@ -173,7 +178,8 @@ struct IdentificationSummary {
   std::string model = "paper";                ///< the error model identified
   std::vector<std::string> parameter_names;   ///< of delta_params
   Eigen::VectorXd delta_params, std_dev_params;  ///< all parameters of the model (mm or dimensionless)
-  RobustLoss robust = RobustLoss::None;
+  RobustLoss robust = RobustLoss::None;   ///< the loss used (None when there were too few poses for it)
+  std::string robust_note;          ///< why robust estimation was not used although asked for
   double robust_scale = 0;          ///< s: robust scale of |W·δX_r| per component (σ units when σ known)
   double rejection_chi2 = 0;        ///< χ²(6) threshold of the final rejection
   std::vector<int> rejected;        ///< indices into the samples of rejected ones

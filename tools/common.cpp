@@ -107,6 +107,7 @@ nlohmann::json toJson(const IdentificationSummary& s, const std::vector<int>* ro
   j["model"] = s.model;
   j["robust"] = toString(s.robust);
   j["robust_scale"] = s.robust_scale;
+  if (!s.robust_note.empty()) j["robust_note"] = s.robust_note;
   j["rejection_chi2"] = s.rejection_chi2;
   j["prior_sigma_mm"] = s.prior_sigma_mm;
   if (s.delta_params.size() > kParams) {  // extension parameters (k_i, dimensionless)

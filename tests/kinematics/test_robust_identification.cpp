@@ -137,6 +137,18 @@ TEST_CASE("robust weighting that leaves fewer than min_poses, or a prior without
   s = identify(g, rig.calibration, p);
   CHECK_FALSE(s.converged);
   CHECK(s.termination.find("sigma") != std::string::npos);
+  // Too few poses for a robust fit (8 poses: 48 equations, 42 unknowns): plain least squares, said so.
+  SyntheticRigOptions few = rigOptions(4);
+  few.poses = 8;
+  few.noise_mm = 0;
+  few.noise_rad = 0;
+  const SyntheticRig small = makeSyntheticRig(g, few);
+  const IdentificationSummary f = identify(g, small.calibration);
+  CHECK(f.converged);
+  CHECK(f.rejected.empty());
+  CHECK(f.robust == RobustLoss::None);
+  CHECK(f.robust_note.find("needs >= 14 poses") != std::string::npos);
+  CHECK((f.delta_zeta - small.true_delta).cwiseAbs().maxCoeff() < 1e-6);
   p.model = "paper+thermal";
   CHECK(identify(g, rig.calibration, p).termination.find("unknown error model") != std::string::npos);
 }
