@@ -37,7 +37,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # Folders in dependency order (DESIGN.md): kinematics <- vision <- daemon, sim, tools;
 # lcmtypes <- daemon, sim. A folder joins the build once it has a CMakeLists.txt.
 set(STEWART_VENV "${PROJECT_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (scripts/setup)")
-foreach(dir kinematics vision lcmtypes daemon sim tools)
+foreach(dir kinematics common vision lcmtypes daemon sim tools)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -113,6 +113,9 @@ calibration:
   min_poses: 7                      # identification needs at least this many calibration poses (§2: 7 is the minimum)
   holdout_every: 0                  # without validation poses in the schedule: hold out every k-th pose (0: none)
   min_validation_fraction: 0.8      # never publish on fewer held-out poses than this share of the schedule's (rounded up)
+  model: paper                      # error model: paper (the 42 parameters) | paper+scale (+ 6 actuator scale factors)
+  robust: huber                     # huber | cauchy | none (the paper's plain least squares); outliers listed in report.json
+  prior_mm: 0                       # sigma (mm) of a prior about nominal (the manufacturing tolerance); 0: none
   # min_validation_poses: 30        # or an exact number (overrides the fraction; 0: no minimum)
   max_iterations: 10                # identification (§3)
   weight_by_covariance: true        # weight each pose by its measured covariance

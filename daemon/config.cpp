@@ -1,5 +1,7 @@
 #include "daemon/config.hpp"
 
+#include "kinematics/error_model.hpp"
+
 #include "vision/targets/detector.hpp"
 
 #include "kinematics/geometry_yaml.hpp"
@@ -148,6 +150,18 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
       static_cast<int>(intOr(c, "max_iterations", k.identification.identification.max_iterations, 1, 1000));
   k.identification.identification.weight_by_covariance =
       boolOr(c, "weight_by_covariance", k.identification.identification.weight_by_covariance);
+  // [K2] the estimator: error model, robust loss, prior (kinematics/README.md).
+  IdentificationOptions& io = k.identification.identification;
+  io.model = stringOr(c, "model", io.model);
+  ErrorModel em;
+  std::string why;
+  if (!makeErrorModel(io.model, em, &why)) c.child("model").fail(why);
+  if (c.has("robust") && !parseRobustLoss(c.child("robust").string(), io.robust))
+    c.child("robust").fail("must be huber, cauchy or none");
+  if (c.has("prior_mm")) {
+    io.prior_sigma_mm = c.child("prior_mm").number();
+    if (!(io.prior_sigma_mm >= 0)) c.child("prior_mm").fail("the prior's sigma (mm): >= 0 (0: no prior)");
+  }
 }
 
 DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {

@@ -14,6 +14,6 @@ add_executable(stewart
   cmd_metrology.cpp
 )
 target_include_directories(stewart PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stewart PRIVATE stewart_kinematics stewart_vision CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(stewart PRIVATE stewart_kinematics stewart_common_json stewart_vision CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(stewart PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 stewart_target_defaults(stewart)

@@ -2,6 +2,7 @@
 // parsing, JSON conversion and output files.
 #pragma once
 
+#include "common/kinematics_json.hpp"
 #include "kinematics/accuracy.hpp"
 #include "kinematics/geometry.hpp"
 #include "kinematics/identification.hpp"
@@ -36,15 +37,11 @@ Geometry loadPlatform(const std::string& path);
 /// [x, y, z (mm), α, β, γ (deg)] → Pose; rejects non-finite values (Exit{2}).
 Pose poseFromCli(const std::vector<double>& v, const char* what);
 
-nlohmann::json toJson(const Pose& p);               ///< {t_mm: [...], angles_deg: [...]}
-nlohmann::json toJson(const ErrorStats& s);
-nlohmann::json paramsToJson(const Vec42& z);        ///< {"B1.x": …, …} in Eq. 11 order
-nlohmann::json parameterOrder();                   ///< names in Eq. 11 order (JSON objects sort keys)
-nlohmann::json historyToJson(const IdentificationSummary& s);
-nlohmann::json toJson(const ModelCheck& m);
-/// The summary as JSON; sample indices become dataset rows through `rows` (Dataset::calibration_rows).
-nlohmann::json toJson(const IdentificationSummary& s, const std::vector<int>* rows = nullptr,
-                      const char* set = "calibration");
+// JSON of the kinematics results: common/kinematics_json.hpp (shared with the daemon's session report).
+using json::historyToJson;
+using json::parameterOrder;
+using json::paramsToJson;
+using json::toJson;
 
 /// dP, dΦ of each sample: FK of its legs with `g` (from the measured pose) vs the
 /// measured pose; samples whose FK fails are counted in `failures` and left out.

@@ -2,5 +2,5 @@
 # identification job with its hold-out gate and report.
 add_library(stewart_calibration STATIC calibration_job.cpp journal.cpp session_files.cpp session_lock.cpp)
 target_include_directories(stewart_calibration PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stewart_calibration PUBLIC stewart_schedule stewart_kinematics nlohmann_json::nlohmann_json)
+target_link_libraries(stewart_calibration PUBLIC stewart_schedule stewart_kinematics stewart_common_json nlohmann_json::nlohmann_json)
 stewart_target_defaults(stewart_calibration)

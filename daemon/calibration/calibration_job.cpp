@@ -1,10 +1,13 @@
 #include "daemon/calibration/calibration_job.hpp"
 
+#include "common/kinematics_json.hpp"
 #include "kinematics/forward_kinematics.hpp"
+#include "kinematics/holdout.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -22,12 +25,6 @@ Sample toSample(const CapturedSample& c) {
   return s;
 }
 
-nlohmann::json params(const Vec42& z) {
-  nlohmann::json j = nlohmann::json::object();
-  for (int k = 0; k < kParams; ++k) j[parameterName(k)] = z[k];
-  return j;
-}
-
 }  // namespace
 
 int CalibrationOptions::requiredValidation() const {
@@ -43,10 +40,12 @@ CalibrationResult runCalibration(const Geometry& nominal, const std::vector<Capt
   bool schedule_has_validation = false;
   for (const auto& c : captured) schedule_has_validation = schedule_has_validation || c.validation;
   int k = 0;
+  std::vector<int> val_indices;
   for (const auto& c : captured) {
     const bool held_out = schedule_has_validation ? c.validation
                                                   : (opt.holdout_every > 0 && (k++ % opt.holdout_every) == opt.holdout_every - 1);
     (held_out ? val : cal).push_back(toSample(c));
+    (held_out ? val_indices : r.calibration_indices).push_back(c.index);
   }
   r.n_calibration = static_cast<int>(cal.size());
   r.n_validation = static_cast<int>(val.size());
@@ -81,6 +80,10 @@ CalibrationResult runCalibration(const Geometry& nominal, const std::vector<Capt
     }
     r.validation.before = errorStats(r.before);
     r.validation.after = errorStats(r.after);
+    // The held-out set's own gross outliers (a mis-associated target on a validation pose), listed.
+    const HoldOutValidation h = validateHoldOut(nominal, r.summary, val, opt.identification);
+    for (std::size_t i = 0; i < h.rejected.size(); ++i)
+      r.validation_outliers.emplace_back(val_indices[static_cast<std::size_t>(h.rejected[i])], h.reasons[i]);
   }
   std::ostringstream os;
   os << std::fixed << std::setprecision(4) << "mean position error " << r.validation.before.mean_mm << " -> "
@@ -103,49 +106,54 @@ CalibrationResult runCalibration(const Geometry& nominal, const std::vector<Capt
     r.accepted = true;
     r.reason = os.str();
   }
+  // Published when it beats the held-out gate, but an inadequate model is said (K2's model check).
+  const ModelCheck& mc = r.summary.model_check;
+  if (mc.available && !mc.adequate) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "; model check: residuals %.2fx the noise (chi2/dof, p = %.2g)", mc.chi2_per_dof,
+                  mc.p_value);
+    r.reason += buf;
+    r.reason += mc.largest_systematic.empty() ? " — no known extension explains it"
+                                              : " — largest systematic: " + mc.largest_systematic +
+                                                    (mc.largest_systematic == "leg scale" ? " (try calibration.model: paper+scale)" : "");
+  }
+  if (!r.summary.rejected.empty())
+    r.reason += "; " + std::to_string(r.summary.rejected.size()) + " calibration sample(s) rejected as outliers (report)";
+  if (!r.validation_outliers.empty())
+    r.reason += "; " + std::to_string(r.validation_outliers.size()) + " held-out sample(s) are outliers (listed in the report)";
   return r;
 }
 
 std::string CalibrationResult::reportJson(const std::string& calibration_id, const std::string& extra_json) const {
+  // The identification's own keys as `stewart identify` writes them (rows: the schedule's pose indices),
+  // then the session's.
+  nlohmann::json j = json::toJson(summary, &calibration_indices, "calibration");
   const AccuracyTable& v = validation;
-  nlohmann::json j{{"calibration_id", calibration_id},
-                   {"accepted", accepted},
-                   {"reason", reason},
-                   {"converged", summary.converged},
-                   {"termination", summary.termination},
-                   {"before_mean_mm", v.before.mean_mm},
-                   {"before_max_mm", v.before.max_mm},
-                   {"after_mean_mm", v.after.mean_mm},
-                   {"after_max_mm", v.after.max_mm},
-                   {"before_mean_deg", v.before.mean_deg},
-                   {"before_max_deg", v.before.max_deg},
-                   {"after_mean_deg", v.after.mean_deg},
-                   {"after_max_deg", v.after.max_deg},
-                   {"improvement_position_pct", v.improvement_mean_position_pct()},
-                   {"improvement_orientation_pct", v.improvement_mean_orientation_pct()},
-                   {"improvement_max_position_pct", v.improvement_max_position_pct()},
-                   {"improvement_max_orientation_pct", v.improvement_max_orientation_pct()},
-                   {"identified_params", params(summary.delta_zeta)},
-                   {"iterations", summary.iterations},
-                   {"condition_number", summary.condition_number},
-                   {"rank", summary.rank},
-                   {"r_a_mm", summary.r_a},
-                   {"n_poses", n_calibration},
-                   {"n_validation", n_validation},
-                   {"validation_fk_failures", validation_fk_failures},
-                   {"excluded", summary.excluded}};
-  if (summary.has_std_dev) j["std_dev_mm"] = params(summary.std_dev);
-  nlohmann::json order = nlohmann::json::array();
-  for (int k = 0; k < kParams; ++k) order.push_back(parameterName(k));
-  j["parameter_order"] = order;
-  nlohmann::json hist = nlohmann::json::array();
-  for (const auto& h : summary.history)
-    hist.push_back({{"iteration", h.iteration}, {"residual_norm", h.residual_norm},
-                    {"mean_position_mm", h.mean_position_mm}, {"mean_orientation_deg", h.mean_orientation_deg}});
-  j["residual_history"] = hist;
+  const nlohmann::json session{{"calibration_id", calibration_id},
+                               {"accepted", accepted},
+                               {"reason", reason},
+                               {"before_mean_mm", v.before.mean_mm},
+                               {"before_max_mm", v.before.max_mm},
+                               {"after_mean_mm", v.after.mean_mm},
+                               {"after_max_mm", v.after.max_mm},
+                               {"before_mean_deg", v.before.mean_deg},
+                               {"before_max_deg", v.before.max_deg},
+                               {"after_mean_deg", v.after.mean_deg},
+                               {"after_max_deg", v.after.max_deg},
+                               {"improvement_position_pct", v.improvement_mean_position_pct()},
+                               {"improvement_orientation_pct", v.improvement_mean_orientation_pct()},
+                               {"improvement_max_position_pct", v.improvement_max_position_pct()},
+                               {"improvement_max_orientation_pct", v.improvement_max_orientation_pct()},
+                               {"n_poses", n_calibration},
+                               {"n_validation", n_validation},
+                               {"validation_fk_failures", validation_fk_failures}};
+  for (const auto& [k, val] : session.items()) j[k] = val;
+  nlohmann::json outliers = nlohmann::json::array();
+  for (const auto& [index, why] : validation_outliers) outliers.push_back({{"index", index}, {"reason", why}});
+  j["validation_outliers"] = outliers;
   const auto extra = nlohmann::json::parse(extra_json, nullptr, false);
   if (extra.is_object())
-    for (const auto& [k, v] : extra.items()) j[k] = v;
+    for (const auto& [k, val] : extra.items()) j[k] = val;
   return j.dump(2) + "\n";
 }
 

@@ -39,6 +39,10 @@ struct CalibrationResult {
   AccuracyTable validation;   ///< Table 4 on the held-out samples
   int n_calibration = 0, n_validation = 0, validation_fk_failures = 0;
   std::vector<PoseError> before, after;  ///< per held-out sample
+  std::vector<int> calibration_indices;  ///< schedule pose index of each calibration sample (rows of the report)
+  /// Held-out samples that are gross outliers against the identified model (kinematics/holdout.hpp):
+  /// listed with the reason, never dropped silently (they stay in Table 4).
+  std::vector<std::pair<int, std::string>> validation_outliers;
 
   /// report.json as the issue specifies (before/after mean/max in mm and deg,
   /// improvement %, identified_params, iterations, condition_number, n_poses, …).

@@ -196,6 +196,7 @@ TEST_CASE("fk: no home pose still finds the platform above its base, and q beyon
   r = run("fk --q 0 0 0 0 0 0 --seed 0 0 -400 0 0 0");
   CHECK(r.code == 1);
   CHECK(r.out.find("mirror pose below the base") != std::string::npos);
+}
 
 // ---- [K2] robust identification, model check, models, true accuracy, pose sets ----
 
