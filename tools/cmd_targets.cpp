@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
+#include <string>
 #include <iostream>
 #include <memory>
 
@@ -154,24 +155,41 @@ void registerTargets(CLI::App& app) {
         continue;
       }
       const auto& ds = detector.detect(g.grey);
-      nlohmann::json list = nlohmann::json::array();
+      static const stewart::vision::Detections kNone;
+      const stewart::vision::Detections& dups = detector.ring() ? detector.ring()->duplicateIds() : kNone;
+      nlohmann::json list = nlohmann::json::array(), dup_list = nlohmann::json::array();
       if (!d->json) std::printf("%s: %zu targets\n", path.c_str(), ds.size());
-      for (const auto& t : ds) {
-        list.push_back({{"id", t.id}, {"code", t.code}, {"x", t.centre.x()}, {"y", t.centre.y()},
+      auto targetJson = [](const stewart::vision::TargetDetection& t) {
+        nlohmann::json j = {{"id", t.id}, {"code", t.code}, {"x", t.centre.x()}, {"y", t.centre.y()},
                         {"quality", t.quality}, {"semi_major_px", t.semi_major}, {"semi_minor_px", t.semi_minor},
                         {"angle_deg", rad2deg(t.angle)},
                         {"sigma_px", std::sqrt(0.5 * t.covariance.trace())},
-                        {"cov", {t.covariance(0, 0), t.covariance(0, 1), t.covariance(1, 1)}}});
+                        {"cov", {t.covariance(0, 0), t.covariance(0, 1), t.covariance(1, 1)}}};
         if (t.has_ellipse)  // the dot's ellipse centre before perspective correction (vision/stereo/eccentricity.hpp)
-          list.back()["ellipse"] = {{"x", t.ellipse_centre.x()},
-                                    {"y", t.ellipse_centre.y()},
-                                    {"cov", {t.ellipse_covariance(0, 0), t.ellipse_covariance(0, 1),
-                                             t.ellipse_covariance(1, 1)}}};
+          j["ellipse"] = {{"x", t.ellipse_centre.x()},
+                          {"y", t.ellipse_centre.y()},
+                          {"cov", {t.ellipse_covariance(0, 0), t.ellipse_covariance(0, 1), t.ellipse_covariance(1, 1)}}};
+        return j;
+      };
+      for (const auto& t : ds) {
+        list.push_back(targetJson(t));
         if (!d->json)
           std::printf("  id %4d  code %6u  x %10.4f  y %10.4f  quality %.3f  axes %.2f %.2f px  angle %.1f deg\n", t.id,
                       t.code, t.centre.x(), t.centre.y(), t.quality, t.semi_major, t.semi_minor, rad2deg(t.angle));
       }
+      // One ID read at several places: none of them is returned as a target.
+      for (const auto& t : dups) {
+        nlohmann::json j = targetJson(t);
+        j["duplicate"] = true;
+        j["reason"] = "ID " + std::to_string(t.id) + " read at more than one place in this image (a foreign target, "
+                      "another N, or two copies): not returned as a target";
+        dup_list.push_back(j);
+        if (!d->json)
+          std::printf("  DUPLICATE id %4d  x %10.4f  y %10.4f  (read at more than one place: withheld)\n", t.id,
+                      t.centre.x(), t.centre.y());
+      }
       img["targets"] = list;
+      if (!dup_list.empty()) img["duplicates"] = dup_list;
       all.push_back(img);
     }
     if (d->json) std::cout << all.dump(2) << "\n";

@@ -1,5 +1,7 @@
 #include "vision/targets/detector.hpp"
 
+#include "vision/targets/ring_geometry.hpp"
+
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -8,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string_view>
 
 namespace stewart::vision::targets {
 namespace {
@@ -60,7 +63,62 @@ bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d&
   return found;
 }
 
+// Gauss–Newton fit of the pencil C(ρ) = C₁ − (ρ² − 1)·m·mᵀ of concentric plane
+// circles to edge points q (ellipse-normalised frame) at plane radii rho (units
+// of r); m starts from its value on entry. false: ill-conditioned (arcs too short).
+bool fitPencil(const std::vector<Eigen::Vector2d>& pts, const std::vector<double>& rhos, Eigen::Vector3d& m,
+               Eigen::Matrix3d& JtJ, double& ss) {
+  const std::size_t n = pts.size();
+  for (int it = 0; it < 6; ++it) {
+    JtJ.setZero();
+    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+    ss = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d q(pts[i].x(), pts[i].y(), 1.0);
+      const double rho = rhos[i], k = rho * rho - 1.0, mq = m.dot(q);
+      const double res = (q.x() * q.x() + q.y() * q.y() - 1.0 - k * mq * mq) / (2.0 * rho);
+      const Eigen::Vector3d J = (-2.0 * k * mq / (2.0 * rho)) * q;
+      JtJ += J * J.transpose();
+      Jtr += J * res;
+      ss += res * res;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
+    if (!(es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(2))) return false;
+    m -= es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose() * Jtr;
+  }
+  return std::isfinite(m.squaredNorm());
+}
+
 }  // namespace
+
+RingMap RingMap::affine(const Ellipse& e) {
+  RingMap r;
+  r.G.setIdentity();
+  r.G.topLeftCorner<2, 2>() = e.A();
+  r.G.topRightCorner<2, 1>() = e.centre;
+  return r;
+}
+
+std::optional<RingMap> RingMap::fromPencil(const Ellipse& e, const Eigen::Vector3d& m) {
+  // The plane (units of r) → normalised-frame homography H preserves the dot's
+  // conic (Hᵀ·diag(1,1,−1)·H = diag(1,1,−1)) and maps the plane centre to the pole
+  // of m: H·e₃ = v = (−m₁, −m₂, m₃)/√(m₃² − m₁² − m₂²). Up to a rotation about the
+  // plane normal (irrelevant: the decoder searches the phase) H is the "boost"
+  // [[I + (γ − 1)·û·ûᵀ, u], [uᵀ, γ]] with v = (u, γ).
+  const double norm2 = m.z() * m.z() - m.x() * m.x() - m.y() * m.y();
+  if (!(norm2 > 0.25)) return std::nullopt;
+  const Eigen::Vector3d v = Eigen::Vector3d(-m.x(), -m.y(), m.z()) / std::sqrt(norm2) * (m.z() > 0 ? 1.0 : -1.0);
+  const Eigen::Vector2d u = v.head<2>();
+  const double gamma = std::sqrt(1.0 + u.squaredNorm());
+  Eigen::Matrix3d B = Eigen::Matrix3d::Identity();
+  if (u.squaredNorm() > 0) B.topLeftCorner<2, 2>() += (gamma - 1.0) / u.squaredNorm() * (u * u.transpose());
+  B.topRightCorner<2, 1>() = u;
+  B.bottomLeftCorner<1, 2>() = u.transpose();
+  B(2, 2) = gamma;
+  RingMap r = affine(e);
+  r.G = r.G * B;
+  return r;
+}
 
 RingTargetDetector::RingTargetDetector(const DetectorOptions& options)
     : options_(options), book_(options.bits, options.scheme) {
@@ -174,17 +232,19 @@ bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, d
   return true;
 }
 
-bool RingTargetDetector::decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast,
+bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, double ground, double contrast,
                                     double sign, std::uint32_t& segments_out, double& phase_out,
                                     double& margin_out, const char*& reason) {
   const int N = options_.bits, S = 8, M = N * S;
-  const Eigen::Matrix2d A = e.A();
   profile_.resize(static_cast<std::size_t>(M));
   static constexpr double kRadii[3] = {2.3, 2.5, 2.7};
   for (int j = 0; j < M; ++j) {
-    const Eigen::Vector2d d = A * unit(kTwoPi * j / M);
+    const double phi = kTwoPi * j / M;
     double s = 0;
-    for (const double r : kRadii) s += sampleBilinear(grey, e.centre.x() + r * d.x(), e.centre.y() + r * d.y());
+    for (const double r : kRadii) {
+      const Eigen::Vector2d p = map.at(r, phi);
+      s += sampleBilinear(grey, p.x(), p.y());
+    }
     profile_[static_cast<std::size_t>(j)] = static_cast<float>(sign * (s / 3 - ground) / contrast);
   }
   double best_score = -1e9, best_thr = 0, best_lo = 0, best_hi = 0;
@@ -235,68 +295,115 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const Ellipse& e, doubl
   int ok = 0;
   const int nout = 48;
   for (int i = 0; i < nout; ++i) {
-    const Eigen::Vector2d p = e.centre + 3.55 * (A * unit(kTwoPi * (i + 0.5) / nout));
+    const Eigen::Vector2d p = map.at(3.55, kTwoPi * (i + 0.5) / nout);
     if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) < 0.3) ++ok;
   }
   if (ok < 0.8 * nout) {
     reason = "no ground outside the code ring";
     return false;
   }
+  // The ring's own geometry: its arcs must begin and end on the boundaries of N
+  // equal segments (a target of another N can read as a valid N-bit code).
+  profileTransitions(profile_.data(), M, 0.0, 0.5 * (best_lo + best_hi), transitions_);
+  if (const char* why = checkSegmentGeometry(transitions_, N)) {
+    reason = why;
+    geometry_failed_ = true;
+    return false;
+  }
   return true;
 }
 
-Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level,
-                                                      double sign, std::uint32_t segments, double phase,
-                                                      double dot_var, Eigen::Matrix2d& cov) {
+bool RingTargetDetector::ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level,
+                                   double sign, std::uint32_t segments, double phase) {
+  const int N = options_.bits;
+  const Eigen::Matrix2d Ai = e.A().inverse();
+  static constexpr double kFrac[3] = {0.3, 0.5, 0.7};
+  pts_.clear();
+  pencil_k_.clear();
+  // Radial plane lines map to image lines through the image of the centre, c₀.
+  const Eigen::Vector2d c0 = map.at(0.0, 0.0);
+  for (int edge = 1; edge <= 2; ++edge) {
+    for (int k = 0; k < N; ++k) {
+      if (!((segments >> k) & 1u)) continue;
+      for (const double f : kFrac) {
+        const double phi = phase + kTwoPi * (k + f) / N;
+        const Eigen::Vector2d d = map.at(3.0, phi) - c0;
+        const double len = d.norm();
+        if (!(len > 1e-9)) continue;
+        auto t = [&](double rho) { return (map.at(rho, phi) - c0).norm() / len; };
+        double rho;
+        const bool found = edge == 1 ? findEdge(grey, c0, d, t(1.55), t(2.5), level, -sign, t(2.0), 0.35, rho)
+                                     : findEdge(grey, c0, d, t(2.5), t(3.45), level, sign, 1.0, 0.35, rho);
+        if (!found) continue;
+        pts_.push_back(Ai * (c0 + rho * d - e.centre));  // normalised coordinates
+        pencil_k_.push_back(edge == 1 ? 2.0 : 3.0);
+      }
+    }
+  }
+  return pts_.size() >= 8;
+}
+
+std::optional<Eigen::Vector3d> RingTargetDetector::pencilFromRays(const cv::Mat& grey, const Ellipse& e, double level,
+                                                                  double sign) {
+  // Code-agnostic: inner (ground → ink) and outer (ink → ground) ring edges on
+  // rays of the affine frame; rays over empty segments find no pair and drop out.
+  const Eigen::Matrix2d A = e.A();
+  const int rays = 48;
+  pts_.clear();
+  pencil_k_.clear();
+  for (int i = 0; i < rays; ++i) {
+    const Eigen::Vector2d u = unit(kTwoPi * (i + 0.5) / rays), d = A * u;
+    double r_in, r_out;
+    if (!findEdge(grey, e.centre, d, 1.3, 2.8, level, -sign, 2.0, 0.35, r_in)) continue;
+    if (!findEdge(grey, e.centre, d, std::max(2.2, r_in + 0.4), 3.9, level, sign, 3.0, 0.35, r_out)) continue;
+    if (r_out - r_in > 1.8) continue;
+    pts_.push_back(r_in * u);
+    pencil_k_.push_back(2.0);
+    pts_.push_back(r_out * u);
+    pencil_k_.push_back(3.0);
+  }
+  if (pts_.size() < 12) return std::nullopt;
+  Eigen::Vector3d m(0, 0, 1);
+  Eigen::Matrix3d JtJ;
+  double ss;
+  if (!fitPencil(pts_, pencil_k_, m, JtJ, ss)) return std::nullopt;
+  // One pass without the outliers (rays along a segment's side, clutter).
+  std::vector<double> res(pts_.size());
+  for (std::size_t i = 0; i < pts_.size(); ++i) {
+    const Eigen::Vector3d q(pts_[i].x(), pts_[i].y(), 1.0);
+    const double rho = pencil_k_[i], mq = m.dot(q);
+    res[i] = std::abs(q.head<2>().squaredNorm() - 1.0 - (rho * rho - 1.0) * mq * mq) / (2.0 * rho);
+  }
+  std::vector<double> sorted(res);
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double cut = std::max(0.03, 3.0 * sorted[sorted.size() / 2]);
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < pts_.size(); ++i)
+    if (res[i] <= cut) { pts_[w] = pts_[i]; pencil_k_[w] = pencil_k_[i]; ++w; }
+  pts_.resize(w);
+  pencil_k_.resize(w);
+  if (w < 12 || !fitPencil(pts_, pencil_k_, m, JtJ, ss)) return std::nullopt;
+  return m;
+}
+
+Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const Ellipse& e, const RingMap& map,
+                                                      const Eigen::Vector3d& m0, double level, double sign,
+                                                      std::uint32_t segments, double phase, double dot_var,
+                                                      Eigen::Matrix2d& cov) {
   // In the ellipse-normalised frame q = A⁻¹(p − c) the dot is the unit circle,
   // conic C₁ = diag(1, 1, −1). Concentric plane circles of radius ρ (units of r)
   // image to the pencil C(ρ) = C₁ − (ρ² − 1)·m·mᵀ, m ∝ the vanishing line of
   // the target plane (C(ρ) = H⁻ᵀ·diag(1, 1, −ρ²)·H⁻¹). Fit m to the ring's inner
   // (ρ = 2) and outer (ρ = 3) edge points; the image of the circles' centre is
   // the pole of the vanishing line, C₁⁻¹·m, i.e. q = −(m₁, m₂)/m₃.
-  const int N = options_.bits;
   const Eigen::Matrix2d A = e.A();
-  const Eigen::Matrix2d Ai = A.inverse();
-  static constexpr double kFrac[3] = {0.3, 0.5, 0.7};
   cov = dot_var * Eigen::Matrix2d::Identity();
-  pts_.clear();
-  pencil_k_.clear();
-  for (int edge = 1; edge <= 2; ++edge) {
-    for (int k = 0; k < N; ++k) {
-      if (!((segments >> k) & 1u)) continue;
-      for (const double f : kFrac) {
-        const Eigen::Vector2d d = A * unit(phase + kTwoPi * (k + f) / N);
-        double rho;
-        const bool found = edge == 1 ? findEdge(grey, e.centre, d, 1.55, 2.5, level, -sign, 2.0, 0.35, rho)
-                                     : findEdge(grey, e.centre, d, 2.5, 3.45, level, sign, 3.0, 0.35, rho);
-        if (!found) continue;
-        pts_.push_back(Ai * (rho * d));  // normalised coordinates
-        pencil_k_.push_back(edge == 1 ? 2.0 : 3.0);
-      }
-    }
-  }
+  if (!ringEdges(grey, e, map, level, sign, segments, phase)) return e.centre;
   const std::size_t n = pts_.size();
-  if (n < 8) return e.centre;
-  Eigen::Vector3d m(0, 0, 1);
+  Eigen::Vector3d m = m0;
   Eigen::Matrix3d JtJ;
   double ss = 0;
-  for (int it = 0; it < 6; ++it) {
-    JtJ.setZero();
-    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
-    ss = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d q(pts_[i].x(), pts_[i].y(), 1.0);
-      const double rho = pencil_k_[i], k = rho * rho - 1.0, mq = m.dot(q);
-      const double res = (q.x() * q.x() + q.y() * q.y() - 1.0 - k * mq * mq) / (2.0 * rho);
-      const Eigen::Vector3d J = (-2.0 * k * mq / (2.0 * rho)) * q;
-      JtJ += J * J.transpose();
-      Jtr += J * res;
-      ss += res * res;
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(JtJ);
-    if (!(es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(2))) return e.centre;  // arcs too short to tell
-    m -= es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose() * Jtr;
-  }
+  if (!fitPencil(pts_, pencil_k_, m, JtJ, ss)) return e.centre;  // arcs too short to tell
   if (!(std::abs(m.z()) > 0.5)) return e.centre;
   const Eigen::Vector2d qc(-m.x() / m.z(), -m.y() / m.z());
   if (!(qc.norm() < 0.1)) return e.centre;  // implausible for a target seen in front of the camera
@@ -394,20 +501,53 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     std::uint32_t seg = 0;
     double phase = 0;
     const char* why = "";
-    if (!decodeRing(grey, e, ground, contrast, sign, seg, phase, margin, why)) {
-      if (margin < options_.min_code_margin) ++rejects_.ambiguous; else ++rejects_.ring;
+    // First in the affine (ellipse-normalised) frame; when that fails, through
+    // the full homography from the dot's and the ring's ellipses (pencilFromRays):
+    // under strong perspective the ring is neither centred on the dot's ellipse
+    // nor uniform in angle in the affine frame.
+    RingMap map = RingMap::affine(e);
+    Eigen::Vector3d m0(0, 0, 1);
+    std::optional<int> id;
+    auto readRing = [&](const RingMap& mp) {
+      geometry_failed_ = false;
+      if (!decodeRing(grey, mp, ground, contrast, sign, seg, phase, margin, why)) return false;
+      id = book_.idOf(smallestRotation(book_.wordOf(seg), options_.bits));
+      if (!id) why = "ring reads as an invalid code";
+      return id.has_value();
+    };
+    bool read = readRing(map);
+    if (!read && !fast) {
+      if (const auto m = pencilFromRays(grey, e, 0.5 * (dot + ground), sign)) {
+        if (const auto hm = RingMap::fromPencil(e, *m)) {
+          const char* first_why = why;
+          const double first_margin = margin;
+          const bool first_geometry = geometry_failed_;
+          read = readRing(*hm);
+          if (read) {
+            map = *hm;
+            m0 = *m;
+          } else {  // report the affine frame's reason
+            why = first_why;
+            margin = first_margin;
+            geometry_failed_ = first_geometry;
+          }
+        }
+      }
+    }
+    if (!read) {
+      if (geometry_failed_) ++rejects_.geometry;
+      else if (std::string_view(why) == "ring reads as an invalid code") ++rejects_.invalid_code;
+      else if (margin < options_.min_code_margin) ++rejects_.ambiguous;
+      else ++rejects_.ring;
       r.reason = why;
       return r;
     }
-    const std::uint32_t code = smallestRotation(book_.wordOf(seg), options_.bits);
-    const auto id = book_.idOf(code);
-    if (!id) { ++rejects_.invalid_code; r.reason = "ring reads as an invalid code"; return r; }
     d.id = *id;
-    d.code = code;
+    d.code = smallestRotation(book_.wordOf(seg), options_.bits);
     d.family = familyOf(options_.scheme);
     if (options_.correct_perspective) {
       Eigen::Matrix2d cov;
-      d.centre = perspectiveCentre(grey, e, 0.5 * (dot + ground), sign, seg, phase, dot_var, cov);
+      d.centre = perspectiveCentre(grey, e, map, m0, 0.5 * (dot + ground), sign, seg, phase, dot_var, cov);
       d.covariance = cov;
     }
   } else {
@@ -433,6 +573,7 @@ const Detections& RingTargetDetector::detect(const cv::Mat& grey) {
 const Detections& RingTargetDetector::detect(const cv::Mat& grey_full, const cv::Rect& roi_in) {
   rejects_ = RejectCounts{};
   out_.clear();
+  duplicates_.clear();
   if (grey_full.empty() || grey_full.type() != CV_8UC1 || !book_.size()) return out_;
   const cv::Rect roi = roi_in & cv::Rect(0, 0, grey_full.cols, grey_full.rows);
   if (roi.width < 8 || roi.height < 8) return out_;
@@ -461,6 +602,26 @@ const Detections& RingTargetDetector::detect(const cv::Mat& grey_full, const cv:
   for (TargetDetection& d : out_) {
     d.centre += Eigen::Vector2d(roi.x, roi.y);
     d.ellipse_centre += Eigen::Vector2d(roi.x, roi.y);
+  }
+  // One ID at two places in one image: neither can be trusted (e.g. a foreign
+  // target misread, or two printed copies). Both leave the result for duplicateIds().
+  duplicates_.clear();
+  for (const TargetDetection& d : out_) {
+    int same = 0;
+    for (const TargetDetection& o : out_) same += o.id == d.id;
+    if (d.id >= 1 && same > 1) duplicates_.push_back(d);
+  }
+  if (!duplicates_.empty()) {
+    rejects_.duplicate_id += static_cast<int>(duplicates_.size());
+    out_.erase(std::remove_if(out_.begin(), out_.end(),
+                              [&](const TargetDetection& d) {
+                                return std::any_of(duplicates_.begin(), duplicates_.end(),
+                                                   [&](const TargetDetection& x) { return x.id == d.id; });
+                              }),
+               out_.end());
+    std::sort(duplicates_.begin(), duplicates_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+      return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
+    });
   }
   std::sort(out_.begin(), out_.end(), [](const TargetDetection& a, const TargetDetection& b) {
     return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();

@@ -24,6 +24,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <cmath>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,8 +57,24 @@ struct DetectorOptions {
 /// Why candidates were rejected in the last call (counters, for diagnostics).
 struct RejectCounts {
   int candidates = 0, border = 0, contrast = 0, edge_fit = 0, gap = 0, ring = 0, ambiguous = 0, invalid_code = 0,
-      duplicate = 0;
+      duplicate = 0;  ///< one target found from several candidates (not an error: the best is kept)
+  int geometry = 0;      ///< ring arcs not on the N-segment boundaries (e.g. a target of another N)
+  int duplicate_id = 0;  ///< detections whose ID was read at another place in the same image too (all withheld)
   int dot_fit_fallbacks = 0;  ///< not a rejection: detections whose grey-level dot fit failed (edge-point ellipse kept)
+};
+
+/// Plane (units of the dot radius r, polar ρ, φ) → image map of one target's
+/// ring: the affine ellipse-normalised frame, or the full homography from the
+/// dot's ellipse and the ring's (the pencil's vanishing line m).
+struct RingMap {
+  Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d at(double rho, double phi) const {
+    const Eigen::Vector3d p = G * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), 1.0);
+    return p.head<2>() / p.z();
+  }
+  static RingMap affine(const Ellipse& e);
+  /// nullopt when m is not the vanishing line of a plane seen from its front.
+  static std::optional<RingMap> fromPencil(const Ellipse& e, const Eigen::Vector3d& m);
 };
 
 /// One verified target near a guess (the tracker's entry point).
@@ -86,16 +104,23 @@ class RingTargetDetector {
   RefineResult refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast = false);
 
   const RejectCounts& rejects() const { return rejects_; }
+  /// Detections of the last detect() whose ID was read at more than one place
+  /// (each of them; none is in detect()'s result), sorted by ID.
+  const Detections& duplicateIds() const { return duplicates_; }
 
  private:
   void findCandidates(const cv::Mat& grey, Polarity polarity);
   void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);
   bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays, double& rms, int& n);
-  bool decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast, double sign,
+  bool decodeRing(const cv::Mat& grey, const RingMap& map, double ground, double contrast, double sign,
                   std::uint32_t& segments_out, double& phase_out, double& margin_out, const char*& reason);
-  Eigen::Vector2d perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level, double sign,
-                                    std::uint32_t segments, double phase, double dot_var, Eigen::Matrix2d& cov);
+  bool ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level, double sign,
+                 std::uint32_t segments, double phase);
+  std::optional<Eigen::Vector3d> pencilFromRays(const cv::Mat& grey, const Ellipse& e, double level, double sign);
+  Eigen::Vector2d perspectiveCentre(const cv::Mat& grey, const Ellipse& e, const RingMap& map,
+                                    const Eigen::Vector3d& m0, double level, double sign, std::uint32_t segments,
+                                    double phase, double dot_var, Eigen::Matrix2d& cov);
 
   DetectorOptions options_;
   RingCodebook book_;
@@ -111,7 +136,9 @@ class RingTargetDetector {
   std::vector<float> profile_;
   std::vector<double> pencil_k_;
   std::vector<DotPixel> dot_pixels_;
-  Detections found_, out_;
+  Detections found_, out_, duplicates_;
+  std::vector<double> transitions_;
+  bool geometry_failed_ = false;
   std::vector<double> quality_;
 };
 

@@ -1,6 +1,7 @@
 # [V1] ring-coded targets: code, renderer, detector, tracker, AprilTag path, sheets.
 target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/ring_code.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ring_geometry.cpp
   ${CMAKE_CURRENT_LIST_DIR}/renderer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ellipse.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dot_fit.cpp

@@ -45,6 +45,8 @@ class FamilyDetector {
   explicit FamilyDetector(const TargetConfig& config);
   const Detections& detect(const cv::Mat& grey);
   TargetFamily family() const { return config_.family; }
+  /// The ring-target detector (nullptr for AprilTag): its rejects() and duplicateIds() of the last image.
+  const RingTargetDetector* ring() const { return ring_.get(); }
 
  private:
   TargetConfig config_;
