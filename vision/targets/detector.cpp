@@ -320,6 +320,8 @@ bool RingTargetDetector::ringEdges(const cv::Mat& grey, const Ellipse& e, const 
   static constexpr double kFrac[3] = {0.3, 0.5, 0.7};
   pts_.clear();
   pencil_k_.clear();
+  plane_r_.clear();
+  const Eigen::Matrix3d Gi = map.G.inverse();
   // Radial plane lines map to image lines through the image of the centre, c₀.
   const Eigen::Vector2d c0 = map.at(0.0, 0.0);
   for (int edge = 1; edge <= 2; ++edge) {
@@ -335,12 +337,36 @@ bool RingTargetDetector::ringEdges(const cv::Mat& grey, const Ellipse& e, const 
         const bool found = edge == 1 ? findEdge(grey, c0, d, t(1.55), t(2.5), level, -sign, t(2.0), 0.35, rho)
                                      : findEdge(grey, c0, d, t(2.5), t(3.45), level, sign, 1.0, 0.35, rho);
         if (!found) continue;
-        pts_.push_back(Ai * (c0 + rho * d - e.centre));  // normalised coordinates
+        const Eigen::Vector2d p = c0 + rho * d;
+        pts_.push_back(Ai * (p - e.centre));  // normalised coordinates
         pencil_k_.push_back(edge == 1 ? 2.0 : 3.0);
+        const Eigen::Vector3d x = Gi * Eigen::Vector3d(p.x(), p.y(), 1.0);
+        plane_r_.push_back((edge == 1 ? 1.0 : -1.0) * x.head<2>().norm() / x.z());  // sign: inner / outer
       }
     }
   }
   return pts_.size() >= 8;
+}
+
+const char* RingTargetDetector::checkRingRadii() const {
+  // The filled arcs must span 2r … 3r (median over their rays): a dot beside an
+  // arc of another width or radius (text, clutter) is no code ring.
+  double in[64], out[64];
+  int ni = 0, no = 0;
+  for (const double r : plane_r_) {
+    if (r > 0 && ni < 64) in[ni++] = r;
+    if (r < 0 && no < 64) out[no++] = -r;
+  }
+  if (ni < 2 || no < 2) return "code ring edges not found";
+  int off = 0;  // and most of the rays on their own
+  for (int i = 0; i < ni; ++i) off += std::abs(in[i] - 2.0) > 0.35;
+  for (int i = 0; i < no; ++i) off += std::abs(out[i] - 3.0) > 0.35;
+  if (off > 0.25 * (ni + no)) return "ring arcs do not span 2 to 3 dot radii";
+  std::nth_element(in, in + ni / 2, in + ni);
+  std::nth_element(out, out + no / 2, out + no);
+  if (std::abs(in[ni / 2] - 2.0) > 0.3 || std::abs(out[no / 2] - 3.0) > 0.3)
+    return "ring arcs do not span 2 to 3 dot radii";
+  return nullptr;
 }
 
 std::optional<Eigen::Vector3d> RingTargetDetector::pencilFromRays(const cv::Mat& grey, const Ellipse& e, double level,
@@ -386,9 +412,7 @@ std::optional<Eigen::Vector3d> RingTargetDetector::pencilFromRays(const cv::Mat&
   return m;
 }
 
-Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const Ellipse& e, const RingMap& map,
-                                                      const Eigen::Vector3d& m0, double level, double sign,
-                                                      std::uint32_t segments, double phase, double dot_var,
+Eigen::Vector2d RingTargetDetector::perspectiveCentre(const Ellipse& e, const Eigen::Vector3d& m0, double dot_var,
                                                       Eigen::Matrix2d& cov) {
   // In the ellipse-normalised frame q = A⁻¹(p − c) the dot is the unit circle,
   // conic C₁ = diag(1, 1, −1). Concentric plane circles of radius ρ (units of r)
@@ -398,7 +422,7 @@ Eigen::Vector2d RingTargetDetector::perspectiveCentre(const cv::Mat& grey, const
   // the pole of the vanishing line, C₁⁻¹·m, i.e. q = −(m₁, m₂)/m₃.
   const Eigen::Matrix2d A = e.A();
   cov = dot_var * Eigen::Matrix2d::Identity();
-  if (!ringEdges(grey, e, map, level, sign, segments, phase)) return e.centre;
+  if (pts_.size() < 8) return e.centre;  // ringEdges() of this target found too few
   const std::size_t n = pts_.size();
   Eigen::Vector3d m = m0;
   Eigen::Matrix3d JtJ;
@@ -463,9 +487,16 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     ++rejects_.edge_fit; r.reason = "dot size out of range"; return r;
   }
   if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
-  // Concentric test: the gap annulus (r … 2r) is uniform ground.
+  // Concentric test: the gap annulus (r … 2r) is uniform ground; and the dot is
+  // filled (a glyph with a hole, e.g. a label's "0", is not a dot).
   {
     const Eigen::Matrix2d A = e.A();
+    for (int i = 0; i <= 8; ++i) {
+      const Eigen::Vector2d p = i == 8 ? e.centre : e.centre + 0.5 * (A * unit(kTwoPi * (i + 0.5) / 8));
+      if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - dot) / contrast) > 0.35) {
+        ++rejects_.gap; r.reason = "the dot is not filled"; return r;
+      }
+    }
     const int ng = 48;
     for (int i = 0; i < ng; ++i) {
       const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / ng));
@@ -512,8 +543,17 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
       geometry_failed_ = false;
       if (!decodeRing(grey, mp, ground, contrast, sign, seg, phase, margin, why)) return false;
       id = book_.idOf(smallestRotation(book_.wordOf(seg), options_.bits));
-      if (!id) why = "ring reads as an invalid code";
-      return id.has_value();
+      if (!id) {
+        why = "ring reads as an invalid code";
+        return false;
+      }
+      ringEdges(grey, e, mp, 0.5 * (dot + ground), sign, seg, phase);
+      if (const char* bad = checkRingRadii()) {
+        why = bad;
+        geometry_failed_ = true;
+        return false;
+      }
+      return true;
     };
     bool read = readRing(map);
     if (!read && !fast) {
@@ -547,7 +587,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     d.family = familyOf(options_.scheme);
     if (options_.correct_perspective) {
       Eigen::Matrix2d cov;
-      d.centre = perspectiveCentre(grey, e, map, m0, 0.5 * (dot + ground), sign, seg, phase, dot_var, cov);
+      d.centre = perspectiveCentre(e, m0, dot_var, cov);
       d.covariance = cov;
     }
   } else {
@@ -572,36 +612,71 @@ const Detections& RingTargetDetector::detect(const cv::Mat& grey) {
 
 const Detections& RingTargetDetector::detect(const cv::Mat& grey_full, const cv::Rect& roi_in) {
   rejects_ = RejectCounts{};
-  out_.clear();
-  duplicates_.clear();
-  if (grey_full.empty() || grey_full.type() != CV_8UC1 || !book_.size()) return out_;
+  found_.clear();
+  collect(grey_full, roi_in, found_);
+  return resolve(found_);
+}
+
+void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_in, Detections& found) {
+  if (grey_full.empty() || grey_full.type() != CV_8UC1 || !book_.size()) return;
   const cv::Rect roi = roi_in & cv::Rect(0, 0, grey_full.cols, grey_full.rows);
-  if (roi.width < 8 || roi.height < 8) return out_;
+  if (roi.width < 8 || roi.height < 8) return;
   const cv::Mat grey = grey_full(roi);
   cand_.clear();
   cand_pol_.clear();
   if (options_.polarity != Polarity::Dark) findCandidates(grey, Polarity::Light);
   if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
-  rejects_.candidates = static_cast<int>(cand_.size());
-  found_.clear();
+  rejects_.candidates += static_cast<int>(cand_.size());
   for (std::size_t i = 0; i < cand_.size(); ++i) {
     RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
-    if (r.ok) found_.push_back(r.detection);
+    if (!r.ok) continue;
+    r.detection.centre += Eigen::Vector2d(roi.x, roi.y);
+    r.detection.ellipse_centre += Eigen::Vector2d(roi.x, roi.y);
+    found.push_back(r.detection);
   }
+}
+
+const Detections& RingTargetDetector::resolve(Detections& found) {
+  out_.clear();
+  duplicates_.clear();
   // Duplicates (one target found from several candidates): keep the best.
-  std::sort(found_.begin(), found_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+  std::sort(found.begin(), found.end(), [](const TargetDetection& a, const TargetDetection& b) {
     return a.quality > b.quality;
   });
-  for (const TargetDetection& d : found_) {
+  // Two detections whose rings overlap cannot both be targets (e.g. a code
+  // segment of a steeply seen target taken for a dot): both are withheld.
+  // (Plain dots have no ring: their neighbours may be close.)
+  auto withinRing = [](const TargetDetection& o, const TargetDetection& d) {
+    Ellipse e;
+    e.centre = o.ellipse_centre;
+    e.a = o.semi_major;
+    e.b = o.semi_minor;
+    e.theta = o.angle;
+    return (e.A().inverse() * (d.ellipse_centre - o.ellipse_centre)).norm() < 3.0;
+  };
+  conflict_.assign(found.size(), 0);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    const TargetDetection& d = found[i];
     bool dup = false;
     for (const TargetDetection& o : out_)
       if ((o.centre - d.centre).norm() < 0.5 * std::max(o.semi_minor, d.semi_minor)) dup = true;
     if (dup) { ++rejects_.duplicate; continue; }
+    for (std::size_t j = 0; j < i; ++j) {
+      const TargetDetection& o = found[j];
+      if (options_.decode && (withinRing(o, d) || withinRing(d, o))) conflict_[i] = conflict_[j] = 1;
+    }
     out_.push_back(d);
   }
-  for (TargetDetection& d : out_) {
-    d.centre += Eigen::Vector2d(roi.x, roi.y);
-    d.ellipse_centre += Eigen::Vector2d(roi.x, roi.y);
+  if (std::find(conflict_.begin(), conflict_.end(), 1) != conflict_.end()) {
+    std::size_t w = 0;
+    for (const TargetDetection& d : out_) {
+      bool bad = false;
+      for (std::size_t i = 0; i < found.size(); ++i)
+        bad |= conflict_[i] && found[i].ellipse_centre == d.ellipse_centre && found[i].id == d.id;
+      if (bad) { ++rejects_.overlap; continue; }
+      out_[w++] = d;
+    }
+    out_.resize(w);
   }
   // One ID at two places in one image: neither can be trusted (e.g. a foreign
   // target misread, or two printed copies). Both leave the result for duplicateIds().

@@ -39,7 +39,7 @@ struct DetectorOptions {
   bool decode = true;                           ///< false: plain dots (family PlainDot, id −1)
   double min_dot_diameter_px = 9;               ///< imaged dot, major axis
   double max_dot_diameter_px = 120;
-  double max_axis_ratio = 3.0;                  ///< a/b; 60° tilt gives 2
+  double max_axis_ratio = 3.6;                  ///< a/b; 60° tilt gives 2, 72° 3.24
   double min_contrast = 30;                     ///< dot vs ground, grey levels
   double threshold_offset = 0;                  ///< adaptive threshold offset; 0 = min_contrast/3
   int decimation = 0;                           ///< candidate search on an image reduced 1× or 2×; 0 = auto
@@ -59,6 +59,7 @@ struct RejectCounts {
   int candidates = 0, border = 0, contrast = 0, edge_fit = 0, gap = 0, ring = 0, ambiguous = 0, invalid_code = 0,
       duplicate = 0;  ///< one target found from several candidates (not an error: the best is kept)
   int geometry = 0;      ///< ring arcs not on the N-segment boundaries (e.g. a target of another N)
+  int overlap = 0;       ///< detections whose rings overlap another one's dot (all of them withheld)
   int duplicate_id = 0;  ///< detections whose ID was read at another place in the same image too (all withheld)
   int dot_fit_fallbacks = 0;  ///< not a rejection: detections whose grey-level dot fit failed (edge-point ellipse kept)
 };
@@ -99,6 +100,15 @@ class RingTargetDetector {
   /// Same within a region of interest; centres in full-image coordinates.
   const Detections& detect(const cv::Mat& grey, const cv::Rect& roi);
 
+  /// The two halves of detect(): candidates and their refinement within `roi`
+  /// (appended to `found`, full-image coordinates; rejects() accumulate), and the
+  /// resolution of a list of such detections — one per target (the best),
+  /// overlapping rings and duplicate IDs withheld — into the result (as detect()).
+  /// ParallelRingDetector runs collect() on strips in threads and resolve() once.
+  void collect(const cv::Mat& grey, const cv::Rect& roi, Detections& found);
+  const Detections& resolve(Detections& found);
+  void clearRejects() { rejects_ = RejectCounts{}; }
+
   /// Verifies and refines one target whose dot is roughly `guess` (polarity
   /// Light or Dark). `fast` uses one fitting iteration instead of two.
   RefineResult refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast = false);
@@ -118,9 +128,9 @@ class RingTargetDetector {
   bool ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level, double sign,
                  std::uint32_t segments, double phase);
   std::optional<Eigen::Vector3d> pencilFromRays(const cv::Mat& grey, const Ellipse& e, double level, double sign);
-  Eigen::Vector2d perspectiveCentre(const cv::Mat& grey, const Ellipse& e, const RingMap& map,
-                                    const Eigen::Vector3d& m0, double level, double sign, std::uint32_t segments,
-                                    double phase, double dot_var, Eigen::Matrix2d& cov);
+  const char* checkRingRadii() const;  ///< on ringEdges()' points
+  /// Step 5 on ringEdges()' points of this target.
+  Eigen::Vector2d perspectiveCentre(const Ellipse& e, const Eigen::Vector3d& m0, double dot_var, Eigen::Matrix2d& cov);
 
   DetectorOptions options_;
   RingCodebook book_;
@@ -134,10 +144,11 @@ class RingTargetDetector {
   std::vector<Polarity> cand_pol_;
   std::vector<Eigen::Vector2d> pts_;
   std::vector<float> profile_;
-  std::vector<double> pencil_k_;
+  std::vector<double> pencil_k_, plane_r_;
   std::vector<DotPixel> dot_pixels_;
   Detections found_, out_, duplicates_;
   std::vector<double> transitions_;
+  std::vector<char> conflict_;
   bool geometry_failed_ = false;
   std::vector<double> quality_;
 };

@@ -6,6 +6,7 @@ target_sources(stewart_vision PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/ellipse.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dot_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/detector.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/parallel_detect.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tracker.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sheet.cpp
   ${CMAKE_CURRENT_LIST_DIR}/apriltag.cpp

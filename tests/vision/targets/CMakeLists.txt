@@ -1,6 +1,9 @@
 # Tests of vision/targets/ ([V1]).
 stewart_add_test(test_targets_code LABELS unit SOURCES test_ring_code.cpp test_renderer.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_accuracy LABELS slow SOURCES test_detector_accuracy.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_view_sweep LABELS slow SOURCES test_view_sweep.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_clutter LABELS slow SOURCES test_clutter.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_rsvg LABELS integration SOURCES test_rsvg_path.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_tracker LABELS integration SOURCES test_tracker.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_robustness LABELS unit SOURCES test_detector_robustness.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_cross_n LABELS unit SOURCES test_cross_n.cpp LIBS stewart_vision)

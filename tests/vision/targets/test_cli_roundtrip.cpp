@@ -65,3 +65,35 @@ TEST_CASE("stewart targets generate → warp → stewart targets detect returns 
   CHECK(WEXITSTATUS(st) == 2);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("stewart targets detect --json reports one ID read twice as duplicates with a reason, not as targets") {
+  const std::string exe = std::string(STEWART_BIN_DIR) + "/stewart";
+  REQUIRE(std::filesystem::exists(exe));
+  const auto dir = std::filesystem::temp_directory_path() / "stewart_v3_cli_dup";
+  std::filesystem::create_directories(dir);
+  const std::string view = (dir / "dup.png").string();
+  const RingCodebook book(12, RingScheme::CctDecode);
+  cv::Mat canvas = makeCanvas({400, 200}, 215.0);
+  for (const auto& [id, x] : {std::pair{15, 100.0}, std::pair{15, 300.0}, std::pair{33, 200.0}}) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+    H(0, 0) = H(1, 1) = 9.0;
+    H(0, 2) = x;
+    H(1, 2) = 100;
+    paintRingTarget(canvas, ringTarget(book, id, 1.0), H, 40.0, 4);
+  }
+  REQUIRE(cv::imwrite(view, finishImage(canvas, {0.8, 2.0, 3})));
+  int st = 0;
+  const std::string out = run(exe + " targets detect --bits 12 --scheme cctdecode --json " + view, st);
+  REQUIRE(st == 0);
+  const nlohmann::json j = nlohmann::json::parse(out).at(0);
+  REQUIRE(j.at("targets").size() == 1);
+  CHECK(j.at("targets").at(0).at("id") == 33);
+  REQUIRE(j.contains("duplicates"));
+  REQUIRE(j.at("duplicates").size() == 2);
+  for (const auto& d : j.at("duplicates")) {
+    CHECK(d.at("id") == 15);
+    CHECK(d.at("duplicate") == true);
+    CHECK(d.at("reason").get<std::string>().find("more than one place") != std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}

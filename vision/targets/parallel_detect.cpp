@@ -1,0 +1,56 @@
+#include "vision/targets/parallel_detect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+namespace stewart::vision::targets {
+
+ParallelRingDetector::ParallelRingDetector(const DetectorOptions& options, int threads)
+    : main_(std::make_unique<RingTargetDetector>(options)) {
+  for (int i = 0; i < std::max(1, threads); ++i) workers_.push_back(std::make_unique<RingTargetDetector>(options));
+  found_.resize(workers_.size());
+}
+
+const Detections& ParallelRingDetector::detect(const cv::Mat& grey) {
+  const int n = static_cast<int>(workers_.size());
+  // Overlap: a whole target (ring radius 3r = 1.5 dot diameters, border margin 3.65 r)
+  // of the largest dot, plus the candidate stage's reduction.
+  const int overlap = static_cast<int>(std::ceil(3.65 * main_->options().max_dot_diameter_px * 1.2)) + 8;
+  const int strip = (grey.rows + n - 1) / n;
+  if (n == 1 || strip < 2 * overlap || grey.empty()) {
+    const Detections& d = main_->detect(grey);
+    rejects_ = main_->rejects();
+    return d;
+  }
+  auto run = [&](int k) {
+    const int y0 = std::max(0, k * strip - overlap), y1 = std::min(grey.rows, (k + 1) * strip + overlap);
+    found_[static_cast<std::size_t>(k)].clear();
+    workers_[static_cast<std::size_t>(k)]->clearRejects();
+    workers_[static_cast<std::size_t>(k)]->collect(grey, cv::Rect(0, y0, grey.cols, y1 - y0),
+                                                   found_[static_cast<std::size_t>(k)]);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < n; ++k) pool.emplace_back(run, k);
+  run(0);
+  for (std::thread& t : pool) t.join();
+  all_.clear();
+  rejects_ = RejectCounts{};
+  for (int k = 0; k < n; ++k) {
+    const auto& f = found_[static_cast<std::size_t>(k)];
+    all_.insert(all_.end(), f.begin(), f.end());
+    const RejectCounts& r = workers_[static_cast<std::size_t>(k)]->rejects();
+    rejects_.candidates += r.candidates; rejects_.border += r.border; rejects_.contrast += r.contrast;
+    rejects_.edge_fit += r.edge_fit; rejects_.gap += r.gap; rejects_.ring += r.ring; rejects_.ambiguous += r.ambiguous;
+    rejects_.invalid_code += r.invalid_code; rejects_.geometry += r.geometry;
+    rejects_.dot_fit_fallbacks += r.dot_fit_fallbacks;
+  }
+  main_->clearRejects();
+  const Detections& out = main_->resolve(all_);
+  rejects_.duplicate += main_->rejects().duplicate;  // includes the same target found in two strips
+  rejects_.overlap += main_->rejects().overlap;
+  rejects_.duplicate_id += main_->rejects().duplicate_id;
+  return out;
+}
+
+}  // namespace stewart::vision::targets
