@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <ctime>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,20 +49,30 @@ cv::Mat frame(cv::Size size, int n_targets, double dot0, double dot1, double foc
 }
 
 struct Stats {
-  double median = 0, p99 = 0, min = 0;
+  double median = 0, p99 = 0, min = 0;  ///< wall clock, ms
+  double cpu_median = 0, cpu_p99 = 0;   ///< CPU time of the calling thread, ms (immune to being descheduled on a shared machine)
 };
+
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 template <class F>
 Stats timeMs(int reps, F&& f) {
-  std::vector<double> t;
+  std::vector<double> t, c;
   for (int i = 0; i < reps; ++i) {
+    const double c0 = threadCpuMs();
     const auto a = std::chrono::steady_clock::now();
     f(i);
     t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    c.push_back(threadCpuMs() - c0);
   }
   std::sort(t.begin(), t.end());
+  std::sort(c.begin(), c.end());
   const std::size_t p99 = std::min(t.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * t.size())) - 1);
-  return {t[t.size() / 2], t[p99], t.front()};
+  return {t[t.size() / 2], t[p99], t.front(), c[c.size() / 2], c[p99]};
 }
 
 }  // namespace
@@ -91,13 +102,17 @@ int main(int argc, char** argv) {
     RingTargetDetector det(o);
     std::size_t found = det.detect(frames[0]).size();
     const int candidates = det.rejects().candidates;
+    const RejectCounts rc = det.rejects();
     const cv::Mat empty = finishImage(makeCanvas(frames[0].size(), 35.0), {0.8, 2.0, 99});
     const Stats e = timeMs(20, [&](int) { det.detect(empty); });
     const Stats s = timeMs(100, [&](int i) { found = std::min(found, det.detect(frames[i % 10]).size()); });
-    std::printf("  3 MP, polarity %-5s, min dot %2.0f px: median %6.2f ms, p99 %6.2f, min %6.2f  (%6.1f MP/s)  "
-                "found (min) %zu of %d candidates; empty frame median %.2f ms\n",
-                toString(run.pol), run.min_dot, s.median, s.p99, s.min, mp / (s.median / 1e3), found, candidates,
-                e.median);
+    std::printf("  3 MP, polarity %-5s, min dot %2.0f px: wall median %6.2f ms, p99 %6.2f, min %6.2f; CPU median %6.2f ms, "
+                "p99 %6.2f  (%6.1f MP/s)  found (min) %zu of %d candidates; empty frame CPU median %.2f ms\n",
+                toString(run.pol), run.min_dot, s.median, s.p99, s.min, s.cpu_median, s.cpu_p99,
+                mp / (s.cpu_median / 1e3), found, candidates, e.cpu_median);
+    std::printf("    rejected: border %d, contrast %d, gap %d, edge fit %d, ring %d, ambiguous %d, geometry %d, "
+                "same target %d\n",
+                rc.border, rc.contrast, rc.gap, rc.edge_fit, rc.ring, rc.ambiguous, rc.geometry, rc.duplicate);
   }
   {
     TrackerOptions to;
@@ -109,9 +124,9 @@ int main(int argc, char** argv) {
     tracker.update(frames[0]);
     std::size_t tracked = 16;
     const Stats s = timeMs(200, [&](int i) { tracked = std::min(tracked, tracker.update(frames[(i + 1) % 10]).size()); });
-    std::printf("  tracking mode (vpDot2 + refinement + ID re-read), 3 MP: median %6.3f ms, p99 %6.3f, min %6.3f  "
-                "tracked (min) %zu\n",
-                s.median, s.p99, s.min, tracked);
+    std::printf("  tracking mode (vpDot2 + refinement + ID re-read), 3 MP: wall median %6.3f ms, p99 %6.3f, min %6.3f; "
+                "CPU median %6.3f  tracked (min) %zu\n",
+                s.median, s.p99, s.min, s.cpu_median, tracked);
   }
   if (only3mp) return 0;
   std::vector<cv::Mat> big;
@@ -122,8 +137,8 @@ int main(int argc, char** argv) {
   const Stats dpng = timeMs(5, [&](int) { cv::imdecode(png, cv::IMREAD_GRAYSCALE); });
   const Stats djpg = timeMs(5, [&](int) { cv::imdecode(jpg, cv::IMREAD_GRAYSCALE); });
   std::printf("bench_targets: 6000x4000 grey (24 MP), 48 targets (N = 14, dot 30-60 px); image decode (not in the "
-              "detection figures): PNG %.1f ms, JPEG %.1f ms (median of 5, 1 thread)\n",
-              dpng.median, djpg.median);
+              "detection figures): PNG %.1f ms, JPEG %.1f ms (CPU median of 5, 1 thread)\n",
+              dpng.cpu_median, djpg.cpu_median);
   DetectorOptions o;
   o.polarity = Polarity::Light;
   o.min_dot_diameter_px = 16;
@@ -132,8 +147,10 @@ int main(int argc, char** argv) {
     ParallelRingDetector pd(o, t);
     std::size_t found = pd.detect(big[0]).size();
     const Stats s = timeMs(20, [&](int i) { found = std::min(found, pd.detect(big[i % 3]).size()); });
-    std::printf("  24 MP, polarity light, min dot 16 px, %d thread%s: median %6.2f ms, p99 %6.2f, min %6.2f  found (min) %zu\n",
-                t, t > 1 ? "s" : "", s.median, s.p99, s.min, found);
+    std::printf("  24 MP, polarity light, min dot 16 px, %d thread%s: wall median %6.2f ms, p99 %6.2f, min %6.2f%s  "
+                "found (min) %zu\n",
+                t, t > 1 ? "s" : "", s.median, s.p99, s.min,
+                t == 1 ? (" (CPU median " + std::to_string(s.cpu_median) + " ms)").c_str() : "", found);
     if (threads == 1) break;
   }
   return 0;

@@ -190,3 +190,20 @@ TEST_CASE("small dots: decoding of 6-12 px dots at --min-dot-px 5 (how the defau
   std::printf("  wrong IDs or false detections: %d\n", wrong);
   CHECK(wrong == 0);
 }
+
+TEST_CASE("close-ups: 40-100 px dots to 72 deg, where the ring is far from affine") {
+  const int kRenders = std::getenv("STEWART_SWEEP_RENDERS") ? std::atoi(std::getenv("STEWART_SWEEP_RENDERS")) / 3 : 1000;
+  const std::vector<Outcome> out = sweep(kRenders, 40, 100, 72, 0);
+  int n[2] = {}, dec[2] = {}, wrong = 0;
+  for (const Outcome& o : out) {
+    const int vb = o.view_deg < 60 ? 0 : 1;
+    ++n[vb];
+    dec[vb] += o.decoded;
+    wrong += o.wrong;
+  }
+  std::printf("\n  close-ups (dots 40-100 px): <= 60 deg %.2f %% of %d, 60-72 deg %.2f %% of %d, wrong %d\n",
+              100.0 * dec[0] / std::max(1, n[0]), n[0], 100.0 * dec[1] / std::max(1, n[1]), n[1], wrong);
+  CHECK(wrong == 0);
+  CHECK(dec[0] >= 0.995 * n[0]);
+  CHECK(dec[1] >= 0.95 * n[1]);
+}
