@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 namespace stewart::vision::targets::test {
 
@@ -23,6 +24,19 @@ struct ViewSpec {
   double focal_px = 2400;       ///< e.g. an 8 mm lens on 3.45 µm pixels
   std::uint64_t seed = 1;
 };
+
+/// One target (dot radius 1 mm) through H on a size×size crop: ground 40 / ink 210 (light) or 215 / 45 (dark),
+/// supersampled 8×, then blur and noise (seeded from `seed`).
+inline cv::Mat renderCrop(const RingCodebook& book, int id, const Eigen::Matrix3d& H, int size, bool light,
+                          double blur_sigma_px, double noise_sigma, std::uint64_t seed) {
+  cv::Mat canvas = makeCanvas({size, size}, light ? 40.0 : 215.0);
+  paintRingTarget(canvas, ringTarget(book, id, 1.0), H, light ? 210.0 : 45.0, 8);
+  FinishOptions fo;
+  fo.blur_sigma_px = blur_sigma_px;
+  fo.noise_sigma = noise_sigma;
+  fo.seed = seed * 7919 + 13;
+  return finishImage(canvas, fo);
+}
 
 struct View {
   cv::Mat image;
@@ -56,14 +70,22 @@ inline View renderView(const RingCodebook& book, const ViewSpec& s) {
   View v;
   v.H = homographyFromPose(K, c_T_t);
   v.true_centre = projectedCentre(v.H);
-  cv::Mat canvas = makeCanvas({size, size}, s.light ? 40.0 : 215.0);
-  paintRingTarget(canvas, ringTarget(book, s.id, R), v.H, s.light ? 210.0 : 45.0, 8);
-  FinishOptions fo;
-  fo.blur_sigma_px = s.blur_sigma_px;
-  fo.noise_sigma = s.noise_sigma;
-  fo.seed = s.seed * 7919 + 13;
-  v.image = finishImage(canvas, fo);
+  v.image = renderCrop(book, s.id, v.H, size, s.light, s.blur_sigma_px, s.noise_sigma, s.seed);
   return v;
+}
+
+/// Three CCTDecode N = 12 targets on light paper (400×200): ID 15 twice (x = 100 and 300) and ID 33 (x = 200).
+inline cv::Mat duplicateIdScene() {
+  const RingCodebook book(12, RingScheme::CctDecode);
+  cv::Mat canvas = makeCanvas({400, 200}, 215.0);
+  for (const auto& [id, x] : {std::pair{15, 100.0}, std::pair{15, 300.0}, std::pair{33, 200.0}}) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+    H(0, 0) = H(1, 1) = 9.0;
+    H(0, 2) = x;
+    H(1, 2) = 100;
+    paintRingTarget(canvas, ringTarget(book, id, 1.0), H, 40.0, 4);
+  }
+  return finishImage(canvas, {0.8, 2.0, 3});
 }
 
 }  // namespace stewart::vision::targets::test

@@ -6,6 +6,7 @@
 // chosen imaged dot size (major axis of the dot's image, from the exact conic).
 #pragma once
 
+#include "random_view.hpp"
 #include "vision/targets/renderer.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -88,13 +89,7 @@ inline SweepView renderSweepView(const RingCodebook& book, const SweepSpec& s) {
   v.H = T * H;
   v.true_centre = projectedCentre(v.H);
   v.dot_major_px = major;
-  cv::Mat canvas = makeCanvas({size, size}, s.light ? 40.0 : 215.0);
-  paintRingTarget(canvas, ringTarget(book, s.id, R), v.H, s.light ? 210.0 : 45.0, 8);
-  FinishOptions fo;
-  fo.blur_sigma_px = s.blur_sigma_px;
-  fo.noise_sigma = s.noise_sigma;
-  fo.seed = s.seed * 7919 + 13;
-  v.image = finishImage(canvas, fo);
+  v.image = renderCrop(book, s.id, v.H, size, s.light, s.blur_sigma_px, s.noise_sigma, s.seed);
   return v;
 }
 

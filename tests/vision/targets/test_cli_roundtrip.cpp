@@ -1,6 +1,7 @@
 // [V1] acceptance 4 through the command line: `stewart targets generate`
 // writes a PNG sheet of every N = 12 ID; the sheet is perspective-warped,
 // blurred and noised, and `stewart targets detect --json` reads the IDs back.
+#include "random_view.hpp"
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/ring_code.hpp"
 
@@ -72,16 +73,7 @@ TEST_CASE("stewart targets detect --json reports one ID read twice as duplicates
   const auto dir = std::filesystem::temp_directory_path() / "stewart_v3_cli_dup";
   std::filesystem::create_directories(dir);
   const std::string view = (dir / "dup.png").string();
-  const RingCodebook book(12, RingScheme::CctDecode);
-  cv::Mat canvas = makeCanvas({400, 200}, 215.0);
-  for (const auto& [id, x] : {std::pair{15, 100.0}, std::pair{15, 300.0}, std::pair{33, 200.0}}) {
-    Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
-    H(0, 0) = H(1, 1) = 9.0;
-    H(0, 2) = x;
-    H(1, 2) = 100;
-    paintRingTarget(canvas, ringTarget(book, id, 1.0), H, 40.0, 4);
-  }
-  REQUIRE(cv::imwrite(view, finishImage(canvas, {0.8, 2.0, 3})));
+  REQUIRE(cv::imwrite(view, test::duplicateIdScene()));
   int st = 0;
   const std::string out = run(exe + " targets detect --bits 12 --scheme cctdecode --json " + view, st);
   REQUIRE(st == 0);

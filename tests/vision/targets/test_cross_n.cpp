@@ -160,16 +160,7 @@ TEST_CASE("targets of every other N are rejected by their geometry (all scheme a
 }
 
 TEST_CASE("one ID at two places in one image is withheld and reported as a duplicate") {
-  const RingCodebook book(12, RingScheme::CctDecode);
-  cv::Mat canvas = makeCanvas({400, 200}, 215.0);
-  for (const auto& [id, x] : {std::pair{15, 100.0}, std::pair{15, 300.0}, std::pair{33, 200.0}}) {
-    Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
-    H(0, 0) = H(1, 1) = 9.0;
-    H(0, 2) = x;
-    H(1, 2) = 100;
-    paintRingTarget(canvas, ringTarget(book, id, 1.0), H, 40.0, 4);
-  }
-  const cv::Mat img = finishImage(canvas, {0.8, 2.0, 3});
+  const cv::Mat img = test::duplicateIdScene();
   DetectorOptions o;
   o.bits = 12;
   o.scheme = RingScheme::CctDecode;
