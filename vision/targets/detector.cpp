@@ -208,7 +208,7 @@ void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std
 }
 
 bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays_wanted,
-                                double& rms, int& n) {
+                                double& rms, int& n, double step_px) {
   const int rays = std::max(16, rays_wanted);
   const int iterations = 1;
   for (int it = 0; it < iterations; ++it) {
@@ -217,7 +217,7 @@ bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, d
     for (int i = 0; i < rays; ++i) {
       const Eigen::Vector2d d = A * unit(kTwoPi * (i + 0.5) / rays);
       double rho;
-      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, 0.35, rho)) pts_.push_back(e.centre + rho * d);
+      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho)) pts_.push_back(e.centre + rho * d);
     }
     if (pts_.size() < static_cast<std::size_t>(0.8 * rays)) return false;
     const EllipseFit f = fitEllipse(pts_);
@@ -467,10 +467,11 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   }
   double rms = 0;
   int n = 0;
-  // Without a good guess, a coarse fit (24 rays) first: it also rejects most
-  // non-dots (e.g. code-ring segments) at a third of the cost. Tracking (fast,
-  // good guess): one fit with 5/8 of the rays.
-  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, fast ? std::max(16, options_.edge_rays * 5 / 8) : 24, rms, n)) {
+  // Without a good guess, a coarse fit (16 rays, samples every 0.5 px) first: it
+  // also rejects most non-dots (e.g. code-ring segments) at a sixth of the cost.
+  // Tracking (fast, good guess): one fit with 5/8 of the rays.
+  if (!fitDot(grey, e, 0.5 * (dot + ground), sign, fast ? std::max(16, options_.edge_rays * 5 / 8) : 16, rms, n,
+              fast ? 0.35 : 0.5)) {
     ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
   }
   if (!fast) {
@@ -627,7 +628,15 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
   if (options_.polarity != Polarity::Dark) findCandidates(grey, Polarity::Light);
   if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
   rejects_.candidates += static_cast<int>(cand_.size());
+  const std::size_t first = found.size();
   for (std::size_t i = 0; i < cand_.size(); ++i) {
+    // A candidate on the dot of a target already found from another candidate
+    // (e.g. the split of a dot merged with its ring) would refine to the same dot.
+    const Eigen::Vector2d c = cand_[i].centre + Eigen::Vector2d(roi.x, roi.y);
+    bool same = false;
+    for (std::size_t k = first; k < found.size() && !same; ++k)
+      same = (found[k].ellipse_centre - c).norm() < 0.5 * found[k].semi_minor;
+    if (same) { ++rejects_.duplicate; continue; }
     RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
     if (!r.ok) continue;
     r.detection.centre += Eigen::Vector2d(roi.x, roi.y);
