@@ -7,6 +7,7 @@ stewart_add_test(test_targets_rsvg LABELS integration SOURCES test_rsvg_path.cpp
 stewart_add_test(test_targets_tracker LABELS integration SOURCES test_tracker.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_robustness LABELS unit SOURCES test_detector_robustness.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_cross_n LABELS unit SOURCES test_cross_n.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_parallel LABELS unit SOURCES test_parallel_detect.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_dot_fit LABELS unit SOURCES test_dot_fit.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_sheet LABELS integration SOURCES test_sheet_roundtrip.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_apriltag LABELS unit SOURCES test_apriltag.cpp LIBS stewart_vision)
