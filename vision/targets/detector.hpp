@@ -24,6 +24,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <cmath>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,7 +39,7 @@ struct DetectorOptions {
   bool decode = true;                           ///< false: plain dots (family PlainDot, id −1)
   double min_dot_diameter_px = 9;               ///< imaged dot, major axis
   double max_dot_diameter_px = 120;
-  double max_axis_ratio = 3.0;                  ///< a/b; 60° tilt gives 2
+  double max_axis_ratio = 3.6;                  ///< a/b; 60° tilt gives 2, 72° 3.24
   double min_contrast = 30;                     ///< dot vs ground, grey levels
   double threshold_offset = 0;                  ///< adaptive threshold offset; 0 = min_contrast/3
   int decimation = 0;                           ///< candidate search on an image reduced 1× or 2×; 0 = auto
@@ -55,8 +57,25 @@ struct DetectorOptions {
 /// Why candidates were rejected in the last call (counters, for diagnostics).
 struct RejectCounts {
   int candidates = 0, border = 0, contrast = 0, edge_fit = 0, gap = 0, ring = 0, ambiguous = 0, invalid_code = 0,
-      duplicate = 0;
+      duplicate = 0;  ///< one target found from several candidates (not an error: the best is kept)
+  int geometry = 0;      ///< ring arcs not on the N-segment boundaries (e.g. a target of another N)
+  int overlap = 0;       ///< detections whose rings overlap another one's dot (all of them withheld)
+  int duplicate_id = 0;  ///< detections whose ID was read at another place in the same image too (all withheld)
   int dot_fit_fallbacks = 0;  ///< not a rejection: detections whose grey-level dot fit failed (edge-point ellipse kept)
+};
+
+/// Plane (units of the dot radius r, polar ρ, φ) → image map of one target's
+/// ring: the affine ellipse-normalised frame, or the full homography from the
+/// dot's ellipse and the ring's (the pencil's vanishing line m).
+struct RingMap {
+  Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d at(double rho, double phi) const {
+    const Eigen::Vector3d p = G * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), 1.0);
+    return p.head<2>() / p.z();
+  }
+  static RingMap affine(const Ellipse& e);
+  /// nullopt when m is not the vanishing line of a plane seen from its front.
+  static std::optional<RingMap> fromPencil(const Ellipse& e, const Eigen::Vector3d& m);
 };
 
 /// One verified target near a guess (the tracker's entry point).
@@ -81,21 +100,38 @@ class RingTargetDetector {
   /// Same within a region of interest; centres in full-image coordinates.
   const Detections& detect(const cv::Mat& grey, const cv::Rect& roi);
 
+  /// The two halves of detect(): candidates and their refinement within `roi`
+  /// (appended to `found`, full-image coordinates; rejects() accumulate), and the
+  /// resolution of a list of such detections — one per target (the best),
+  /// overlapping rings and duplicate IDs withheld — into the result (as detect()).
+  /// ParallelRingDetector runs collect() on strips in threads and resolve() once.
+  void collect(const cv::Mat& grey, const cv::Rect& roi, Detections& found);
+  const Detections& resolve(Detections& found);
+  void clearRejects() { rejects_ = RejectCounts{}; }
+
   /// Verifies and refines one target whose dot is roughly `guess` (polarity
   /// Light or Dark). `fast` uses one fitting iteration instead of two.
   RefineResult refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast = false);
 
   const RejectCounts& rejects() const { return rejects_; }
+  /// Detections of the last detect() whose ID was read at more than one place
+  /// (each of them; none is in detect()'s result), sorted by ID.
+  const Detections& duplicateIds() const { return duplicates_; }
 
  private:
   void findCandidates(const cv::Mat& grey, Polarity polarity);
   void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);
-  bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays, double& rms, int& n);
-  bool decodeRing(const cv::Mat& grey, const Ellipse& e, double ground, double contrast, double sign,
+  bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays, double& rms, int& n,
+              double step_px = 0.35);
+  bool decodeRing(const cv::Mat& grey, const RingMap& map, double ground, double contrast, double sign,
                   std::uint32_t& segments_out, double& phase_out, double& margin_out, const char*& reason);
-  Eigen::Vector2d perspectiveCentre(const cv::Mat& grey, const Ellipse& e, double level, double sign,
-                                    std::uint32_t segments, double phase, double dot_var, Eigen::Matrix2d& cov);
+  bool ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level, double sign,
+                 std::uint32_t segments, double phase);
+  std::optional<Eigen::Vector3d> pencilFromRays(const cv::Mat& grey, const Ellipse& e, double level, double sign);
+  const char* checkRingRadii() const;  ///< on ringEdges()' points
+  /// Step 5 on ringEdges()' points of this target.
+  Eigen::Vector2d perspectiveCentre(const Ellipse& e, const Eigen::Vector3d& m0, double dot_var, Eigen::Matrix2d& cov);
 
   DetectorOptions options_;
   RingCodebook book_;
@@ -109,9 +145,12 @@ class RingTargetDetector {
   std::vector<Polarity> cand_pol_;
   std::vector<Eigen::Vector2d> pts_;
   std::vector<float> profile_;
-  std::vector<double> pencil_k_;
+  std::vector<double> pencil_k_, plane_r_;
   std::vector<DotPixel> dot_pixels_;
-  Detections found_, out_;
+  Detections found_, out_, duplicates_;
+  std::vector<double> transitions_;
+  std::vector<char> conflict_;
+  bool geometry_failed_ = false;
   std::vector<double> quality_;
 };
 

@@ -1,6 +1,7 @@
 // [V1] acceptance 4 through the command line: `stewart targets generate`
 // writes a PNG sheet of every N = 12 ID; the sheet is perspective-warped,
 // blurred and noised, and `stewart targets detect --json` reads the IDs back.
+#include "random_view.hpp"
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/ring_code.hpp"
 
@@ -63,5 +64,28 @@ TEST_CASE("stewart targets generate → warp → stewart targets detect returns 
   CHECK(WEXITSTATUS(st) == 2);
   run(exe + " targets generate --bits 11 --ids 1 --out " + (dir / "x.svg").string() + " 2>/dev/null", st);
   CHECK(WEXITSTATUS(st) == 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("stewart targets detect --json reports one ID read twice as duplicates with a reason, not as targets") {
+  const std::string exe = std::string(STEWART_BIN_DIR) + "/stewart";
+  REQUIRE(std::filesystem::exists(exe));
+  const auto dir = std::filesystem::temp_directory_path() / "stewart_v3_cli_dup";
+  std::filesystem::create_directories(dir);
+  const std::string view = (dir / "dup.png").string();
+  REQUIRE(cv::imwrite(view, test::duplicateIdScene()));
+  int st = 0;
+  const std::string out = run(exe + " targets detect --bits 12 --scheme cctdecode --json " + view, st);
+  REQUIRE(st == 0);
+  const nlohmann::json j = nlohmann::json::parse(out).at(0);
+  REQUIRE(j.at("targets").size() == 1);
+  CHECK(j.at("targets").at(0).at("id") == 33);
+  REQUIRE(j.contains("duplicates"));
+  REQUIRE(j.at("duplicates").size() == 2);
+  for (const auto& d : j.at("duplicates")) {
+    CHECK(d.at("id") == 15);
+    CHECK(d.at("duplicate") == true);
+    CHECK(d.at("reason").get<std::string>().find("more than one place") != std::string::npos);
+  }
   std::filesystem::remove_all(dir);
 }
