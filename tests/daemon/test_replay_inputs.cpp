@@ -84,6 +84,8 @@ std::map<std::int64_t, stewart::measured_pose_t> replayPoses(const DaemonConfig&
   REQUIRE(results.size() == 1);
   INFO(results[0].message);
   CHECK(results[0].bad_messages == 0);
+  // No schedule was started: the FAILED line says so and what to do ([R1] defect 9: it had an empty reason).
+  CHECK(results[0].message.find("the schedule was never started: give --start") != std::string::npos);
   pairs = results[0].pairs;
   std::map<std::int64_t, stewart::measured_pose_t> poses;
   lcm::LogFile back(*ro.out_log, "r");

@@ -170,6 +170,11 @@ TEST_CASE("bad input: clear messages, non-zero exits, nothing half-written") {
 
   r = run("simulate-identification --poses 3");
   CHECK(r.code == 2);
+  // [R1] defect 9: command-line parse errors are "bad input" (2), not CLI11's own codes (104, 106, 114).
+  CHECK(run("ik --pose 1 2").code == 2);             // too few values
+  CHECK(run("fk --q 0 0 0 0 0 0 --no-such-flag").code == 2);
+  CHECK(run("schedule generate --poses many --out x.yaml").code == 2);
+  CHECK(run("--help").code == 0);
   r = run("schedule generate --out /nonexistent-dir/s.yaml");
   CHECK(r.code == 1);
   CHECK_FALSE(exists("/nonexistent-dir/s.yaml"));
