@@ -1,5 +1,7 @@
 #include "daemon/image_decode.hpp"
 
+#include "vision/image_header.hpp"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -85,6 +87,18 @@ ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::
       return fail(Reason::ImageCorruptCompressed, "payload is neither JPEG (FF D8 FF) nor PNG (89 50 4E 47 …)");
     if (isJpeg(data, n) && !hasJpegEnd(data, n))
       return fail(Reason::ImageCorruptCompressed, "JPEG payload has no end-of-image marker (FF D9): truncated");
+    // Decompression bombs: the header's size must be the calibrated one before anything is decoded
+    // (a 0.8 MB PNG claiming 20000×20000 would otherwise allocate 2 × 400 MB on this thread).
+    std::string why;
+    const auto header = vision::readEncodedImageHeader(data, n, why);
+    if (!header) return fail(Reason::ImageCorruptCompressed, why);
+    if (header->width != width || header->height != height)
+      return fail(Reason::ImageSizeMismatch, std::string(header->format == vision::EncodedImageHeader::Format::Png
+                                                             ? "PNG"
+                                                             : "JPEG") +
+                                                 " header claims " + std::to_string(header->width) + "x" +
+                                                 std::to_string(header->height) + "; not decoded (the message says " +
+                                                 std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
     const cv::Mat buf(1, static_cast<int>(n), CV_8UC1, const_cast<std::uint8_t*>(data));
     try {
       // No output placeholder: OpenCV 4.6 leaves a placeholder's old image in place when

@@ -3,15 +3,37 @@
 add_library(stewart_catch_main STATIC catch_main.cpp)
 target_link_libraries(stewart_catch_main PUBLIC Catch2::Catch2)
 
+# STEWART_TEST_LABELS (a list, empty = all): only tests carrying one of these labels are built and registered
+# (the sanitizer build of scripts/test-sanitize builds "unit;sanitize" only).
+set(STEWART_TEST_LABELS "" CACHE STRING "Build only the tests with one of these labels (empty: all)")
+
 function(stewart_add_test name)
   # SERIAL: runs alone (wall-clock real-time tests that miss their deadlines next to a heavy test).
-  cmake_parse_arguments(T "SERIAL" "" "LABELS;SOURCES;LIBS" ${ARGN})
+  # INCLUDES: extra include directories; DEPENDS: executables the test runs (built first).
+  cmake_parse_arguments(T "SERIAL" "" "LABELS;SOURCES;LIBS;INCLUDES;DEPENDS" ${ARGN})
+  if(STEWART_TEST_LABELS)
+    set(wanted FALSE)
+    foreach(label ${T_LABELS})
+      if(label IN_LIST STEWART_TEST_LABELS)
+        set(wanted TRUE)
+      endif()
+    endforeach()
+    if(NOT wanted)
+      return()
+    endif()
+  endif()
   set(serial FALSE)
   if(T_SERIAL)
     set(serial TRUE)
   endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE stewart_catch_main ${T_LIBS})
+  if(T_INCLUDES)
+    target_include_directories(${name} PRIVATE ${T_INCLUDES})
+  endif()
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
   target_compile_definitions(${name} PRIVATE
     STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   stewart_target_defaults(${name})

@@ -6,7 +6,7 @@
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d aruco)
 find_package(VISP 3.5 REQUIRED COMPONENTS visp_core visp_blob visp_detection)
 
-add_library(stewart_vision STATIC grey_image.cpp)
+add_library(stewart_vision STATIC grey_image.cpp image_header.cpp)
 target_include_directories(stewart_vision PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(stewart_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS} ${VISP_INCLUDE_DIRS})
 target_link_libraries(stewart_vision PUBLIC stewart_kinematics ${OpenCV_LIBS} ${VISP_LIBRARIES})

@@ -4,18 +4,18 @@ add_subdirectory(calibration)
 stewart_add_test(test_daemon_units LABELS unit
   SOURCES test_image_decode.cpp test_leg_buffer.cpp test_frame_queue.cpp test_config.cpp
           test_net_check.cpp test_latency.cpp test_image_view.cpp
-  LIBS stewart_daemon)
+  LIBS stewart_daemon INCLUDES ${PROJECT_SOURCE_DIR}/tests/vision)
 stewart_add_test(test_daemon_measurement LABELS unit
   SOURCES test_dot_stage.cpp test_rigid_fit.cpp
   LIBS stewart_daemon)
-stewart_add_test(test_daemon_pipeline LABELS integration
+# sanitize: also run under ASan + UBSan by scripts/test-sanitize (the daemon's LCM dispatch over memq).
+stewart_add_test(test_daemon_pipeline LABELS integration sanitize
   SOURCES test_pipeline_memq.cpp
   LIBS stewart_daemon)
 stewart_add_test(test_daemon_coded_targets LABELS integration
   SOURCES test_coded_target_stage.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
           ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
-  LIBS stewart_daemon stewart_sim)
-target_include_directories(test_daemon_coded_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
+  LIBS stewart_daemon stewart_sim INCLUDES ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
 # [D2] calibration loop in simulated time (sim/ controller), no LCM transport.
 stewart_add_test(test_daemon_calibration_loop LABELS unit
   SOURCES test_calibration_loop.cpp test_calibration_feed.cpp

@@ -2,6 +2,8 @@
 // every malformed image is refused with its reason.
 #include "daemon/image_decode.hpp"
 
+#include "encoded_bomb.hpp"
+
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -141,6 +143,23 @@ TEST_CASE("malformed images are refused with their reason", "[daemon][decode][ba
     img.width = W;
     img.height = H;
     CHECK(run(img, out).reason == Reason::ImageSizeMismatch);
+  }
+  SECTION("decompression bomb: a PNG header claiming 20000 x 20000 is refused before decoding ([R1] defect 8)") {
+    image_t img = compressed(g, ".png");
+    img.data = stewart::test::pngClaiming(20000, 20000);
+    img.size = static_cast<std::int32_t>(img.data.size());
+    const ImageDecodeResult r = run(img, out);  // before the fix: decoded (2 × 400 MB), then "does not decode"
+    CHECK(r.reason == Reason::ImageSizeMismatch);
+    CHECK(r.detail.find("PNG header claims 20000x20000; not decoded") != std::string::npos);
+  }
+  SECTION("a JPEG whose frame header gives another size is refused before decoding") {
+    cv::Mat wide;
+    cv::resize(g, wide, cv::Size(W * 3, H));
+    image_t img = compressed(wide, ".jpg");
+    img.width = W;
+    const ImageDecodeResult r = run(img, out);
+    CHECK(r.reason == Reason::ImageSizeMismatch);
+    CHECK(r.detail.find("JPEG header claims 192x48") != std::string::npos);
   }
 }
 

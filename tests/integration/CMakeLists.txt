@@ -5,7 +5,8 @@ foreach(mode session bad-inputs)
   add_test(NAME integration_netns_${mode}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/netns_session.py
                    --mode ${mode} --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
-  set_tests_properties(integration_netns_${mode} PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
+  # sanitize: scripts/test-sanitize runs both under ASan + UBSan (the daemon binary's LCM paths, bad inputs).
+  set_tests_properties(integration_netns_${mode} PROPERTIES LABELS "integration;sanitize" TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 # [D2] the calibration loop across processes: live run with stewart-sim, late controller, replay of the
 # logger's log, lcm-logplayer into a second daemon, 20 kill -9 / --resume points (calibration_netns.py).

@@ -3,6 +3,8 @@
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/simulation.hpp"
 
+#include "encoded_bomb.hpp"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -169,4 +171,16 @@ TEST_CASE("bad input: clear messages, non-zero exits, nothing half-written") {
   r = run("schedule generate --out /nonexistent-dir/s.yaml");
   CHECK(r.code == 1);
   CHECK_FALSE(exists("/nonexistent-dir/s.yaml"));
+}
+
+TEST_CASE("targets detect on a PNG whose header claims 60000 x 60000 exits 2 with the reason ([R1] defect 8)",
+          "[cli][bad-input]") {
+  const std::string dir = tempDir();
+  const auto bomb = stewart::test::pngClaiming(60000, 60000);
+  std::ofstream(dir + "/bomb.png", std::ios::binary)
+      .write(reinterpret_cast<const char*>(bomb.data()), static_cast<std::streamsize>(bomb.size()));
+  const Run r = run("targets detect " + dir + "/bomb.png");  // before the fix: exit 3, an OpenCV assertion
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find("bomb.png: PNG header claims 60000x60000") != std::string::npos);
 }

@@ -11,8 +11,7 @@ stewart_add_test(test_stereo_triangulation LABELS unit
 stewart_add_test(test_stereo_pose_chain LABELS unit
   SOURCES test_pose_chain.cpp reference_scene.cpp accuracy_procedure.cpp LIBS stewart_sim)
 stewart_add_test(test_stereo_cli LABELS integration
-  SOURCES test_stereo_cli.cpp reference_scene.cpp rendered_source.cpp LIBS stewart_sim nlohmann_json::nlohmann_json)
-add_dependencies(test_stereo_cli stewart)
+  SOURCES test_stereo_cli.cpp reference_scene.cpp rendered_source.cpp LIBS stewart_sim nlohmann_json::nlohmann_json DEPENDS stewart)
 stewart_add_test(test_stereo_charuco LABELS integration SOURCES test_charuco_stereo.cpp LIBS stewart_vision)
 stewart_add_test(test_stereo_pose_accuracy_rendered LABELS slow
   SOURCES test_pose_accuracy_rendered.cpp test_centre_errors_rendered.cpp reference_scene.cpp accuracy_procedure.cpp rendered_source.cpp

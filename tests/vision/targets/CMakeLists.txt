@@ -8,5 +8,4 @@ stewart_add_test(test_targets_sheet LABELS integration SOURCES test_sheet_roundt
 stewart_add_test(test_targets_apriltag LABELS unit SOURCES test_apriltag.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_config LABELS unit SOURCES test_target_config.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_cli LABELS integration SOURCES test_cli_roundtrip.cpp
-                 LIBS stewart_vision nlohmann_json::nlohmann_json)
-add_dependencies(test_targets_cli stewart)
+                 LIBS stewart_vision nlohmann_json::nlohmann_json DEPENDS stewart)
