@@ -83,6 +83,10 @@ void registerStereoCalibrate(CLI::App& app) {
     so.fix_principal_point = o->fix_pp;
     so.refine_intrinsics_in_stereo = !o->fixed_intrinsics;
     so.outlier_factor = o->outlier_factor;
+    so.on_view = [](std::size_t v, std::size_t n, const vision::ViewReport& rep) {  // progress per view, on stderr
+      std::cerr << "stewart: view " << v + 1 << "/" << n << " " << rep.left << " " << rep.right << ": "
+                << (rep.used ? "board found" : rep.reason) << "\n";
+    };
     const vision::StereoCalibrationResult r = vision::calibrateStereo(views, b.board, so);
     if (r.ok) writeOutput(o->out, vision::stereoRigToYaml(r.rig));
     if (o->json) {

@@ -165,6 +165,15 @@ BoardDetection detectBoard(const cv::Mat& grey, const BoardSpec& board, const Co
     for (std::size_t i = 0; i < d.ids.size(); ++i) d.ids[i] = static_cast<int>(i);
   };
   if (board.kind == BoardSpec::Kind::Chessboard) {
+    // Fast rejection: without chessboard-like corners anywhere, the full search below takes seconds per
+    // image (minutes per calibration on a noise pair) only to fail ([R1] defect 6); cv::checkChessboard
+    // (what CALIB_CB_FAST_CHECK runs) answers in milliseconds.
+    if (!cv::checkChessboard(grey, pattern)) {
+      d.reason = "chessboard with " + std::to_string(board.cols) + "x" + std::to_string(board.rows) +
+                 " inner corners not found: no chessboard corners anywhere in the image (fast check)";
+      return d;
+    }
+    d.full_search = true;
     bool found = false;
     if (o.sector_based)
       found = cv::findChessboardCornersSB(grey, pattern, d.corners, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY);
@@ -336,7 +345,8 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
     }
     if (rep.reason.empty()) {
       const BoardDetection dl = detectBoard(sv.left, board, o.corners);
-      const BoardDetection dr = detectBoard(sv.right, board, o.corners);
+      // The right image only when the left one has the board: a view without it costs one search, not two.
+      const BoardDetection dr = dl.found ? detectBoard(sv.right, board, o.corners) : BoardDetection{};
       if (!dl.found || !dr.found) {
         rep.reason = !dl.found ? "left: " + dl.reason : "right: " + dr.reason;
       } else {
@@ -363,6 +373,15 @@ StereoCalibrationResult calibrateStereo(const std::vector<StereoView>& views, co
       }
     }
     r.views.push_back(rep);
+    if (o.on_view) o.on_view(v, views.size(), rep);
+  }
+  if (pl.empty() && !views.empty()) {
+    r.reason = "the board (" + std::to_string(board.cols) + "x" + std::to_string(board.rows) +
+               ") was found in none of the " + std::to_string(views.size()) +
+               " stereo pair(s): check --board (COLSxROWS counts inner corners for a chessboard, e.g. 9x6 for "
+               "10x7 squares) and that the images show the whole board";
+    r.views_rejected = static_cast<int>(views.size());
+    return r;
   }
   if (pl.size() < 3) {
     r.reason = "the board was found in only " + std::to_string(pl.size()) +

@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,9 @@ struct BoardDetection {
   std::vector<cv::Point2f> corners;
   std::vector<int> ids;  ///< corner IDs (index into BoardSpec::objectPoints())
   std::string reason;  ///< when !found
+  /// Chessboards: the slow full search of cv::findChessboardCorners ran (the fast check found
+  /// chessboard-like corners). Counted by the tests: an image without a board must not get it.
+  bool full_search = false;
 };
 
 /// Smallest distance (px) between grid-adjacent corners of a detected board.
@@ -73,6 +77,13 @@ struct CornerOptions {
 };
 BoardDetection detectBoard(const cv::Mat& grey, const BoardSpec& board, const CornerOptions& o = {});
 
+struct ViewReport {
+  std::string left, right;  ///< file names (or labels)
+  bool used = false;
+  double rms_left_px = 0, rms_right_px = 0;  ///< per-view reprojection RMS (final model)
+  std::string reason;                        ///< why not used
+};
+
 struct StereoCalibrationOptions {
   CornerOptions corners;
   bool rational_model = false;       ///< k4–k6 (cv::CALIB_RATIONAL_MODEL)
@@ -90,13 +101,9 @@ struct StereoCalibrationOptions {
   /// Warn when the board corners cover less than this fraction of the image
   /// (area of the union of corner cells on a 16×12 grid).
   double min_coverage = 0.5;
-};
-
-struct ViewReport {
-  std::string left, right;  ///< file names (or labels)
-  bool used = false;
-  double rms_left_px = 0, rms_right_px = 0;  ///< per-view reprojection RMS (final model)
-  std::string reason;                        ///< why not used
+  /// Called after each view's detection (view index from 0, number of views, its report): the
+  /// CLI prints progress per view with it.
+  std::function<void(std::size_t, std::size_t, const ViewReport&)> on_view;
 };
 
 struct StereoCalibrationResult {

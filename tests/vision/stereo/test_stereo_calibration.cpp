@@ -175,3 +175,43 @@ TEST_CASE("acceptance 1: opencv-doc pairs, RMS <= 0.50 px and epipolar <= 0.33 p
   CHECK(back.rms_px == Approx(r.rms_px));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("views without the board: fast rejection, progress per view, a clear message ([R1] defect 6)",
+          "[stereo][calibration][bad-input]") {
+  // Counting, not timing: the slow full search must not run on an image without chessboard corners
+  // (before the fix it ran on every image: > 240 s on 13 noise pairs); the figures are in the README.
+  cv::RNG rng(17);
+  std::vector<StereoView> noise;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat l(480, 640, CV_8UC1), r(480, 640, CV_8UC1);
+    rng.fill(l, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(r, cv::RNG::UNIFORM, 0, 256);
+    noise.push_back({"noise_l" + std::to_string(i), "noise_r" + std::to_string(i), l, r});
+  }
+  for (const StereoView& v : noise) {
+    const BoardDetection d = detectBoard(v.left, board());
+    CHECK_FALSE(d.found);
+    CHECK_FALSE(d.full_search);
+    CHECK(d.reason.find("fast check") != std::string::npos);
+  }
+  std::vector<std::size_t> progress;
+  StereoCalibrationOptions o;
+  o.on_view = [&](std::size_t v, std::size_t n, const ViewReport& rep) {
+    CHECK(n == noise.size());
+    CHECK(rep.left == noise[v].left_name);
+    progress.push_back(v);
+  };
+  const StereoCalibrationResult r = calibrateStereo(noise, board(), o);
+  CHECK_FALSE(r.ok);
+  CHECK(progress == std::vector<std::size_t>{0, 1, 2});
+  CHECK(r.reason.find("found in none of the 3 stereo pair(s)") != std::string::npos);
+  CHECK(r.views_rejected == 3);
+  for (const ViewReport& v : r.views) CHECK(v.reason.find("left: ") == 0);  // the right image was not searched
+
+  // A real view of the board still gets the full search and is found.
+  const std::vector<StereoView> real = loadPairs();
+  if (real.empty()) FAIL("opencv-doc examples missing; run scripts/setup");
+  const BoardDetection d = detectBoard(real[0].left, board());
+  CHECK(d.full_search);
+  CHECK(d.found);
+}
