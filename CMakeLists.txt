@@ -8,6 +8,7 @@ option(STEWART_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(STEWART_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(STEWART_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(STEWART_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(STEWART_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; scripts/fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -52,4 +53,8 @@ endif()
 
 if(STEWART_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(STEWART_FUZZ)
+  add_subdirectory(fuzz)
 endif()

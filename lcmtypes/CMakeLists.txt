@@ -32,6 +32,7 @@ foreach(f ${_lcm_files})
 endforeach()
 
 get_target_property(_lcm_gen lcm-gen IMPORTED_LOCATION_RELEASE)
+string(REPLACE ";" "," _cpp_csv "${_cpp}")  # the decode() of every generated header is hardened (harden_decode.cmake)
 add_custom_command(
   OUTPUT ${_cpp} ${_py} ${_java}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_out}/python ${_out}/java
@@ -39,7 +40,8 @@ add_custom_command(
                       --python --ppath ${_out}/python
                       --java --jpath ${_out}/java
                       ${_abs_lcm}
-  DEPENDS ${_abs_lcm}
+  COMMAND ${CMAKE_COMMAND} -DFILES=${_cpp_csv} -P ${CMAKE_CURRENT_SOURCE_DIR}/harden_decode.cmake
+  DEPENDS ${_abs_lcm} ${CMAKE_CURRENT_SOURCE_DIR}/harden_decode.cmake
   COMMENT "lcm-gen: C++, Python and Java bindings of lcmtypes/*.lcm"
   VERBATIM)
 add_custom_target(stewart_lcmtypes_gen ALL DEPENDS ${_cpp} ${_py} ${_java})

@@ -78,3 +78,25 @@ TEST_CASE("a negative size field is refused and not read", "[daemon][view][bad-i
   ImageView v;
   CHECK(parseImageMessage(b.data(), b.size(), v) == Reason::ImageTruncated);
 }
+
+TEST_CASE("an images_t whose nmetadata claims 2^31 - 1 entries is refused without allocating (scripts/fuzz F1)",
+          "[daemon][view][bad-input]") {
+  // lcm-gen's image_t decode resizes its metadata vector to nmetadata before checking the buffer: a
+  // 200-byte message asked it for 77 GB (fuzz_lcm_messages). The daemon parses received images with
+  // the zero-copy view, which checks each length against the bytes left; this pins that it refuses it.
+  bot_core::images_t pair;
+  pair.utime = 1;
+  pair.n_images = 1;
+  pair.image_types = {bot_core::images_t::LEFT};
+  bot_core::image_t im = makeImage(1, 4, 2, 0);
+  im.metadata.clear();
+  im.nmetadata = 0;
+  pair.images = {im};
+  auto b = encode(pair);
+  // images_t: fingerprint 8, utime 8, n_images 4, image_types 2; image_t: utime 8, 5 × int32, 8 data bytes.
+  const std::size_t at = 8 + 8 + 4 + 2 + 8 + 20 + 8;
+  REQUIRE(b.size() == at + 4);
+  b[at] = 0x7F; b[at + 1] = 0xFF; b[at + 2] = 0xFF; b[at + 3] = 0xFF;
+  ImagesView v;
+  CHECK(parseImagesMessage(b.data(), b.size(), v) == Reason::ImageTruncated);
+}

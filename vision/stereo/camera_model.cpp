@@ -128,6 +128,10 @@ struct Reader {
     }
     if (!fs.isOpened())
       throw ConfigError(path + ": not a readable OpenCV YAML file — it must start with %YAML:1.0");
+    // A sequence or scalar at the top makes every fs[key] throw cv::Exception (found by fuzz_config_files).
+    if (!fs.root().isMap())
+      throw ConfigError(path + ": the top level must be a map of keys (K_left, D_left, …), not a list or a value "
+                               "— write it with `stewart stereo-calibrate`");
   }
   bool has(const std::string& key) const { return !fs[key].empty() && !fs[key].isNone(); }
 

@@ -140,5 +140,8 @@ TEST_CASE("malformed stereo files: file:line:key messages", "[stereo][camera]") 
   write(p, "this is : : not [ yaml");
   CHECK_THROWS_AS(readStereoRig(p), stewart::ConfigError);
   CHECK_THROWS_AS(readStereoRig(tmp("does_not_exist.yaml")), stewart::ConfigError);
+  // A list at the top (fuzz_config_files finding F3): was cv::Exception "isMap()" out of readStereoRig.
+  write(p, "%YAML:1.0\n- q1_mm\n");
+  CHECK_THROWS_WITH(readStereoRig(p), Catch::Contains("the top level must be a map"));
   std::filesystem::remove(p);
 }
