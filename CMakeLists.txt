@@ -9,6 +9,7 @@ option(STEWART_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(STEWART_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(STEWART_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(STEWART_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; scripts/fuzz)" OFF)
+option(STEWART_BUILD_TOOLS "Build the stewart command line (tools/); off in the lean sanitizer build" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -39,6 +40,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # lcmtypes <- daemon, sim. A folder joins the build once it has a CMakeLists.txt.
 set(STEWART_VENV "${PROJECT_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (scripts/setup)")
 foreach(dir kinematics vision lcmtypes daemon sim tools)
+  if(dir STREQUAL tools AND NOT STEWART_BUILD_TOOLS)
+    continue()
+  endif()
   if(EXISTS ${PROJECT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

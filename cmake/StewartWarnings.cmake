@@ -7,8 +7,10 @@ if(STEWART_WERROR)
   target_compile_options(stewart_build_flags INTERFACE -Werror)
 endif()
 if(STEWART_SANITIZE)
+  # Every finding is fatal: ASan always aborts, -fno-sanitize-recover=all makes UBSan abort too (exit 1 of the
+  # test, so ctest fails). Runtime options (scripts/test-sanitize) and the one scoped exemption: README.md, "Sanitizers and fuzzing".
   target_compile_options(stewart_build_flags INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
     # GCC 12 reports false -Wmaybe-uninitialized in libstdc++ (std::function, std::regex) under ASan.
     -Wno-maybe-uninitialized)
   target_link_options(stewart_build_flags INTERFACE -fsanitize=address,undefined)

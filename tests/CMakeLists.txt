@@ -9,8 +9,13 @@ set(STEWART_TEST_LABELS "" CACHE STRING "Build only the tests with one of these 
 
 function(stewart_add_test name)
   # SERIAL: runs alone (wall-clock real-time tests that miss their deadlines next to a heavy test).
-  # INCLUDES: extra include directories; DEPENDS: executables the test runs (built first).
-  cmake_parse_arguments(T "SERIAL" "" "LABELS;SOURCES;LIBS;INCLUDES;DEPENDS" ${ARGN})
+  # SANITIZE: also run under ASan + UBSan by scripts/test-sanitize (listed in sanitize-tests.regex; a second
+  # ctest label would not survive catch_discover_tests' PROPERTIES). INCLUDES: extra include directories;
+  # DEPENDS: executables the test runs (built first).
+  cmake_parse_arguments(T "SERIAL;SANITIZE" "" "LABELS;SOURCES;LIBS;INCLUDES;DEPENDS" ${ARGN})
+  if(T_SANITIZE)
+    list(APPEND T_LABELS sanitize)  # for the STEWART_TEST_LABELS filter below only
+  endif()
   if(STEWART_TEST_LABELS)
     set(wanted FALSE)
     foreach(label ${T_LABELS})
@@ -21,6 +26,10 @@ function(stewart_add_test name)
     if(NOT wanted)
       return()
     endif()
+  endif()
+  list(REMOVE_ITEM T_LABELS sanitize)
+  if(T_SANITIZE)
+    set_property(GLOBAL APPEND PROPERTY STEWART_SANITIZE_TESTS ${name})
   endif()
   set(serial FALSE)
   if(T_SERIAL)
@@ -49,3 +58,7 @@ foreach(dir kinematics vision lcmtypes daemon sim tools integration)
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The Catch2 tests scripts/test-sanitize runs besides the unit tests (ctest -R of this file).
+get_property(_sanitize_tests GLOBAL PROPERTY STEWART_SANITIZE_TESTS)
+string(JOIN "|" _sanitize_rx ${_sanitize_tests})
+file(WRITE ${CMAKE_BINARY_DIR}/sanitize-tests.regex "^(${_sanitize_rx}):")

@@ -8,8 +8,8 @@ stewart_add_test(test_daemon_units LABELS unit
 stewart_add_test(test_daemon_measurement LABELS unit
   SOURCES test_dot_stage.cpp test_rigid_fit.cpp
   LIBS stewart_daemon)
-# sanitize: also run under ASan + UBSan by scripts/test-sanitize (the daemon's LCM dispatch over memq).
-stewart_add_test(test_daemon_pipeline LABELS integration sanitize
+# SANITIZE: also run under ASan + UBSan by scripts/test-sanitize (the daemon's LCM dispatch over memq).
+stewart_add_test(test_daemon_pipeline SANITIZE LABELS integration
   SOURCES test_pipeline_memq.cpp
   LIBS stewart_daemon)
 stewart_add_test(test_daemon_coded_targets LABELS integration

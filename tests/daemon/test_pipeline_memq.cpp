@@ -64,9 +64,12 @@ class SlowStage final : public MeasurementStage {
 /// Runs daemon + publisher on one memq LCM; returns what was recorded.
 void runSession(const DaemonConfig& cfg, const SynthOptions& o, Recorder& rec, SynthStats& stats, Counters const** counters,
                 std::unique_ptr<Daemon>& daemon, lcm::LCM& lcm, bool slow = false, lcm::LCM* legs_lcm = nullptr) {
-  lcm.subscribe(o.truth_channel, &Recorder::onTruth, &rec);
-  lcm.subscribe(cfg.channels.pose, &Recorder::onPose, &rec);
-  lcm.subscribe(cfg.channels.status, &Recorder::onStatus, &rec);
+  // Lambdas, not LCM's member-function subscribe: GCC 12's -fsanitize=vptr instrumentation of the
+  // pointer-to-member call in LCM 1.5.3's LCMMHSubscription::cb_func is wrong (README.md, "Sanitizers and fuzzing").
+  lcm.subscribe<stewart::measured_pose_t>(o.truth_channel, [&rec](auto* rb, auto& ch, auto* m) { rec.onTruth(rb, ch, m); });
+  lcm.subscribe<stewart::measured_pose_t>(cfg.channels.pose, [&rec](auto* rb, auto& ch, auto* m) { rec.onPose(rb, ch, m); });
+  lcm.subscribe<stewart::daemon_status_t>(cfg.channels.status,
+                                          [&rec](auto* rb, auto& ch, auto* m) { rec.onStatus(rb, ch, m); });
   StageFactory factory = makeStageFactory(cfg);
   if (slow) factory = [factory] { return std::make_unique<SlowStage>(factory()); };
   daemon = std::make_unique<Daemon>(cfg, lcm, factory, legs_lcm);

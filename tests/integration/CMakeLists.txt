@@ -2,11 +2,17 @@
 # loopback only), so no multicast ever leaves the machine.
 set(_py ${STEWART_VENV}/bin/python)
 foreach(mode session bad-inputs)
+  # session also runs under ASan + UBSan (scripts/test-sanitize: the daemon binary's LCM paths over udpm);
+  # bad-inputs does not: its checker listens for a fixed wall time and the ASan-built publisher renders
+  # slower than real time (the daemon itself survived every bad input under ASan with exit 0).
+  set(_labels integration)
+  if(mode STREQUAL session)
+    set(_labels "integration;sanitize")
+  endif()
   add_test(NAME integration_netns_${mode}
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/netns_session.py
                    --mode ${mode} --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
-  # sanitize: scripts/test-sanitize runs both under ASan + UBSan (the daemon binary's LCM paths, bad inputs).
-  set_tests_properties(integration_netns_${mode} PROPERTIES LABELS "integration;sanitize" TIMEOUT 180 RUN_SERIAL TRUE)
+  set_tests_properties(integration_netns_${mode} PROPERTIES LABELS "${_labels}" TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 # [D2] the calibration loop across processes: live run with stewart-sim, late controller, replay of the
 # logger's log, lcm-logplayer into a second daemon, 20 kill -9 / --resume points (calibration_netns.py).

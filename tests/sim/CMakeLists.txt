@@ -2,4 +2,4 @@ stewart_add_test(test_sim LABELS unit SOURCES test_actuator.cpp test_controller.
 # [E1] stewart-sim: rendered cameras through the [V1] detector and [V2] pose measurement.
 stewart_add_test(test_sim_render LABELS integration SOURCES test_sim_render.cpp LIBS stewart_sim_run)
 # [E1] stewart-sim run loop and executable (capturing transport and LCM log files; no network).
-stewart_add_test(test_sim_run LABELS integration sanitize SOURCES test_sim_run.cpp LIBS stewart_sim_run DEPENDS stewart-sim)
+stewart_add_test(test_sim_run SANITIZE LABELS integration SOURCES test_sim_run.cpp LIBS stewart_sim_run DEPENDS stewart-sim)
