@@ -130,14 +130,19 @@ TEST_CASE("memq live: pose requests obeyed, schedule captured, parameters identi
   REQUIRE(lcm.good());
   Controller c;
   c.ctrl = &ctrl;
-  lcm.subscribe(cfg.channels.pose_request, &Controller::onRequest, &c);
-  lcm.subscribe(cfg.channels.params, &Controller::onParams, &c);
+  // Lambdas, not LCM's member-function subscribe: GCC 12's -fsanitize=vptr instrumentation of the
+  // pointer-to-member call in LCM 1.5.3's LCMMHSubscription::cb_func is wrong (README.md, "Sanitizers and fuzzing").
+  lcm.subscribe<stewart::pose_request_t>(cfg.channels.pose_request,
+                                         [&c](auto* rb, auto& ch, auto* m) { c.onRequest(rb, ch, m); });
+  lcm.subscribe<stewart::kinematic_params_t>(cfg.channels.params,
+                                             [&c](auto* rb, auto& ch, auto* m) { c.onParams(rb, ch, m); });
   const std::string log_path = (dir.parent_path() / "live.lcm").string();
   auto log = std::make_unique<lcm::LogFile>(log_path, "w");
   REQUIRE(log->good());
   Logger logger;
   logger.log = log.get();
-  lcm.subscribe(".*", &Logger::onAny, &logger);
+  lcm.subscribeFunction(
+      ".*", +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Logger* l) { l->onAny(rb, ch); }, &logger);
   LcmOut out(lcm);
   CalibrationLoop loop(setup, out);
   REQUIRE(loop.open().empty());
