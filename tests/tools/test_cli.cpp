@@ -5,6 +5,8 @@
 #include "kinematics/simulation.hpp"
 #include "kinematics/synthetic_rig.hpp"
 
+#include "encoded_bomb.hpp"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -368,4 +370,16 @@ TEST_CASE("schedule optimize writes the schedule format and compares with unifor
   r = run("identify --data " + d + "/hex.csv --out " + d + "/hex.yaml");
   CHECK(r.code == 2);
   CHECK(r.out.find("hex.csv:2: q1_mm: not a decimal number: '0x10'") != std::string::npos);
+}
+
+TEST_CASE("targets detect on a PNG whose header claims 60000 x 60000 exits 2 with the reason ([R1] defect 8)",
+          "[cli][bad-input]") {
+  const std::string dir = tempDir();
+  const auto bomb = stewart::test::pngClaiming(60000, 60000);
+  std::ofstream(dir + "/bomb.png", std::ios::binary)
+      .write(reinterpret_cast<const char*>(bomb.data()), static_cast<std::streamsize>(bomb.size()));
+  const Run r = run("targets detect " + dir + "/bomb.png");  // before the fix: exit 3, an OpenCV assertion
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find("bomb.png: PNG header claims 60000x60000") != std::string::npos);
 }
