@@ -30,13 +30,6 @@ target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stewart_daemon PUBLIC stewart_calibration stewart_schedule stewart_vision stewart_kinematics
                       stewart_lcmtypes spdlog::spdlog Threads::Threads)
 stewart_target_defaults(stewart_daemon)
-if(STEWART_SANITIZE)
-  # daemon.cpp subscribes with LCM 1.5.3's member-function template; GCC 12 instruments the pointer-to-member
-  # call in its LCMMHSubscription::cb_func wrongly (a false vptr/null/alignment report, or a SEGV inside the
-  # check itself), so no runtime suppression can work. Scoped to this one file, until daemon.cpp subscribes
-  # through subscribeFunction (README.md, "Sanitizers and fuzzing").
-  set_source_files_properties(daemon.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
-endif()
 add_dependencies(stewart_daemon stewart_lcmtypes_gen)  # generated headers before the first compile
 
 add_executable(stewart-calibd main.cpp)

@@ -138,23 +138,26 @@ void Daemon::start() {
   legs_ = std::make_unique<LegBuffer>(cfg_.leg_buffer_capacity);
   assembler_ = std::make_unique<FrameAssembler>(cfg_);  // receive thread only (both LCMs are served there)
 
+  // subscribeFunction with plain functions, not LCM's member-function template: GCC 12's UBSan
+  // mis-instruments that template's pointer-to-member call (a false vptr report; README, sanitizers).
   auto sub = [&](lcm::Subscription* s) {
     if (s) s->setQueueCapacity(cfg_.lcm_queue_capacity);
   };
   if (cfg_.input_mode == InputMode::ImagesT) {
-    sub(lcm_.subscribe(cfg_.channels.stereo, &Daemon::onStereo, this));
+    sub(lcm_.subscribeFunction(cfg_.channels.stereo, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onStereo(b, c); }, this));
   } else {
-    sub(lcm_.subscribe(cfg_.channels.left, &Daemon::onLeft, this));
-    sub(lcm_.subscribe(cfg_.channels.right, &Daemon::onRight, this));
+    sub(lcm_.subscribeFunction(cfg_.channels.left, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onLeft(b, c); }, this));
+    sub(lcm_.subscribeFunction(cfg_.channels.right, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onRight(b, c); }, this));
   }
-  auto* legs_sub = (legs_lcm_ ? *legs_lcm_ : lcm_).subscribe(cfg_.channels.legs, &Daemon::onLegs, this);
+  auto* legs_sub = (legs_lcm_ ? *legs_lcm_ : lcm_).subscribeFunction(
+      cfg_.channels.legs, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onLegs(b, c); }, this);
   if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
 
   if (calibration_) {
     feed_ = std::make_unique<CalibrationFeed>(cfg_.calibration_feed_capacity);
-    lcm_.subscribe(cfg_.channels.command, &Daemon::onCommand, this);
-    lcm_.subscribe(cfg_.channels.pose_request, &Daemon::onPoseRequest, this);
-    lcm_.subscribe(cfg_.channels.schedule_status, &Daemon::onScheduleStatus, this);
+    lcm_.subscribeFunction(cfg_.channels.command, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onCommand(b, c); }, this);
+    lcm_.subscribeFunction(cfg_.channels.pose_request, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onPoseRequest(b, c); }, this);
+    lcm_.subscribeFunction(cfg_.channels.schedule_status, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onScheduleStatus(b, c); }, this);
     calibration_thread_ = std::thread([this] { guarded("calibration", [this] { calibrationLoop(); }); });
   }
   for (int i = 0; i < cfg_.workers; ++i)
