@@ -33,8 +33,8 @@ add_test(NAME integration_netns_faults
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/faults_netns.py
                  --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_netns_faults PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
-# [R1] item 4: the soak, 2 minutes in CI (bench/soak_daemon.py; 30 minutes by hand, figures in daemon/README.md).
-add_test(NAME integration_soak_2min
+# [R1] item 4: the soak, 3 minutes in CI (the issue's figure) (bench/soak_daemon.py; 30 minutes by hand, figures in daemon/README.md).
+add_test(NAME integration_soak_3min
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${PROJECT_SOURCE_DIR}/bench/soak_daemon.py
                  --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR} --minutes 3)
-set_tests_properties(integration_soak_2min PROPERTIES LABELS "integration;slow" TIMEOUT 400 RUN_SERIAL TRUE)
+set_tests_properties(integration_soak_3min PROPERTIES LABELS "integration;slow" TIMEOUT 400 RUN_SERIAL TRUE)

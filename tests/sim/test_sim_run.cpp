@@ -226,7 +226,11 @@ TEST_CASE("stewart-sim stops cleanly within a second on SIGTERM and leaves a rea
                           " --images-hz 2 --duration-s 100000 --log " + out;
   // The shell reports how long the process took to exit after the signal (ms).
   const std::string stamp = (d / "stop_ms").string();
-  const std::string cmd = "bash -c '" + sim + " & p=$!; sleep 1; t0=$(date +%s%N); kill -TERM $p; wait $p; rc=$?; "
+  // The signal comes once the simulator runs (its log holds readings: > 4 KiB), not after a fixed sleep: a loaded
+  // machine (or the ASan build) takes longer than a second to start, and a signal during start-up tests nothing.
+  const std::string cmd = "bash -c '" + sim + " & p=$!; for i in $(seq 600); do "
+                          "[ $(stat -c %s " + out + " 2>/dev/null || echo 0) -gt 4096 ] && break; sleep 0.05; done; "
+                          "t0=$(date +%s%N); kill -TERM $p; wait $p; rc=$?; "
                           "echo $(( ($(date +%s%N) - t0) / 1000000 )) $rc > " + stamp + "'";
   REQUIRE(std::system(cmd.c_str()) == 0);
   std::ifstream f(stamp);
