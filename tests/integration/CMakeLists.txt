@@ -15,9 +15,11 @@ foreach(mode session bad-inputs)
   set_tests_properties(integration_netns_${mode} PROPERTIES LABELS "${_labels}" TIMEOUT 180 RUN_SERIAL TRUE)
 endforeach()
 # [D2] the calibration loop across processes: live run with stewart-sim, late controller, replay of the
-# logger's log, lcm-logplayer into a second daemon, 20 kill -9 / --resume points (calibration_netns.py).
+# logger's log, lcm-logplayer into a second daemon, 20 kill -9 / --resume points (calibration_netns.py);
+# [R1] item 3's full disk during the live run (its session on a tmpfs: a private mount namespace too).
 add_test(NAME integration_netns_calibration
-         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/calibration_netns.py
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run unshare -m --propagation private
+                 ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/calibration_netns.py
                  --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_netns_calibration PROPERTIES LABELS "integration;slow" TIMEOUT 1200 RUN_SERIAL TRUE)
 # [E1] scripts/demo --quick (without its setup) and its report.json against the issue's bounds.

@@ -6,6 +6,10 @@
 1. live:      lcm-logger (every channel) + stewart-calibd --start + stewart-sim (10 pairs/s) run a 10 + 3 pose
               schedule; the identified parameters are published and written (session A); the log decodes
               completely and the measured poses match the simulator's truth.
+   disk full: session A lives on a 1 MiB tmpfs (private mount namespace: run under `unshare -m`); after two
+              journalled samples a filler takes the rest of it ([R1] item 3, ENOSPC while the journal is
+              written): the status says why, the samples captured meanwhile are kept in memory, and once the
+              filler goes they are written — the journal ends with every pose once, in order, no torn line.
 2. late:      a controller process started after the identification still receives them (latched).
 3. replay:    stewart-calibd --replay of the logger's log gives A's parameters bit for bit (session R).
 4. logplayer: lcm-logplayer plays the log into a second live daemon (session B): same parameters within 1e-9 mm.
@@ -23,6 +27,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 from children import fail, spawn, stop  # tests/integration/children.py
@@ -51,6 +56,91 @@ def wait_file(path, seconds, procs=()):
                 fail(f"{name} exited with {p.returncode}")
         time.sleep(0.2)
     return False
+
+
+class DiskFull:
+    """Session A on a small tmpfs that a filler file takes while the daemon journals ([R1] item 3: ENOSPC)."""
+
+    def __init__(self, session, env, venv_bin):
+        self.session, self.journal = session, os.path.join(session, "journal.jsonl")
+        os.makedirs(session)
+        r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "stewart-disk-full", session],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            fail(f"cannot mount a tmpfs for the disk-full step ({r.stderr.strip()}): run me under "
+                 "`unshare -m --propagation private` inside scripts/netns-run (tests/integration/CMakeLists.txt does)")
+        # The schedule status messages, heard by a listener of our own (the logger's file is still being written).
+        self.listener = spawn([os.path.join(venv_bin, "python"), "-u", "-c", f"""
+import lcm, sys
+from stewart import schedule_status_t
+lc = lcm.LCM("{URL}")
+def on(ch, d):
+    m = schedule_status_t.decode(d)
+    print(m.captured_calibration + m.captured_validation + m.skipped, m.message.replace(chr(10), " "), flush=True)
+lc.subscribe("STEWART_SCHEDULE_STATUS", on)
+while True:
+    lc.handle()
+"""], env=env, stdout=subprocess.PIPE, text=True)
+        self.lines = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.listener.stdout:
+            n, _, msg = line.rstrip("\n").partition(" ")
+            self.lines.append((int(n), msg))
+
+    def _journal_lines(self):
+        return sum(1 for _ in open(self.journal)) if os.path.exists(self.journal) else 0
+
+    def _wait(self, what, pred, seconds, procs):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if pred():
+                return
+            for name, p in procs:
+                if p.poll() is not None:
+                    fail(f"disk full: {name} exited with {p.returncode} while waiting for {what}")
+            time.sleep(0.05)
+        fail(f"disk full: no {what} within {seconds} s; last status {self.lines[-1:]!r}")
+
+    def run(self, procs):
+        self._wait("two journalled samples", lambda: self._journal_lines() >= 3, 120, procs)
+        filler = os.path.join(self.session, "filler")
+        fd = os.open(filler, os.O_WRONLY | os.O_CREAT, 0o644)
+        for block in (65536, 512, 1):  # until not one byte more fits
+            try:
+                while True:
+                    os.write(fd, b"\0" * block)
+            except OSError:
+                pass
+        os.close(fd)
+        captured = lambda: max((n for n, _ in self.lines), default=0)  # noqa: E731
+        # tmpfs gives whole pages: the journal may still grow into its last page's slack before a write fails.
+        self._wait("status naming the full disk", lambda: any(m.startswith("journal: ") and "space" in m
+                                                             for _, m in self.lines), 60, procs)
+        on_disk = self._journal_lines()  # the failed write was cut back to the last whole line
+        self._wait("two more poses captured while the disk is full", lambda: captured() >= on_disk - 1 + 2, 120, procs)
+        kept = captured() - (self._journal_lines() - 1)
+        if self._journal_lines() != on_disk:
+            fail(f"disk full: the journal changed from {on_disk} to {self._journal_lines()} lines on a full disk")
+        full_msg = next(m for _, m in self.lines if m.startswith("journal: "))
+        os.remove(filler)
+        self._wait("the kept entries written once there is room", lambda: any("kept entries written" in m
+                                                                             for _, m in self.lines), 30, procs)
+        self.report = (f"disk full after {on_disk - 1} samples: status {full_msg[:90]!r}; {kept} poses kept in memory "
+                       f"and written when the filler went")
+
+    def check_journal(self, poses):
+        text = open(self.journal).read()
+        lines = text.split("\n")
+        if lines[-1] != "":
+            fail("disk full: the journal ends in a torn line")
+        entries = [json.loads(x) for x in lines[1:-1]]
+        idx = [e["index"] for e in entries]
+        if idx != list(range(poses)):
+            fail(f"disk full: journal indices {idx}, expected each of 0..{poses - 1} once, in order")
+        self.listener.kill()
+        print(f"1d. {self.report}; the journal holds all {poses} poses once, in order", flush=True)
 
 
 def main():
@@ -90,6 +180,7 @@ def main():
     log = os.path.join(tmp, "live.lcm")
     logger = spawn([os.path.join(venv_bin, "lcm-logger"), "-f", "-q", f"--lcm-url={URL}", log])
     A = os.path.join(tmp, "A")
+    disk = DiskFull(A, env, venv_bin)
     daemon_log = open(os.path.join(tmp, "daemon-A.log"), "w")
     daemon = spawn([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", URL, "--start",
                                "--session", A], stdout=daemon_log, stderr=subprocess.STDOUT)
@@ -99,9 +190,11 @@ def main():
                             "--lcm-url", URL, "--images-hz", "10", "--survey-s", "2"],
                            stdout=sim_log, stderr=subprocess.STDOUT)
     t0 = time.monotonic()
+    disk.run([("stewart-calibd", daemon), ("stewart-sim", sim)])
     if not wait_file(os.path.join(A, "report.json"), 240, [("stewart-calibd", daemon), ("stewart-sim", sim)]):
         fail(f"no report.json in {A} after 240 s; see {tmp}/daemon-A.log")
     time.sleep(0.5)
+    disk.check_journal(13)
     live, jA = params(os.path.join(A, "report.json"))
     print(f"1. live: schedule and identification in {time.monotonic() - t0:.0f} s; held-out error "
           f"{jA['before_mean_mm']:.4f} -> {jA['after_mean_mm']:.4f} mm; pairs {jA['frames']}, dropped "
@@ -257,6 +350,7 @@ print(len(dp), math.sqrt(sum(x * x for x in dp) / len(dp)), max(dp), math.degree
               flush=True)
         shutil.rmtree(K)
     if not a.keep:
+        subprocess.run(["umount", A], check=False)
         shutil.rmtree(tmp)
     print("PASS" + (f"; files in {tmp}" if a.keep else ""))
     return 0
