@@ -14,10 +14,12 @@
 3. replay:    stewart-calibd --replay of the logger's log gives A's parameters bit for bit (session R).
 4. logplayer: lcm-logplayer plays the log into a second live daemon (session B): same parameters within 1e-9 mm.
 5. kill -9:   20 replays killed at random moments and continued with --replay --resume: R's parameters bit for bit.
+              Two kill chains run at a time (a replay keeps about one core busy).
 A live daemon that lost pairs to the network (udpm) cannot be reproduced exactly by anything; the test then
 says so and compares with a tolerance instead of failing for the network's sake.
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import random
@@ -327,28 +329,37 @@ print(len(dp), math.sqrt(sum(x * x for x in dp) / len(dp)), max(dp), math.degree
               "pairs over udpm)")
         fail(f"the second live daemon differs by {d} mm (> 1e-9 mm)")
 
-    # 5. kill -9 at random moments, then --resume
+    # 5. kill -9 at random moments, then --resume; two kill chains at a time (each replay uses about one core).
     rng = random.Random(2024)
-    for k in range(a.kills):
+    moments = [rng.uniform(0.05, replay_s) for _ in range(a.kills)]
+
+    def kill_and_resume(k):
         K = os.path.join(tmp, f"K{k}")
         p = spawn([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--out", K,
-                              "--start", "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(0.05, replay_s))
+                   "--start", "--no-progress"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(moments[k])
         killed = p.poll() is None
         if killed:
             p.send_signal(signal.SIGKILL)
         p.wait()
-        n = sum(1 for _ in open(os.path.join(K, "journal.jsonl"))) - 1 if os.path.exists(os.path.join(K, "journal.jsonl")) else 0
+        journal = os.path.join(K, "journal.jsonl")
+        n = sum(1 for _ in open(journal)) - 1 if os.path.exists(journal) else 0
         r = subprocess.run([os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--replay", log, "--resume", K,
                             "--start", "--no-progress"], capture_output=True, text=True, timeout=600)
         if r.returncode != 0:
-            fail(f"kill {k + 1}: resume exit {r.returncode}: {r.stdout[-500:]} {r.stderr[-1500:]}")
+            return f"kill {k + 1}: resume exit {r.returncode}: {r.stdout[-500:]} {r.stderr[-1500:]}"
         resumed, _ = params(os.path.join(K, "report.json"))
         if resumed != replayed:
-            fail(f"kill {k + 1} (journal entries {n}): resumed parameters differ by {max_diff(resumed, replayed)} mm")
+            return f"kill {k + 1} (journal entries {n}): resumed parameters differ by {max_diff(resumed, replayed)} mm"
         print(f"5. kill {k + 1:2d}: {'killed' if killed else 'finished'} with {n:2d} journal entries; resumed: identical",
               flush=True)
         shutil.rmtree(K)
+        return None
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        errors = [e for e in pool.map(kill_and_resume, range(a.kills)) if e]
+    if errors:
+        fail("; ".join(errors))
     if not a.keep:
         subprocess.run(["umount", A], check=False)
         shutil.rmtree(tmp)
