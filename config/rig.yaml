@@ -64,6 +64,9 @@ measurement:
     min_dot_diameter_px: 14         # detector: smallest centre dot (major axis); >= 14 lets the candidate search run on
                                     # a half-size image: 4.4x faster on the simulated rig with the same poses (daemon/README)
     parallel_cameras: true          # the left and right images of a pair are detected on two threads
+    tracking:                       # [V3] follow the targets with ViSP's vpDot2 between full detections
+      redetect_every: 0             # 0: a full detection of every image; K: every K-th pair, and at once when a
+                                    # target is lost (poses within the centre noise of full detection: daemon/README)
     # bb_T_ee: bb_T_ee.yaml         # from `stewart survey`
   min_targets: 4
   min_sigma_mm: 0.005               # floor of the per-coordinate σ of the pose covariance

@@ -45,6 +45,14 @@ CodedTargetStage::CodedTargetStage(const vision::StereoRig& rig, const vision::T
   if (cfg.bb_T_ee_path) model_.bb_T_ee = vision::loadBbTee(*cfg.bb_T_ee_path);  // ConfigError at start-up
   model_.chain = model_.bb_T_ee.ok ? vision::PoseMeasurementModel::Chain::ViaEe
                                    : vision::PoseMeasurementModel::Chain::Direct;
+  if (cfg.tracking_redetect_every > 0) {
+    vision::targets::TrackerOptions t;
+    t.detector = detectorOptions(layout, cfg);
+    t.redetect_every = cfg.tracking_redetect_every;
+    t.redetect_on_loss = true;
+    left_track_ = std::make_unique<vision::targets::TargetTracker>(t);
+    right_track_ = std::make_unique<vision::targets::TargetTracker>(t);
+  }
   warmup_.reserve(static_cast<std::size_t>(cfg.bb_T_ee_frames));
   if (cfg.parallel_cameras) right_thread_ = std::thread([this] { rightLoop(); });
 }
@@ -67,7 +75,8 @@ void CodedTargetStage::rightLoop() {
     lock.unlock();
     std::exception_ptr error;
     try {  // never std::terminate on this thread: the failure goes to the worker (measure rethrows it)
-      *right_out_ = right_.detect(*right_image_);
+      right_counts_ = DetectionCounts{};
+      detect(1, *right_image_, *right_out_, right_counts_);
     } catch (...) {
       error = std::current_exception();
     }
@@ -79,10 +88,30 @@ void CodedTargetStage::rightLoop() {
   }
 }
 
+void CodedTargetStage::detect(int camera, const cv::Mat& image, vision::Detections& out, DetectionCounts& counts) {
+  if (vision::targets::TargetTracker* t = (camera == 0 ? left_track_ : right_track_).get()) {
+    const vision::targets::TrackerCounters before = t->counters();
+    out = t->update(image);
+    const vision::targets::TrackerCounters& after = t->counters();
+    counts.full_detections += static_cast<int>(after.full_detections - before.full_detections);
+    counts.tracked += static_cast<int>(after.tracked - before.tracked);
+    counts.track_lost += static_cast<int>((after.lost - after.recovered) - (before.lost - before.recovered));
+    return;
+  }
+  vision::targets::RingTargetDetector& d = camera == 0 ? left_ : right_;
+  out = d.detect(image);
+  const vision::targets::RejectCounts& r = d.rejects();
+  counts.full_detections += 1;
+  counts.geometry += r.geometry;
+  counts.overlap += r.overlap;
+  counts.duplicate_id += r.duplicate_id;
+}
+
 void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
   out.n_targets = 0;
   out.rms_residual_mm = 0;
   out.reason.clear();
+  out.counts = DetectionCounts{};
   for (auto& d : out.detections) d.clear();
   if (!in.left || !in.right || in.left->type() != CV_8UC1 || in.right->type() != CV_8UC1 ||
       in.left->cols != model_.rig.left.width || in.left->rows != model_.rig.left.height ||
@@ -100,13 +129,14 @@ void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
       right_job_ = true;
     }
     right_cv_.notify_all();
-    out.detections[0] = left_.detect(*in.left);
+    detect(0, *in.left, out.detections[0], out.counts);
     std::unique_lock<std::mutex> lock(right_mutex_);
     right_cv_.wait(lock, [&] { return right_done_; });
     if (right_error_) std::rethrow_exception(std::exchange(right_error_, nullptr));
+    out.counts += right_counts_;
   } else {
-    out.detections[0] = left_.detect(*in.left);
-    out.detections[1] = right_.detect(*in.right);
+    detect(0, *in.left, out.detections[0], out.counts);
+    detect(1, *in.right, out.detections[1], out.counts);
   }
   const vision::PoseMeasurement m = vision::measurePose(model_, data_, out.detections[0], out.detections[1]);
   for (const auto& p : data_.points)

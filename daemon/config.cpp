@@ -268,6 +268,11 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
       if (!(ct.threshold_offset >= 0 && ct.threshold_offset < 255)) c.child("threshold_offset").fail("must be in [0, 255)");
       ct.min_dot_diameter_px = c.numberOr("min_dot_diameter_px", ct.min_dot_diameter_px);
       ct.parallel_cameras = boolOr(c, "parallel_cameras", ct.parallel_cameras);
+      if (c.has("tracking")) {
+        const yaml::Ctx t = c.child("tracking");
+        ct.tracking_redetect_every =
+            static_cast<int>(intOr(t, "redetect_every", ct.tracking_redetect_every, 0, 100000));
+      }
       if (!(ct.min_dot_diameter_px >= 0)) c.child("min_dot_diameter_px").fail("must be >= 0");
     }
     return cfg;

@@ -65,6 +65,7 @@ struct CodedTargetsConfig {
   double threshold_offset = 0;              ///< detector: grey levels above the local mean (0: automatic)
   double min_dot_diameter_px = 0;           ///< detector: smallest centre dot (0: the detector's default)
   bool parallel_cameras = true;             ///< the two images of a pair detected on two threads
+  int tracking_redetect_every = 0;          ///< tracking.redetect_every: 0 off; K: full detection every K-th pair
 };
 
 struct MeasurementConfig {

@@ -42,6 +42,27 @@ namespace {
 
 bool isPowerOfTwo(std::int64_t n) { return n > 0 && (n & (n - 1)) == 0; }
 
+int highestBit(std::int64_t n) {
+  int b = -1;
+  for (; n > 0; n >>= 1) ++b;
+  return b;
+}
+
+/// The detector's withheld detections and the tracker's losses of one pair into the reasons (logged,
+/// rate-limited, when a count passes a power of two).
+void countDetections(ReasonCounters& reasons, const DetectionCounts& d) {
+  const std::pair<Reason, int> counted[] = {{Reason::TargetsGeometry, d.geometry},
+                                            {Reason::TargetsOverlap, d.overlap},
+                                            {Reason::TargetsDuplicateId, d.duplicate_id},
+                                            {Reason::TargetsTrackLost, d.track_lost}};
+  for (const auto& [r, n] : counted) {
+    if (n <= 0) continue;
+    const std::int64_t after = reasons.add(r, n);
+    if (highestBit(after - n) != highestBit(after))
+      spdlog::warn("{} (#{}): {} on the last pair", reasonName(r), after, n);
+  }
+}
+
 /// SCHED_FIFO for the calling thread; a warning saying what to do when refused.
 void setRealtime(int priority, const char* what) {
   if (priority <= 0) return;
@@ -430,6 +451,7 @@ void Daemon::workerLoop(int index) {
             "pair " + std::to_string(seq) + ": " + m.reason);
     }
     if (legs.status == LegLookupStatus::Unavailable) counters_.reasons.add(Reason::PoseLegsUnavailable);
+    countDetections(counters_.reasons, m.counts);
     if (feed_) {
       fillFrameRecord(m, legs, utime, seq, record);
       feed_->pushFrame(record);

@@ -39,6 +39,25 @@ struct StereoInput {
 /// Largest number of targets a stage reports (fixed-size result, no allocation).
 inline constexpr int kMaxTargets = 128;
 
+/// What the ring detector withheld and what the tracker did on one pair (both cameras summed),
+/// for the status counters (reasons "targets.*"). Zero for stages without ring targets.
+struct DetectionCounts {
+  int geometry = 0;      ///< ring arcs off the N-segment grid: a target of another N (RejectCounts::geometry)
+  int overlap = 0;       ///< detections withheld because their rings overlap another dot
+  int duplicate_id = 0;  ///< detections withheld because their ID was read at two places of one image
+  int track_lost = 0;    ///< tracked targets lost and not found in their window (then a full detection)
+  int full_detections = 0, tracked = 0;  ///< tracking: images fully detected / targets followed
+  DetectionCounts& operator+=(const DetectionCounts& o) {
+    geometry += o.geometry;
+    overlap += o.overlap;
+    duplicate_id += o.duplicate_id;
+    track_lost += o.track_lost;
+    full_detections += o.full_detections;
+    tracked += o.tracked;
+    return *this;
+  }
+};
+
 struct Measurement {
   MeasureStatus status = MeasureStatus::InvalidInput;
   std::string reason;            ///< capacity reserved by the worker; short texts only
@@ -48,6 +67,7 @@ struct Measurement {
   double rms_residual_mm = 0;
   int n_targets = 0;
   std::array<int, kMaxTargets> target_ids{};
+  DetectionCounts counts;
   /// Per camera (0 LEFT, 1 RIGHT), for the optional detections channel.
   std::array<vision::Detections, 2> detections;
 };

@@ -27,6 +27,10 @@ const char* reasonName(Reason r) {
     case Reason::PoseFailed: return "pose.failed";
     case Reason::PoseLegsUnavailable: return "pose.legs_unavailable";
     case Reason::StageRestarted: return "pose.stage_restarted";
+    case Reason::TargetsGeometry: return "targets.geometry";
+    case Reason::TargetsOverlap: return "targets.overlap";
+    case Reason::TargetsDuplicateId: return "targets.duplicate_id";
+    case Reason::TargetsTrackLost: return "targets.track_lost";
     case Reason::CommandInvalid: return "command.invalid";
     case Reason::CalibrationFeedOverwritten: return "calibration.feed_overwritten";
     case Reason::CalibrationFrameLost: return "calibration.frame_lost";

@@ -37,6 +37,11 @@ enum class Reason : std::uint8_t {
   PoseFailed,
   PoseLegsUnavailable,     ///< no leg readings at the pair's utime (pose still published)
   StageRestarted,          ///< the measurement stage threw on a pair: failed pose, new stage
+  // Ring-target detection (counted per detection, both cameras; the pose may still be measured)
+  TargetsGeometry,         ///< ring arcs off the N-segment grid: a target of another N, withheld
+  TargetsOverlap,          ///< rings overlapping another target's dot, withheld
+  TargetsDuplicateId,      ///< one ID read at two places of one image: all of them withheld
+  TargetsTrackLost,        ///< tracking: a target lost and not found in its window (the pair fully detected)
   // Calibration loop
   CommandInvalid,          ///< a command message that does not decode as stewart.command_t
   CalibrationFeedOverwritten,  ///< the calibration thread fell behind: oldest frame events overwritten
@@ -56,7 +61,9 @@ const char* reasonName(Reason r);
 struct ReasonCounters {
   std::array<std::atomic<std::int64_t>, kReasonCount> count{};
   /// Increments and returns the new value.
-  std::int64_t add(Reason r) { return count[static_cast<std::size_t>(r)].fetch_add(1, std::memory_order_relaxed) + 1; }
+  std::int64_t add(Reason r, std::int64_t n = 1) {
+    return count[static_cast<std::size_t>(r)].fetch_add(n, std::memory_order_relaxed) + n;
+  }
   std::int64_t get(Reason r) const { return count[static_cast<std::size_t>(r)].load(std::memory_order_relaxed); }
   /// For counters kept elsewhere (the calibration feed's, the re-ordering's): their current value.
   void set(Reason r, std::int64_t v) { count[static_cast<std::size_t>(r)].store(v, std::memory_order_relaxed); }

@@ -32,6 +32,7 @@ StageFactory makeStageFactory(const DaemonConfig& cfg, const StageSession& sessi
     c.threshold_offset = cfg.measurement.coded_targets.threshold_offset;
     c.min_dot_diameter_px = cfg.measurement.coded_targets.min_dot_diameter_px;
     c.parallel_cameras = cfg.measurement.coded_targets.parallel_cameras;
+    c.tracking_redetect_every = cfg.measurement.coded_targets.tracking_redetect_every;
     if (!c.bb_T_ee_path && !session.dir.empty()) {
       const std::string kept = sessionBbTeePath(session.dir);
       if (session.resume && fs::exists(kept)) c.bb_T_ee_path = kept;  // measured before the restart

@@ -111,3 +111,69 @@ TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a r
   CHECK((again.pose.angles.array() == first.pose.angles.array()).all());
   CHECK((again.covariance.array() == first.covariance.array()).all());
 }
+
+// [V3] item 4: tracking in the daemon — vpDot2 follows the targets between full detections every K pairs.
+// The same rendered sequence through a full-detection stage and a tracking stage: the tracked poses are as close
+// to the truth as the fully detected ones (their difference is below the measurement's own noise); a jump that
+// loses the targets gets a full detection of that very pair.
+TEST_CASE("coded-target stage with tracking: poses of full detection within the noise, a loss re-detects at once",
+          "[daemon][V3]") {
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  CodedTargetStageConfig full_cfg;
+  full_cfg.bb_T_ee_frames = 3;
+  CodedTargetStageConfig track_cfg = full_cfg;
+  track_cfg.tracking_redetect_every = 8;
+  CodedTargetStage full(s.rig, s.layout, full_cfg), tracked(s.rig, s.layout, track_cfg);
+  CHECK(tracked.stateful());
+  Measurement a, b;
+  cv::Mat l, r;
+  int followed = 0, full_detections = 0, lost = 0, n = 0;
+  double diff_sq = 0, full_sq = 0, track_sq = 0;  // mm²: tracked − full, full − truth, tracked − truth
+  auto step = [&](const Pose& p, std::uint64_t seed) {
+    renderPair(s, p, {}, seed, l, r);
+    full.measure({&l, &r, static_cast<std::int64_t>(seed)}, a);
+    tracked.measure({&l, &r, static_cast<std::int64_t>(seed)}, b);
+    INFO(a.reason << " / " << b.reason);
+    REQUIRE(a.status == MeasureStatus::Ok);
+    REQUIRE(b.status == MeasureStatus::Ok);
+    CHECK(b.n_targets == a.n_targets);
+    followed += b.counts.tracked;
+    full_detections += b.counts.full_detections;
+    lost += b.counts.track_lost;
+    if (!full.haveBbTee()) return;
+    diff_sq += (b.pose.t - a.pose.t).squaredNorm();
+    full_sq += poseDifference(a.pose, p).head<3>().squaredNorm();
+    track_sq += poseDifference(b.pose, p).head<3>().squaredNorm();
+    ++n;
+  };
+  for (int k = 0; k < 3; ++k) step(s.home, 600 + k);  // bb_T_ee, then the chain through {ee}
+  REQUIRE(full.haveBbTee());
+  REQUIRE(tracked.haveBbTee());
+  Pose p = s.home;
+  for (int k = 0; k < 20; ++k) {  // a slow move: 0.3 mm and 0.05 deg per pair
+    p.t[0] += 0.3;
+    p.t[2] += 0.1;
+    p.angles[2] += deg2rad(0.05);
+    step(p, 700 + k);
+  }
+  const int lost_before_jump = lost, full_before_jump = full_detections;
+  p.t[0] += 15;  // a jump: the platform's targets leave their vpDot2 windows
+  p.t[1] -= 10;
+  step(p, 800);
+  CHECK(lost > lost_before_jump);
+  CHECK(full_detections > full_before_jump);  // this very pair, not K pairs later
+  p.t[1] += 0.3;
+  step(p, 801);
+  const double diff_um = 1000 * std::sqrt(diff_sq / n), full_um = 1000 * std::sqrt(full_sq / n),
+               track_um = 1000 * std::sqrt(track_sq / n);
+  INFO("tracked " << followed << " targets, " << full_detections << " full detections, " << lost << " lost; over "
+                  << n << " pairs RMS tracked-full " << diff_um << " um, full-truth " << full_um
+                  << " um, tracked-truth " << track_um << " um");
+  CHECK(followed > 15 * 2 * 12);  // most pairs tracked (2 cameras, more than 12 targets each)
+  CHECK(full_detections < 2 * 10);
+  CHECK(track_um < 1.25 * full_um);  // as accurate as full detection (measured 6.41 vs 6.43 um)
+  CHECK(diff_um < 1.5 * full_um);    // and their difference of the size of the noise (measured 6.06 um)
+  WARN("tracking over " << n << " pairs: RMS tracked-full " << diff_um << " um, full-truth " << full_um
+                        << " um, tracked-truth " << track_um << " um; " << full_detections << " full detections of "
+                        << 2 * 25 << " images");
+}

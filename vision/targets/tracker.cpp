@@ -80,7 +80,7 @@ void TargetTracker::addDot(int id, const TargetDetection& dot, Polarity polarity
   pending_dots_.push_back({id, r});
 }
 
-void TargetTracker::fullDetection(const cv::Mat& grey) {
+void TargetTracker::fullDetection(const cv::Mat& grey, std::int64_t now) {
   ++counters_.full_detections;
   const Detections& ds = detector_.detect(grey);
   for (const TargetDetection& d : ds) {
@@ -99,6 +99,10 @@ void TargetTracker::fullDetection(const cv::Mat& grey) {
       }
     }
   }
+  if (options_.redetect_on_loss)  // a coded target this detection did not find is no longer followed
+    tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                                 [now](const auto& t) { return t->coded && t->stamp != now; }),
+                  tracks_.end());
 }
 
 bool TargetTracker::follow(const cv::Mat& grey, Track& t) {
@@ -182,7 +186,8 @@ const Detections& TargetTracker::update(const cv::Mat& grey) {
   }
   pending_dots_.clear();
   const std::int64_t now = frame_++;
-  if (now % options_.redetect_every == 0) fullDetection(*frame);
+  if (now % options_.redetect_every == 0) fullDetection(*frame, now);
+  bool coded_lost = false;
   for (auto& tp : tracks_) {
     Track& t = *tp;
     if (t.stamp == now) {  // fresh from this frame's full detection
@@ -198,6 +203,16 @@ const Detections& TargetTracker::update(const cv::Mat& grey) {
       if (ok) ++counters_.recovered;
     }
     if (ok) out_.push_back(t.detection);
+    else coded_lost = coded_lost || t.coded;
+  }
+  if (coded_lost && options_.redetect_on_loss) {  // this frame as a full detection sees it
+    ++counters_.loss_redetections;
+    fullDetection(*frame, now);
+    out_.erase(std::remove_if(out_.begin(), out_.end(),
+                              [](const TargetDetection& d) { return d.family != TargetFamily::PlainDot; }),
+               out_.end());
+    for (const auto& t : tracks_)
+      if (t->coded && t->stamp == now) out_.push_back(t->detection);
   }
   std::sort(out_.begin(), out_.end(), [](const TargetDetection& a, const TargetDetection& b) { return a.id < b.id; });
   return out_;

@@ -28,10 +28,15 @@ struct TrackerOptions {
   int redetect_every = 30;       ///< K: a full detection every K frames (≥ 1)
   double search_window = 4.0;    ///< re-detection window half-size, in dot semi-major axes
   bool refine = true;            ///< sub-pixel refinement after vpDot2 (else vpDot2's centre of gravity)
+  /// A coded target lost and not found again in its window: the same frame gets a full
+  /// detection (its result is the frame's output), and targets a full detection no longer
+  /// finds stop being tracked. Off: a lost track is searched in its window frame after frame.
+  bool redetect_on_loss = false;
 };
 
 struct TrackerCounters {
   std::int64_t frames = 0, full_detections = 0, tracked = 0, lost = 0, recovered = 0;
+  std::int64_t loss_redetections = 0;  ///< full detections caused by a loss (redetect_on_loss)
 };
 
 class TargetTracker {
@@ -57,7 +62,7 @@ class TargetTracker {
   void startTrack(const RefineResult& r, int id, bool coded);
   bool follow(const cv::Mat& grey, Track& t);
   bool recover(const cv::Mat& grey, Track& t);
-  void fullDetection(const cv::Mat& grey);
+  void fullDetection(const cv::Mat& grey, std::int64_t now);
 
   TrackerOptions options_;
   RingTargetDetector detector_;  ///< coded targets
