@@ -27,3 +27,8 @@ if(TARGET stewart_sim_run)
   target_compile_definitions(bench_sim PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   stewart_target_defaults(bench_sim)
 endif()
+# [R1] item 5: synthetic datasets of 10^4..10^6 rows for bench_identify_sizes.sh (peak RSS and time of `stewart identify`).
+add_executable(make_dataset make_dataset.cpp)
+target_link_libraries(make_dataset PRIVATE stewart_kinematics)
+target_compile_definitions(make_dataset PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+stewart_target_defaults(make_dataset)

@@ -11,10 +11,18 @@
 // daemon's per-axis columns sigma_x_mm,sigma_y_mm,sigma_z_mm,sigma_alpha_deg,
 // sigma_beta_deg,sigma_gamma_deg (samples.csv). Numbers are decimal only
 // ("0x10" or "inf" is refused, not read as 16).
+//
+// Size limit: identification holds every sample and its rows of the stacked
+// error model (Eq. 13) in memory, about 7 KiB per calibration row (measured,
+// see tools/README.md "Limits"), so a dataset file is read row by row and
+// refused as soon as it has more data rows than DatasetLimits::max_rows
+// (default 100 000, about 0.7 GB; `stewart identify --max-rows N` raises it),
+// or, before anything is read, when the file is larger than max_rows × 1 KiB.
 #pragma once
 
 #include "kinematics/identification.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,10 +36,21 @@ struct Dataset {
   std::vector<int> calibration_rows, validation_rows;
 };
 
+/// How large a dataset may be (see the header comment).
+struct DatasetLimits {
+  static constexpr std::size_t kDefaultMaxRows = 100000;
+  static constexpr std::size_t kBytesPerRow = 1024;  ///< file-size allowance per row
+  std::size_t max_rows = kDefaultMaxRows;
+  /// The option that raises the limit, named in the refusal (e.g. "--max-rows").
+  std::string option = "DatasetLimits::max_rows";
+  std::uint64_t maxBytes() const { return static_cast<std::uint64_t>(max_rows) * kBytesPerRow + 65536; }
+};
+
 /// Parses a dataset; throws ConfigError("file:line: column: what") on any
-/// malformed row (no partial results).
-Dataset loadDataset(const std::string& path);
-Dataset parseDataset(const std::string& text, const std::string& name);
+/// malformed row (no partial results), and when the file is beyond `limits`
+/// (checked on the file size before reading, then on the row count while reading).
+Dataset loadDataset(const std::string& path, const DatasetLimits& limits = {});
+Dataset parseDataset(const std::string& text, const std::string& name, const DatasetLimits& limits = {});
 
 /// CSV text of samples (angles in degrees) in the format above.
 std::string datasetToCsv(const Dataset& d);

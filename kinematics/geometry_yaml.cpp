@@ -20,7 +20,9 @@ std::array<Vec3, kLegs> sixPoints(const yaml::Ctx& c) {
   return p;
 }
 
-Geometry fromCtx(const yaml::Ctx& top) {
+}  // namespace
+
+Geometry geometryFromYaml(const yaml::Ctx& top) {
   Geometry g;
   if (top.has("name")) g.name = top.child("name").string();
   g.B = sixPoints(top.child("base_joints_mm"));
@@ -84,6 +86,17 @@ Geometry fromCtx(const yaml::Ctx& top) {
   }
   const std::string problem = g.validate();
   if (!problem.empty()) top.fail("invalid geometry: " + problem);
+  return g;
+}
+
+namespace {
+
+/// A geometry document on its own: unknown and duplicate keys are warned (metadata: is free-form;
+/// truth: is the section of a stewart-sim truth file, which is loadable as a platform — its keys are
+/// loadTruth's).
+Geometry fromCtx(const yaml::Ctx& top) {
+  Geometry g = geometryFromYaml(top);
+  yaml::warnKeys(top, {"metadata", "truth"});
   return g;
 }
 

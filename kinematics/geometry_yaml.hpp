@@ -15,15 +15,21 @@
 #pragma once
 
 #include "kinematics/geometry.hpp"
+#include "kinematics/yaml_util.hpp"
 
 #include <map>
 #include <string>
 
 namespace stewart {
 
-/// Loads a geometry; throws ConfigError("file:line: key: what") on any problem.
+/// Loads a geometry; throws ConfigError("file:line: key: what") on any problem. Unknown and
+/// duplicate keys are warned through yaml::warn (file:line; `metadata:` is free-form, `truth:` is a
+/// truth file's section, read by stewart-sim).
 Geometry loadGeometry(const std::string& path);
 Geometry parseGeometry(const std::string& yaml_text, const std::string& name);
+/// The geometry keys of a document that holds more (a truth file): no key warnings, the caller
+/// reads its own keys and then calls yaml::warnKeys on the whole document.
+Geometry geometryFromYaml(const yaml::Ctx& top);
 
 /// YAML text of a geometry (full double precision). `metadata` entries are
 /// written under `metadata:` (e.g. source: identified, calibration id).

@@ -114,22 +114,29 @@ namespace {
 /// After the iteration: condition number, standard deviations, the model
 /// check, the observability report and the per-sample table. ws.A / ws.b /
 /// ws.A_plain / ws.svd hold the last linearisation (at the solution).
+///
+/// Memory ([R1] item 5): the last iteration weighs every accepted sample by 1, so without a
+/// prior ws.A already holds the plain rows (no whitening) or the whitened ones (whitening):
+/// they are used from there instead of a second and third 6n × p copy (ws.A_plain is only
+/// filled with a prior or whitening, ws.A_white only when ws.A cannot stand in for it).
 void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& samples, const IdentificationOptions& opt,
                    const ErrorModel& model, const Eigen::VectorXd& unit, bool noise_model, bool whiten_rows,
                    bool prior, double s_robust, const std::vector<char>& rejected, IdentificationWorkspace& ws) {
   const std::size_t n = samples.size();
   const int np = model.size();
   const double scale = opt.dimensionless ? sum.r_a : 1.0;
-  const Eigen::Index m0 = ws.A_plain.rows();
+  const bool plain_in_A = !whiten_rows && !prior, white_in_A = (whiten_rows || !noise_model) && !prior;
+  const Eigen::MatrixXd& A_plain = plain_in_A ? ws.A : ws.A_plain;
+  const Eigen::Index m0 = A_plain.rows();
   // Condition number of the unweighted model (the paper's cond(J_Sr⁻¹·J_Pr)).
-  sum.condition_number = (whiten_rows || prior) ? conditionNumber(ws.A_plain) : ws.svd.condition_number;
+  sum.condition_number = (whiten_rows || prior) ? conditionNumber(A_plain) : ws.svd.condition_number;
   if (sum.rank < np) {
     sum.converged = false;
     sum.termination += "; the model is rank deficient (rank " + std::to_string(sum.rank) + " < " +
                        std::to_string(np) + "): some parameters are not identifiable from these poses";
   }
   // Whitened rows and residuals of the accepted samples (σ units; plain r-units without a noise model).
-  ws.A_white.resize(m0, np);
+  ws.A_white.resize(white_in_A ? 0 : m0, np);
   ws.b_white.resize(m0);
   Eigen::Index row = 0;
   std::vector<std::size_t> acc;
@@ -137,10 +144,11 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
     if (!ws.usable[j] || rejected[j]) continue;
     acc.push_back(j);
     const Vec6 dXr = rowScale(scale).asDiagonal() * poseDifference(samples[j].measured, ws.current[j]);
-    ws.A_white.middleRows(row, 6) = ws.W[j] * ws.A_plain.middleRows(row, 6);
+    if (!white_in_A) ws.A_white.middleRows(row, 6) = ws.W[j] * A_plain.middleRows(row, 6);
     ws.b_white.segment<6>(row) = ws.W[j] * dXr;
     row += 6;
   }
+  const Eigen::MatrixXd& A_white = white_in_A ? ws.A : ws.A_white;
 
   // Parameter covariance (r-units): whitened rows (and the prior) give
   // (AᵀA)⁻¹ = V·Σ⁻²·Vᵀ; ordinary least squares with known noise the sandwich
@@ -155,7 +163,7 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
       Eigen::MatrixXd AtCA = Eigen::MatrixXd::Zero(np, np);
       for (std::size_t a = 0; a < acc.size(); ++a) {
         const Eigen::MatrixXd LtG =
-            ws.W[acc[a]].transpose().partialPivLu().solve(ws.A_plain.middleRows(6 * static_cast<Eigen::Index>(a), 6));
+            ws.W[acc[a]].transpose().partialPivLu().solve(A_plain.middleRows(6 * static_cast<Eigen::Index>(a), 6));
         AtCA.noalias() += LtG.transpose() * LtG;
       }
       cov = AtAinv * AtCA * AtAinv;
@@ -168,7 +176,7 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
   // Model check (needs σ): χ² of the whitened residuals at the solution.
   if (noise_model) {
     double p_eff = sum.rank;
-    if (prior) p_eff = (AtAinv * (ws.A_white.transpose() * ws.A_white)).trace();  // trace of the hat matrix
+    if (prior) p_eff = (AtAinv * (A_white.transpose() * A_white)).trace();  // trace of the hat matrix
     std::vector<ExtensionColumns> cand;
     for (const auto& block : candidateExtensions(model)) {
       ErrorModel ext;
@@ -182,12 +190,12 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
       }
       cand.push_back(std::move(c));
     }
-    sum.model_check = checkModel(ws.A_white, ws.b_white, p_eff, cand, opt.model_check_alpha);
+    sum.model_check = checkModel(A_white, ws.b_white, p_eff, cand, opt.model_check_alpha);
   } else {
     sum.model_check.note = "no measurement sigmas (sigma_position_mm / sigma_orientation_rad or covariances): "
                            "no residual test";
   }
-  sum.observability = observability(ws.A_white, static_cast<int>(acc.size()), model, scale, noise_model);
+  sum.observability = observability(A_white, static_cast<int>(acc.size()), model, scale, noise_model);
 
   // Per-sample table at the solution.
   std::vector<double> dv;
@@ -357,7 +365,8 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
     const Eigen::Index m0 = 6 * used, m = m0 + (prior ? np : 0);
     ws.A.resize(m, np);
     ws.b.resize(m);
-    ws.A_plain.resize(m0, np);
+    const bool keep_plain = whiten_rows || prior;  // else ws.A holds the plain rows at the end (finishSummary)
+    ws.A_plain.resize(keep_plain ? m0 : 0, np);
     IterationRecord rec;
     rec.iteration = compensations;
     rec.robust = robust_phase;
@@ -381,7 +390,7 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
         return sum;
       }
       const double sw = std::sqrt(ws.w[j]);
-      ws.A_plain.middleRows(row, 6) = ws.G;
+      if (keep_plain) ws.A_plain.middleRows(row, 6) = ws.G;
       if (whiten_rows) {
         ws.A.middleRows(row, 6) = sw * ws.W[j] * ws.G;
         ws.b.segment<6>(row) = sw * ws.W[j] * dXr;

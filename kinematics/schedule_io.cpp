@@ -62,9 +62,11 @@ Schedule parseSchedule(const std::string& text, const std::string& name) {
   const yaml::Ctx top = yaml::loadString(text, name);
   Schedule s;
   if (top.has("platform")) s.platform = top.child("platform").string();
+  top.has("pose_format");  // written by scheduleToYaml for the reader; the format is fixed
   s.calibration = readPoses(top, "calibration_poses", true);
   s.validation = readPoses(top, "validation_poses", false);
   if (s.calibration.empty()) top.child("calibration_poses").fail("the schedule has no calibration poses");
+  yaml::warnKeys(top);
   return s;
 }
 

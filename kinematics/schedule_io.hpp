@@ -27,7 +27,7 @@ struct Schedule {
 std::string scheduleToYaml(const Schedule& s);
 /// CSV: index,set,x_mm,…,gamma_deg (legs are added by the caller if wanted).
 std::string scheduleToCsv(const Schedule& s);
-/// Throws ConfigError(file:line: key: what).
+/// Throws ConfigError(file:line: key: what); unknown and duplicate keys are warned (yaml::warn).
 Schedule loadSchedule(const std::string& path);
 Schedule parseSchedule(const std::string& text, const std::string& name);
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
+#include <mutex>
 #include <map>
 #include <sstream>
 
@@ -124,7 +126,7 @@ void walkDuplicates(const std::string& file, const YAML::Node& n, const std::str
     const auto [pos, fresh] = first_line.emplace(k, line);
     if (!fresh)
       out.push_back(where(file, it->first) + " " + k + ": given twice (also at line " + std::to_string(pos->second) +
-                    "); only one of them is used — delete the other");
+                    "); the one at line " + std::to_string(pos->second) + " is used, this one is ignored — delete one");
     walkDuplicates(file, it->second, k, out);
   }
 }
@@ -141,6 +143,34 @@ std::vector<std::string> duplicateKeys(const Ctx& root) {
   std::vector<std::string> out;
   walkDuplicates(root.file, root.node, root.key, out);
   return out;
+}
+
+namespace {
+std::mutex& sinkMutex() {
+  static std::mutex m;
+  return m;
+}
+WarningSink& sinkRef() {
+  static WarningSink s = [](const std::string& m) { std::cerr << "stewart: warning: " << m << "\n"; };
+  return s;
+}
+}  // namespace
+
+WarningSink setWarningSink(WarningSink sink) {
+  std::lock_guard<std::mutex> lock(sinkMutex());
+  WarningSink old = std::move(sinkRef());
+  sinkRef() = std::move(sink);
+  return old;
+}
+
+void warn(const std::string& message) {
+  std::lock_guard<std::mutex> lock(sinkMutex());
+  if (sinkRef()) sinkRef()(message);
+}
+
+void warnKeys(const Ctx& root, const std::vector<std::string>& ignore) {
+  for (const std::string& w : duplicateKeys(root)) warn(w);
+  for (const std::string& w : unusedKeys(root, ignore)) warn(w);
 }
 
 std::string readTextFile(const std::string& path) {

@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <functional>
 #include <memory>
 #include <set>
 #include <string>
@@ -44,9 +45,40 @@ struct Ctx {
 /// (a typo, or a key of another version), except those under `ignore` (top-level
 /// sections read by another program). Call after loading.
 std::vector<std::string> unusedKeys(const Ctx& root, const std::vector<std::string>& ignore = {});
-/// "file:line: key (also at line L)" of every key given twice in one mapping (yaml-cpp
-/// keeps one of them silently).
+/// "file:line: key: given twice (also at line L) …" of every key given twice in one mapping
+/// (yaml-cpp keeps the first silently; the message says which line is used).
 std::vector<std::string> duplicateKeys(const Ctx& root);
+
+/// Where the loaders' key warnings go. Default: stderr, "stewart: warning: MESSAGE".
+/// Tests (and programs with their own log) install their own; returns the previous sink.
+using WarningSink = std::function<void(const std::string&)>;
+WarningSink setWarningSink(WarningSink sink);
+/// Sends one warning to the sink (thread-safe).
+void warn(const std::string& message);
+/// duplicateKeys() then unusedKeys(root, ignore), each through warn(): every loader calls this
+/// after reading a document, so that a typo or a key given twice is never silently accepted.
+void warnKeys(const Ctx& root, const std::vector<std::string>& ignore = {});
+
+/// Collects the warnings sent while it lives (instead of the sink before it), e.g. to show
+/// them in a status or to check them in a test; restores the previous sink when destroyed.
+class WarningCollector {
+ public:
+  WarningCollector() : previous_(setWarningSink([this](const std::string& m) { messages_.push_back(m); })) {}
+  ~WarningCollector() { setWarningSink(std::move(previous_)); }
+  WarningCollector(const WarningCollector&) = delete;
+  WarningCollector& operator=(const WarningCollector&) = delete;
+  const std::vector<std::string>& messages() const { return messages_; }
+  /// The messages, one a line (for test output).
+  std::string text() const {
+    std::string t;
+    for (const auto& m : messages_) t += m + "\n";
+    return t;
+  }
+
+ private:
+  std::vector<std::string> messages_;
+  WarningSink previous_;
+};
 
 /// Whole file as text; throws ConfigError when it cannot be read.
 std::string readTextFile(const std::string& path);

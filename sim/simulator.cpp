@@ -132,6 +132,7 @@ SimConfig loadSimConfig(const std::string& path) {
     if (!(v[0] >= 0 && v[1] >= v[0])) c.fail("must be [low, high] with 0 <= low <= high (deg)");
     cfg.truth_mean_orientation_deg = {v[0], v[1]};
   }
+  yaml::warnKeys(s);  // the sim: section (the daemon warns about the rest of the file)
   return cfg;
 }
 

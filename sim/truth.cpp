@@ -63,11 +63,12 @@ std::string saveTruth(const std::string& path, const Truth& t) { return writeFil
 
 Truth loadTruth(const std::string& path, const Geometry& nominal) {
   Truth t;
-  t.geometry = loadGeometry(path);
-  t.delta_zeta = t.geometry.parameters() - nominal.parameters();
   const yaml::Ctx top = yaml::loadFile(path);
+  t.geometry = geometryFromYaml(top);
+  t.delta_zeta = t.geometry.parameters() - nominal.parameters();
   if (top.has("truth")) {
     const yaml::Ctx tr = top.child("truth");
+    tr.has("delta_zeta_mm");  // written for the reader; recomputed from the geometry against the nominal
     if (tr.has("actuator_scale")) {
       const yaml::Ctx c = tr.child("actuator_scale");
       const auto v = c.numbers(kLegs);
@@ -82,6 +83,7 @@ Truth loadTruth(const std::string& path, const Geometry& nominal) {
       t.effects.backlash_mm = c.number();
     }
   }
+  yaml::warnKeys(top, {"metadata"});
   return t;
 }
 

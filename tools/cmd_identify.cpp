@@ -21,6 +21,7 @@ void registerIdentify(CLI::App& app) {
     int max_iterations = 10;
     std::string robust = "huber", model = "paper";
     double prior_mm = 0;
+    std::size_t max_rows = DatasetLimits::kDefaultMaxRows;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* c = app.add_subcommand(
@@ -47,11 +48,18 @@ void registerIdentify(CLI::App& app) {
   c->add_flag("--dimensional", o->dimensional, "Solve in plain mm / rad instead of the dimensionless model");
   c->add_option("--max-iterations", o->max_iterations, "Iteration limit (paper: 10)")->capture_default_str();
   c->add_flag("--json", o->json, "Print the JSON report to stdout instead of the text report");
+  c->add_option("--max-rows", o->max_rows,
+                "Refuse datasets with more data rows (or a file larger than N KiB) before identifying: memory grows "
+                "by about 7 KiB per row (tools/README.md, Limits)")
+      ->capture_default_str();
   c->callback([o] {
     const Geometry nominal = loadPlatform(o->platform);
     Dataset d;
     try {
-      d = loadDataset(o->data);
+      DatasetLimits limits;
+      limits.max_rows = o->max_rows;
+      limits.option = "--max-rows";
+      d = loadDataset(o->data, limits);
     } catch (const ConfigError& e) {
       throw Exit{2, e.what()};
     }
@@ -71,9 +79,15 @@ void registerIdentify(CLI::App& app) {
     opt.sigma_position_mm = o->sigma_mm;
     opt.sigma_orientation_rad = deg2rad(o->sigma_deg);
     const IdentificationSummary s = identify(nominal, d.calibration, opt);
-    nlohmann::json j = toJson(s, &d.calibration_rows);
-    j["dataset"] = o->data;
-    j["platform"] = o->platform;
+    // The JSON report has an object per sample (about 1 KiB each in memory): built only when asked for.
+    const bool want_json = o->json || !o->report.empty();
+    nlohmann::json j;
+    if (want_json) {
+      j = toJson(s, &d.calibration_rows);
+      j["dataset"] = o->data;
+      j["platform"] = o->platform;
+    }
+    double before_mean_mm = 0, after_mean_mm = 0;
     std::string text = s.FullReport();
     bool worse = false;
     if (!d.validation.empty()) {
@@ -90,7 +104,10 @@ void registerIdentify(CLI::App& app) {
       }
       vt << formatTable4(t);
       worse = !v.identified_not_worse;
-      j["validation"] = {{"before", toJson(t.before)},
+      before_mean_mm = t.before.mean_mm;
+      after_mean_mm = t.after.mean_mm;
+      if (want_json)
+        j["validation"] = {{"before", toJson(t.before)},
                          {"after", toJson(t.after)},
                          {"fk_failures", v.fk_failures},
                          {"rejected_samples", vr},
@@ -112,8 +129,7 @@ void registerIdentify(CLI::App& app) {
     if (!s.converged) throw Exit{1, "identification did not converge (" + s.termination + "); " + o->out + " not written"};
     if (worse)
       throw Exit{1, "the identified geometry is worse than the nominal on the held-out samples (mean dP " +
-                        std::to_string(j["validation"]["after"]["mean_mm"].get<double>()) + " mm against " +
-                        std::to_string(j["validation"]["before"]["mean_mm"].get<double>()) +
+                        std::to_string(after_mean_mm) + " mm against " + std::to_string(before_mean_mm) +
                         " mm): check the rejected samples and the model check; " + o->out + " not written"};
     Geometry out = s.identified;
     out.name = nominal.name + "-identified";

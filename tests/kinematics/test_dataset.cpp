@@ -4,6 +4,9 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
 
 using namespace stewart;
 
@@ -85,4 +88,68 @@ TEST_CASE("the daemon's samples.csv per-axis sigma columns give the covariance, 
   CHECK(d.calibration_rows == std::vector<int>{1, 2});
   CHECK(errorOf("# daemon\n" + header + "0,calibration,1,1,2,3,4,5,6,7,8,9,0,0,0,-0.01,0.02,0.03,0.001,0.002,0.004,1,0\n")
             .find("sigma_x_mm") != std::string::npos);
+}
+
+TEST_CASE("dataset size limit: more rows than DatasetLimits::max_rows are refused, naming the limit ([R1] item 5)",
+          "[dataset][limits]") {
+  std::string text = kHeader;
+  for (int k = 0; k < 5; ++k) text += "1,2,3,4,5,6,7,8,520,0,0,0,calibration\n";
+  DatasetLimits lim;
+  lim.max_rows = 5;
+  lim.option = "--max-rows";
+  CHECK(parseDataset(text, "d.csv", lim).calibration.size() == 5);
+  lim.max_rows = 4;
+  try {
+    parseDataset(text, "d.csv", lim);
+    FAIL("a dataset above the row limit was accepted");
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    CHECK(m.rfind("d.csv:6: more than 4 data rows, the limit", 0) == 0);  // refused at the first row too many
+    CHECK(m.find("raise it with --max-rows N") != std::string::npos);
+  }
+}
+
+TEST_CASE("dataset size limit: a file larger than the byte allowance is refused before it is read ([R1] item 5)",
+          "[dataset][limits]") {
+  DatasetLimits lim;
+  lim.max_rows = 2;
+  lim.option = "--max-rows";
+  const std::string path = "/tmp/stewart-test-dataset-bytes.csv";
+  {
+    std::ofstream f(path);
+    f << kHeader << "1,2,3,4,5,6,7,8,520,0,0,0,calibration\n";
+    for (std::uint64_t b = 0; b <= lim.maxBytes(); b += 64) f << "#" << std::string(62, 'x') << "\n";
+  }
+  try {
+    loadDataset(path, lim);
+    FAIL("a file above the byte limit was read");
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    CHECK(m.find(path + ": ") == 0);
+    CHECK(m.find("bytes, more than the " + std::to_string(lim.maxBytes()) + " bytes allowed for 2 data rows") !=
+          std::string::npos);
+    CHECK(m.find("not read") != std::string::npos);
+  }
+  lim.max_rows = 1000;  // the same file under a larger limit: one row, read line by line
+  CHECK(loadDataset(path, lim).calibration.size() == 1);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("dataset: loadDataset (streamed from the file) and parseDataset give the same samples", "[dataset]") {
+  const std::string text = std::string("# c\n") + kHeader + "1,2,3,4,5,6,7,8,520,1.5,-2,3,calibration\n" +
+                           "  0.5 , 0,0,0,0,0,0,0,510,0,0,0, validation \r\n" + "6,5,4,3,2,1,0,0,500,0,0,0,\n";
+  const std::string path = "/tmp/stewart-test-dataset-stream.csv";
+  std::ofstream(path) << text;
+  const Dataset a = loadDataset(path), b = parseDataset(text, path);
+  REQUIRE(a.calibration.size() == 2);
+  REQUIRE(a.validation.size() == 1);
+  CHECK(a.validation[0].q[0] == 0.5);
+  CHECK(a.calibration_rows == std::vector<int>{0, 2});
+  CHECK(a.validation_rows == std::vector<int>{1});
+  for (std::size_t k = 0; k < 2; ++k) {
+    CHECK(a.calibration[k].q == b.calibration[k].q);
+    CHECK(a.calibration[k].measured.t == b.calibration[k].measured.t);
+    CHECK(a.calibration[k].measured.angles == b.calibration[k].measured.angles);
+  }
+  std::remove(path.c_str());
 }

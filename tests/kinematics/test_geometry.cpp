@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <fstream>
 
 using namespace stewart;
@@ -109,4 +110,22 @@ TEST_CASE("geometry validation catches degenerate platforms") {
   g = test::reference();
   g.S[3] = -1;
   CHECK_FALSE(g.validate().empty());
+}
+
+TEST_CASE("geometry YAML: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[geometry][yaml]") {
+  const std::string base = geometryToYaml(test::reference(), {{"source", "test"}});
+  const auto n = static_cast<int>(std::count(base.begin(), base.end(), '\n'));
+  {
+    yaml::WarningCollector w;
+    parseGeometry(base, "p.yaml");
+    CHECK(w.messages().empty());  // what the project writes (metadata: included) is clean
+  }
+  yaml::WarningCollector w;
+  const Geometry g = parseGeometry(base + "initial_offset_mm: [1, 2, 3, 4, 5, 6]\nname: second\n", "p.yaml");
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK(w.messages()[0].rfind("p.yaml:" + std::to_string(n + 2) + ": name: given twice (also at line 2); the one at "
+                              "line 2 is used, this one is ignored", 0) == 0);
+  CHECK(w.messages()[1].rfind("p.yaml:" + std::to_string(n + 1) + ": initial_offset_mm: unknown key, ignored", 0) == 0);
+  CHECK(g.name == test::reference().name);  // the first one wins, as the warning says
 }

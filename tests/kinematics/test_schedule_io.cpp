@@ -1,5 +1,6 @@
 #include "kinematics/config_error.hpp"
 #include "kinematics/schedule_io.hpp"
+#include "kinematics/yaml_util.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -29,4 +30,25 @@ TEST_CASE("schedule errors are precise") {
     CHECK(m.find("calibration_poses[1]") != std::string::npos);
   }
   CHECK_THROWS_AS(parseSchedule("platform: x\n", "s.yaml"), ConfigError);
+}
+
+TEST_CASE("schedule YAML: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[schedule][yaml]") {
+  Schedule s;
+  s.platform = "reference";
+  s.calibration.push_back(Pose{Vec3(1, 2, 520), Vec3(0.1, -0.2, 0.05)});
+  const std::string base = scheduleToYaml(s);
+  {
+    yaml::WarningCollector w;
+    parseSchedule(base, "s.yaml");
+    CHECK(w.messages().empty());  // pose_format: is known
+  }
+  yaml::WarningCollector w;
+  const Schedule b = parseSchedule("platform: first\n" + base + "validation_pose:\n  - [0, 0, 520, 0, 0, 0]\n", "s.yaml");
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK(w.messages()[0].find("s.yaml:") == 0);
+  CHECK(w.messages()[0].find(": platform: given twice (also at line 1); the one at line 1 is used") != std::string::npos);
+  CHECK(w.messages()[1].find(": validation_pose: unknown key, ignored") != std::string::npos);
+  CHECK(b.platform == "first");
+  CHECK(b.validation.empty());
 }

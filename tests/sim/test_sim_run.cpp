@@ -5,6 +5,7 @@
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/schedule_io.hpp"
+#include "kinematics/yaml_util.hpp"
 #include "sim/simulator.hpp"
 
 #include <bot_core/images_t.hpp>
@@ -14,6 +15,8 @@
 #include <stewart/measured_pose_t.hpp>
 #include <stewart/pose_request_t.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -239,4 +242,27 @@ TEST_CASE("stewart-sim stops cleanly within a second on SIGTERM and leaves a rea
   const auto log = readLog(out);
   CHECK(log.count("STEWART_LEGS"));
   fs::remove_all(d);
+}
+
+TEST_CASE("rig.yaml sim: section: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[sim][yaml]") {
+  const std::string text = fileBytes(kConfig);
+  REQUIRE(text.rfind("\nsim:\n") != std::string::npos);  // sim: is the last section: lines appended go into it
+  const std::string path = "/tmp/stewart-test-rig-keys.yaml";
+  std::ofstream(path) << text;
+  {
+    stewart::yaml::WarningCollector w;
+    loadSimConfig(path);
+    INFO(w.text());
+    CHECK(w.messages().empty());  // the shipped rig.yaml's sim: section is clean
+  }
+  const auto n = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  std::ofstream(path) << text << "  legs_hz: 100\n  image_hz: 5\n";
+  stewart::yaml::WarningCollector w;
+  const SimConfig cfg = loadSimConfig(path);
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK(w.messages()[0].rfind(path + ":" + std::to_string(n + 1) + ": sim.legs_hz: given twice", 0) == 0);
+  CHECK(w.messages()[1].rfind(path + ":" + std::to_string(n + 2) + ": sim.image_hz: unknown key", 0) == 0);
+  CHECK(cfg.legs_hz == 500);
+  std::remove(path.c_str());
 }

@@ -2,9 +2,11 @@
 
 #include "kinematics/config_error.hpp"
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/yaml_util.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -43,5 +45,31 @@ TEST_CASE("truth file round trip, loadable as a platform") {
     bad << geometryToYaml(t.geometry) << "truth:\n  backlash_mm: -3\n";
   }
   CHECK_THROWS_AS(loadTruth(path, g), ConfigError);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("truth file: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[sim][yaml]") {
+  const Geometry g = loadGeometry(std::string(STEWART_SOURCE_DIR) + "/config/platforms/reference.yaml");
+  Truth t = drawTruth(g, TruthOptions{});
+  t.effects.backlash_mm = 0.01;
+  const std::string text = truthToYaml(t);
+  const std::string path = "/tmp/stewart-test-truth-keys.yaml";
+  std::ofstream(path) << text;
+  {
+    yaml::WarningCollector w;
+    loadTruth(path, g);
+    INFO(w.text());
+    CHECK(w.messages().empty());  // what --write-truth writes (metadata:, truth.delta_zeta_mm) is clean
+  }
+  const auto n = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  std::ofstream(path) << text << "  backlash_mm: 0.5\n  backlash_um: 3\n";
+  yaml::WarningCollector w;
+  const Truth back = loadTruth(path, g);
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK(w.messages()[0].rfind(path + ":" + std::to_string(n + 1) + ": truth.backlash_mm: given twice", 0) == 0);
+  CHECK(w.messages()[0].find("is used, this one is ignored") != std::string::npos);
+  CHECK(w.messages()[1].rfind(path + ":" + std::to_string(n + 2) + ": truth.backlash_um: unknown key", 0) == 0);
+  CHECK(back.effects.backlash_mm == 0.01);
   std::remove(path.c_str());
 }

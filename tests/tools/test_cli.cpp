@@ -383,3 +383,28 @@ TEST_CASE("targets detect on a PNG whose header claims 60000 x 60000 exits 2 wit
   CHECK(r.code == 2);
   CHECK(r.out.find("bomb.png: PNG header claims 60000x60000") != std::string::npos);
 }
+
+TEST_CASE("identify refuses a dataset above --max-rows with exit 2, naming the limit and the option ([R1] item 5)",
+          "[cli][bad-input][limits]") {
+  using namespace stewart;
+  const std::string d = tempDir();
+  std::string text = "q1_mm,q2_mm,q3_mm,q4_mm,q5_mm,q6_mm,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg\n";
+  for (int k = 0; k < 12; ++k) text += "1,2,3,4,5,6,0,0,520,0,0,0\n";
+  write(d + "/rows.csv", text);
+  Run r = run("identify --max-rows 10 --data " + d + "/rows.csv --out " + d + "/id.yaml");
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find("rows.csv:12: more than 10 data rows, the limit") != std::string::npos);
+  CHECK(r.out.find("raise it with --max-rows N") != std::string::npos);
+  CHECK_FALSE(exists(d + "/id.yaml"));
+  // Beyond the byte allowance (N KiB + 64 KiB): refused on the file size, before reading.
+  std::string pad = text;
+  while (pad.size() < 10 * 1024 + 65536 + 1) pad += "# padding " + std::string(100, '.') + "\n";
+  write(d + "/big.csv", pad);
+  r = run("identify --max-rows 10 --data " + d + "/big.csv --out " + d + "/id.yaml");
+  INFO(r.out);
+  CHECK(r.code == 2);
+  CHECK(r.out.find("big.csv: " + std::to_string(pad.size()) + " bytes, more than the 75776 bytes allowed for 10 data "
+                   "rows") != std::string::npos);
+  CHECK(r.out.find("--max-rows N") != std::string::npos);
+}

@@ -9,6 +9,8 @@
 #include <opencv2/core/eigen.hpp>
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 namespace stewart::vision {
@@ -110,9 +112,38 @@ int lineOf(const std::string& text, const std::string& key) {
   return 0;
 }
 
+/// Top-level keys (column 0, "key:") given more than once, as yaml::warn messages; OpenCV's
+/// parser keeps the first silently. The files are flat maps, nested values are indented.
+void warnDuplicateTopKeys(const std::string& path, const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  std::map<std::string, int> first;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == ' ' || line[0] == '%' || line[0] == '#' || line[0] == '-') continue;
+    const auto colon = line.find(':');
+    if (colon == std::string::npos || colon == 0) continue;
+    const std::string key = line.substr(0, colon);
+    const auto [it, fresh] = first.emplace(key, n);
+    if (!fresh)
+      yaml::warn(path + ":" + std::to_string(n) + ": " + key + ": given twice (also at line " +
+                 std::to_string(it->second) + "); the one at line " + std::to_string(it->second) +
+                 " is used (OpenCV's reader keeps the first), this one is ignored — delete one");
+  }
+}
+
 struct Reader {
   std::string path, text;
   cv::FileStorage fs;
+  mutable std::set<std::string> used;  ///< keys looked at, for warnUnknown()
+
+  /// Warns (yaml::warn, file:line) about every top-level key neither read nor in `derived`
+  /// (values the writer adds for other programs, e.g. E, F and the rectification).
+  void warnUnknown(const std::set<std::string>& derived) const {
+    for (const std::string& k : fs.root().keys())
+      if (!used.count(k) && !derived.count(k))
+        yaml::warn(path + ":" + std::to_string(lineOf(text, k)) + ": " + k +
+                   ": unknown key, ignored — a typo, or a key of another version? (see vision/stereo/README.md)");
+  }
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     const int line = lineOf(text, key);
@@ -133,7 +164,10 @@ struct Reader {
       throw ConfigError(path + ": the top level must be a map of keys (K_left, D_left, …), not a list or a value "
                                "— write it with `stewart stereo-calibrate`");
   }
-  bool has(const std::string& key) const { return !fs[key].empty() && !fs[key].isNone(); }
+  bool has(const std::string& key) const {
+    used.insert(key);
+    return !fs[key].empty() && !fs[key].isNone();
+  }
 
   cv::Mat mat(const std::string& key, int rows, int cols, bool allow_any_cols = false) const {
     if (!has(key)) fail(key, "missing — expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " !!opencv-matrix");
@@ -220,6 +254,17 @@ StereoRig readStereoRig(const std::string& path, const std::string& extrinsics_p
   if (orth > 1e-6 || rig.R.determinant() < 0)
     r.fail("R", "is not a rotation matrix (RᵀR − I = " + std::to_string(orth) + ") — recalibrate the pair");
   if (rig.T.norm() <= 0) r.fail("T", "baseline is zero — recalibrate the pair");
+  // Written by stereoRigToYaml / OpenCV's stereo_calib for other programs, not read here.
+  const std::set<std::string> derived = {"E", "F", "R1", "R2", "P1", "P2", "Q"};
+  r.warnUnknown(derived);
+  warnDuplicateTopKeys(path, r.text);
+  if (!extrinsics_path.empty()) {
+    const Reader e(extrinsics_path);  // its keys, once more (cheap: a few matrices)
+    e.has("R");
+    e.has("T");
+    e.warnUnknown(derived);
+    warnDuplicateTopKeys(extrinsics_path, e.text);
+  }
   return rig;
 }
 

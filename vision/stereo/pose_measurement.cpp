@@ -169,6 +169,7 @@ BbTee loadBbTee(const std::string& path) {
   }
   b.frames = static_cast<int>(top.numberOr("frames", 0));
   b.ok = true;
+  yaml::warnKeys(top);
   return b;
 }
 

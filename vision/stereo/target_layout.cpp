@@ -112,9 +112,17 @@ TargetLayout layoutOf(const yaml::Ctx& top) {
 
 }  // namespace
 
-TargetLayout loadTargetLayout(const std::string& path) { return layoutOf(yaml::loadFile(path)); }
+namespace {
+TargetLayout checkedLayout(const yaml::Ctx& top) {
+  TargetLayout l = layoutOf(top);
+  yaml::warnKeys(top);
+  return l;
+}
+}  // namespace
+
+TargetLayout loadTargetLayout(const std::string& path) { return checkedLayout(yaml::loadFile(path)); }
 TargetLayout loadTargetLayoutString(const std::string& text, const std::string& name) {
-  return layoutOf(yaml::loadString(text, name));
+  return checkedLayout(yaml::loadString(text, name));
 }
 
 }  // namespace stewart::vision

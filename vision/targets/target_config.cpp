@@ -77,6 +77,7 @@ TargetConfig loadTargetConfig(const yaml::Ctx& n) {
     if (a.has("quad_decimate")) c.apriltag.quad_decimate = static_cast<float>(positive(a.child("quad_decimate")));
     if (a.has("threads")) c.apriltag.threads = integer(a.child("threads"), 1, 64);
   }
+  yaml::warnKeys(n);  // the section's own unknown and duplicate keys (file:line)
   return c;
 }
 

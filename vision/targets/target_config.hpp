@@ -36,7 +36,8 @@ struct TargetConfig {
 };
 
 /// Reads a `targets:` mapping; every key is optional. Errors: ConfigError with
-/// file:line: key: what is wrong — what to do.
+/// file:line: key: what is wrong — what to do. Unknown and duplicate keys of the section are
+/// warned through yaml::warn (the document's other keys are its caller's).
 TargetConfig loadTargetConfig(const yaml::Ctx& node);
 
 /// Detects the configured family in an 8-bit grey image.

@@ -1,5 +1,6 @@
 // Camera model and stereo files of vision/stereo/camera_model.hpp.
 #include "kinematics/config_error.hpp"
+#include "kinematics/yaml_util.hpp"
 #include "vision/stereo/camera_model.hpp"
 
 #include <catch2/catch.hpp>
@@ -9,6 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -144,4 +146,34 @@ TEST_CASE("malformed stereo files: file:line:key messages", "[stereo][camera]") 
   write(p, "%YAML:1.0\n- q1_mm\n");
   CHECK_THROWS_WITH(readStereoRig(p), Catch::Contains("the top level must be a map"));
   std::filesystem::remove(p);
+}
+
+TEST_CASE("stereo file: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[stereo][camera][yaml]") {
+  StereoRig rig;
+  rig.left = camera(false);
+  rig.right = camera(false);
+  rig.R = Eigen::AngleAxisd(-0.52, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  rig.T = Eigen::Vector3d(-692.8, 3.1, 400.0);
+  rig.rms_px = 0.25;
+  const std::string text = stereoRigToYaml(rig);
+  const std::string p = tmp("stewart_keys_rig.yaml");
+  write(p, text);
+  {
+    stewart::yaml::WarningCollector w;
+    readStereoRig(p);
+    INFO(w.text());
+    CHECK(w.messages().empty());  // what stereo-calibrate writes (E, F, R1 … Q) is clean
+  }
+  const auto n = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  write(p, text + "rms_px: 0.5\nbaseline_mm: 800\n");
+  stewart::yaml::WarningCollector w;
+  const StereoRig b = readStereoRig(p);
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK_THAT(w.messages()[0], Catch::Matches(".*stewart_keys_rig.yaml:" + std::to_string(n + 2) +
+                                             ": baseline_mm: unknown key, ignored.*"));
+  CHECK_THAT(w.messages()[1], Catch::Matches(".*stewart_keys_rig.yaml:" + std::to_string(n + 1) +
+                                             ": rms_px: given twice \\(also at line [0-9]+\\); the one at line [0-9]+ is "
+                                             "used.*"));
+  CHECK(b.rms_px == Approx(0.25));
 }

@@ -2,9 +2,14 @@
 // including angles near its limits, registration with hidden and bad targets,
 // and the covariance propagation.
 #include "accuracy_procedure.hpp"
+#include "kinematics/yaml_util.hpp"
+#include "vision/stereo/pose_measurement.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 using namespace stewart;
@@ -247,4 +252,29 @@ TEST_CASE("garbage detections never crash the measurement", "[stereo][chain]") {
     }
   }
   SUCCEED("valid poses among 300 garbage frames: " << ok);
+}
+
+TEST_CASE("bb_T_ee file: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[stereo][yaml]") {
+  BbTee b;
+  b.T = paperBbTee();
+  b.covariance = Mat6::Identity() * 1e-4;
+  b.frames = 12;
+  b.ok = true;
+  const std::string text = bbTeeToYaml(b);
+  const std::string path = (std::filesystem::temp_directory_path() / "stewart_keys_bb_T_ee.yaml").string();
+  std::ofstream(path) << text;
+  {
+    stewart::yaml::WarningCollector w;
+    loadBbTee(path);
+    CHECK(w.messages().empty());
+  }
+  const auto n = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+  std::ofstream(path) << text << "frames: 3\ntranslation_mm: [1, 2, 3]\n";
+  stewart::yaml::WarningCollector w;
+  const BbTee back = loadBbTee(path);
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK(w.messages()[0].rfind(path + ":" + std::to_string(n + 1) + ": frames: given twice (also at line 3)", 0) == 0);
+  CHECK(w.messages()[1].rfind(path + ":" + std::to_string(n + 2) + ": translation_mm: unknown key", 0) == 0);
+  CHECK(back.frames == 12);
 }

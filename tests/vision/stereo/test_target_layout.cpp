@@ -1,6 +1,9 @@
 // Layout files (config/targets/*.yaml) and their error messages.
 #include "kinematics/config_error.hpp"
+#include "kinematics/yaml_util.hpp"
 #include "vision/stereo/target_layout.hpp"
+
+#include <algorithm>
 
 #include <catch2/catch.hpp>
 
@@ -93,4 +96,29 @@ TEST_CASE("malformed layouts: file:line:key and what to do", "[stereo][layout]")
   fails(replaced(kGood, "[25, 0, 0]}\n  aa:", "[25, 0]}\n  aa:"), "expected 3 numbers");
   CHECK_THROWS_WITH(loadTargetLayoutString("clusters: [", "t.yaml"), Contains("t.yaml:") && Contains("syntax"));
   CHECK_THROWS_AS(loadTargetLayout("/nonexistent/layout.yaml"), stewart::ConfigError);
+}
+
+TEST_CASE("layout YAML: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[stereo][layout][yaml]") {
+  {
+    stewart::yaml::WarningCollector w;
+    loadTargetLayoutString(kGood, "layout.yaml");
+    CHECK(w.messages().empty());
+  }
+  const auto n = static_cast<int>(std::count(kGood.begin(), kGood.end(), '\n'));
+  stewart::yaml::WarningCollector w;
+  const TargetLayout l = loadTargetLayoutString(kGood + "bits: 14\ndot_diamter_mm: 8\n", "layout.yaml");
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 2);
+  CHECK(w.messages()[0].rfind("layout.yaml:" + std::to_string(n + 1) + ": bits: given twice (also at line 3)", 0) == 0);
+  CHECK(w.messages()[1].rfind("layout.yaml:" + std::to_string(n + 2) + ": dot_diamter_mm: unknown key", 0) == 0);
+  CHECK(l.bits == 12);
+}
+
+TEST_CASE("the shipped layouts load without key warnings", "[stereo][layout][yaml]") {
+  for (const char* f : {"reference_layout.yaml", "paper_layout.yaml"}) {
+    stewart::yaml::WarningCollector w;
+    loadTargetLayout(std::string(STEWART_SOURCE_DIR) + "/config/targets/" + f);
+    INFO(f << ": " << w.text());
+    CHECK(w.messages().empty());
+  }
 }

@@ -1,5 +1,6 @@
 #include "kinematics/config_error.hpp"
 #include "vision/targets/renderer.hpp"
+#include "kinematics/yaml_util.hpp"
 #include "vision/targets/target_config.hpp"
 
 #include <catch2/catch.hpp>
@@ -68,4 +69,20 @@ TEST_CASE("the family detector delivers the configured family") {
   // unblurred, pixel-aligned edges: AprilTag's quad fit is good to about 0.1–0.2 px here
   CHECK(ds[0].centre.x() == Approx(99.5).margin(0.25));
   CHECK(ds[0].centre.y() == Approx(99.5).margin(0.25));
+}
+
+TEST_CASE("targets section: unknown and duplicate keys are warned with file:line ([R1] item 9)", "[targets][yaml]") {
+  {
+    stewart::yaml::WarningCollector w;
+    load("targets:\n  bits: 12\n  polarity: dark\n");
+    CHECK(w.messages().empty());
+  }
+  stewart::yaml::WarningCollector w;
+  const TargetConfig c = load("other: 1\ntargets:\n  bits: 12\n  polarty: dark\n  bits: 14\n  apriltag: {threds: 2}\n");
+  INFO(w.text());
+  REQUIRE(w.messages().size() == 3);  // other: is the enclosing document's key, not the section's
+  CHECK(w.messages()[0].rfind("rig.yaml:5: targets.bits: given twice (also at line 3); the one at line 3 is used", 0) == 0);
+  CHECK(w.messages()[1].rfind("rig.yaml:4: targets.polarty: unknown key", 0) == 0);
+  CHECK(w.messages()[2].rfind("rig.yaml:6: targets.apriltag.threds: unknown key", 0) == 0);
+  CHECK(c.ring.bits == 12);
 }
