@@ -195,7 +195,8 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
     sum.model_check.note = "no measurement sigmas (sigma_position_mm / sigma_orientation_rad or covariances): "
                            "no residual test";
   }
-  sum.observability = observability(A_white, static_cast<int>(acc.size()), model, scale, noise_model);
+  if (noise_model || prior)  // else taken before the final solve, which overwrote ws.A (identify())
+    sum.observability = observability(A_white, static_cast<int>(acc.size()), model, scale, noise_model);
 
   // Per-sample table at the solution.
   std::vector<double> dv;
@@ -463,7 +464,15 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
     // step where the normal matrix is not clearly positive definite — by SVD,
     // for the singular values, rank and covariance at the solution.
     const bool last = !stop.empty() || at_max;
-    if (last || !fastStep(ws)) {
+    if (last && !noise_model && !prior) {
+      // Without σ the solution's stacked model is needed only for the observability report
+      // (finishSummary): take it now and let the final QR work in ws.A's storage — no second
+      // 6n × p copy ([R1] item 5; the same arithmetic, the same results).
+      sum.observability = observability(ws.A, used, model, scale, false);
+      solveLeastSquaresInPlace(ws.A, ws.b, opt.rank_rcond, ws.svd);  // ws.A keeps its size, holds the QR factor
+      sum.singular_values = ws.svd.singular_values;
+      sum.rank = ws.svd.rank;
+    } else if (last || !fastStep(ws)) {
       solveLeastSquares(ws.A, ws.b, opt.rank_rcond, ws.svd);
       sum.singular_values = ws.svd.singular_values;
       sum.rank = ws.svd.rank;

@@ -7,10 +7,12 @@
 
 namespace stewart {
 
-void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
-  const Eigen::Index n = A.cols();
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
-  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+namespace {
+
+template <class QR>
+void solveFromQr(const QR& qr, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
+  const Eigen::Index n = qr.matrixQR().cols();
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>();
   const Eigen::VectorXd qtb = (qr.householderQ().transpose() * b).head(n);
   Eigen::BDCSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   out.singular_values = svd.singularValues();
@@ -29,6 +31,16 @@ void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, doubl
     }
   }
   out.x = out.V * c;
+}
+
+}  // namespace
+
+void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
+  solveFromQr(Eigen::HouseholderQR<Eigen::MatrixXd>(A), b, rcond, out);
+}
+
+void solveLeastSquaresInPlace(Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
+  solveFromQr(Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>>(A), b, rcond, out);
 }
 
 double conditionNumber(const Eigen::MatrixXd& A) {

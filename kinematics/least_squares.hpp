@@ -21,6 +21,9 @@ struct SvdSolve {
 /// Solves min |A·x − b|₂; singular values below rcond·σ_max are treated as
 /// zero (truncated SVD) and reduce the rank.
 void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out);
+/// The same, with the QR computed in A's own storage (A is overwritten): no m×n copy, the very
+/// same arithmetic (for a caller that no longer needs A, e.g. a 6·10⁶ × 42 stacked model).
+void solveLeastSquaresInPlace(Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out);
 
 /// Condition number σ_max/σ_min of A (m ≥ n).
 double conditionNumber(const Eigen::MatrixXd& A);
