@@ -13,11 +13,12 @@
 // ("0x10" or "inf" is refused, not read as 16).
 //
 // Size limit: identification holds every sample and its rows of the stacked
-// error model (Eq. 13) in memory, about 7 KiB per calibration row (measured,
-// see tools/README.md "Limits"), so a dataset file is read row by row and
-// refused as soon as it has more data rows than DatasetLimits::max_rows
-// (default 100 000, about 0.7 GB; `stewart identify --max-rows N` raises it),
-// or, before anything is read, when the file is larger than max_rows × 1 KiB.
+// error model (Eq. 13) in memory, about 3.6 KiB per row without σ and 5.9 KiB
+// with σ (measured: README.md, "Limits on big inputs"), so a dataset file is
+// read row by row and refused as soon as it has more data rows than
+// DatasetLimits::max_rows (default 100 000: 0.36 / 0.59 GB; `stewart identify
+// --max-rows N` raises it), or, before anything is read, when the file is
+// larger than max_rows KiB + 64 KiB.
 #pragma once
 
 #include "kinematics/identification.hpp"

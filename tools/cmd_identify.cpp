@@ -49,8 +49,8 @@ void registerIdentify(CLI::App& app) {
   c->add_option("--max-iterations", o->max_iterations, "Iteration limit (paper: 10)")->capture_default_str();
   c->add_flag("--json", o->json, "Print the JSON report to stdout instead of the text report");
   c->add_option("--max-rows", o->max_rows,
-                "Refuse datasets with more data rows (or a file larger than N KiB) before identifying: memory grows "
-                "by about 7 KiB per row (tools/README.md, Limits)")
+                "Refuse datasets with more data rows (or a file larger than N KiB + 64 KiB) before identifying: memory "
+                "grows by about 3.6 KiB per row, 5.9 KiB with sigmas (README.md, Limits on big inputs)")
       ->capture_default_str();
   c->callback([o] {
     const Geometry nominal = loadPlatform(o->platform);
