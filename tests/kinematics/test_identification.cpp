@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <random>
+
 using namespace stewart;
 
 TEST_CASE("noise-free §3 simulation recovers delta_zeta to 1e-9 mm for seeds 1..20") {
@@ -133,4 +135,28 @@ TEST_CASE("covariance weighting uses the samples' covariances") {
   CHECK(r.summary.converged);
   CHECK(r.summary.has_std_dev);
   CHECK(r.validation.after.mean_mm / r.oracle.mean_mm <= 1.3);
+}
+
+TEST_CASE("least squares in place ([R1] item 5): the same solution, singular values and V as with a copy, bit for bit",
+          "[identification][limits]") {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> n01;
+  for (const bool deficient : {false, true}) {
+    Eigen::MatrixXd A(600, 42);
+    for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = n01(rng);
+    if (deficient) A.col(41) = A.col(3) - 2 * A.col(7);  // rank 41: the truncation must agree too
+    Eigen::VectorXd b(600);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b[i] = n01(rng);
+    SvdSolve copy, in_place;
+    solveLeastSquares(A, b, 1e-10, copy);
+    Eigen::MatrixXd work = A;
+    solveLeastSquaresInPlace(work, b, 1e-10, in_place);
+    CHECK(in_place.rank == copy.rank);
+    CHECK(copy.rank == (deficient ? 41 : 42));
+    CHECK(in_place.x == copy.x);
+    CHECK(in_place.singular_values == copy.singular_values);
+    CHECK(in_place.V == copy.V);
+    CHECK(in_place.condition_number == copy.condition_number);
+    CHECK(work != A);  // A's storage really held the factorisation
+  }
 }
