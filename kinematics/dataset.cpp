@@ -60,7 +60,7 @@ class DatasetReader {
     if (static_cast<std::size_t>(row_) >= limits_.max_rows)
       fail(name_, lineno_, "",
            "more than " + std::to_string(limits_.max_rows) + " data rows, the limit (identification keeps every row "
-           "in memory); raise it with " + limits_.option + " N");
+           "in memory); " + limits_.raise());
     sample();
   }
 
@@ -189,8 +189,7 @@ Dataset loadDataset(const std::string& path, const DatasetLimits& limits) {
   if (!ec && bytes > limits.maxBytes())
     throw ConfigError(path + ": " + std::to_string(bytes) + " bytes, more than the " +
                       std::to_string(limits.maxBytes()) + " bytes allowed for " + std::to_string(limits.max_rows) +
-                      " data rows (identification keeps every row in memory); not read — raise the limit with " +
-                      limits.option + " N");
+                      " data rows (identification keeps every row in memory); not read — " + limits.raise());
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open file (does it exist and is it readable?)");
   DatasetReader r(path, limits);

@@ -42,8 +42,12 @@ struct DatasetLimits {
   static constexpr std::size_t kDefaultMaxRows = 100000;
   static constexpr std::size_t kBytesPerRow = 1024;  ///< file-size allowance per row
   std::size_t max_rows = kDefaultMaxRows;
-  /// The option that raises the limit, named in the refusal (e.g. "--max-rows").
-  std::string option = "DatasetLimits::max_rows";
+  /// The option that raises the limit, named in the refusal (e.g. "--max-rows"); empty when the
+  /// caller has none (the refusal then says to split the dataset).
+  std::string option;
+  std::string raise() const {
+    return option.empty() ? "split the dataset" : "raise the limit with " + option + " N";
+  }
   std::uint64_t maxBytes() const { return static_cast<std::uint64_t>(max_rows) * kBytesPerRow + 65536; }
 };
 

@@ -105,7 +105,7 @@ TEST_CASE("dataset size limit: more rows than DatasetLimits::max_rows are refuse
   } catch (const ConfigError& e) {
     const std::string m = e.what();
     CHECK(m.rfind("d.csv:6: more than 4 data rows, the limit", 0) == 0);  // refused at the first row too many
-    CHECK(m.find("raise it with --max-rows N") != std::string::npos);
+    CHECK(m.find("raise the limit with --max-rows N") != std::string::npos);
   }
 }
 

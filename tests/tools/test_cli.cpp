@@ -395,7 +395,7 @@ TEST_CASE("identify refuses a dataset above --max-rows with exit 2, naming the l
   INFO(r.out);
   CHECK(r.code == 2);
   CHECK(r.out.find("rows.csv:12: more than 10 data rows, the limit") != std::string::npos);
-  CHECK(r.out.find("raise it with --max-rows N") != std::string::npos);
+  CHECK(r.out.find("raise the limit with --max-rows N") != std::string::npos);
   CHECK_FALSE(exists(d + "/id.yaml"));
   // Beyond the byte allowance (N KiB + 64 KiB): refused on the file size, before reading.
   std::string pad = text;
