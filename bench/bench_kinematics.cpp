@@ -9,6 +9,7 @@
 // Usage: build/bin/bench_kinematics [--quick]
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/pose_design.hpp"
+#include "kinematics/reachable_poses.hpp"
 #include "kinematics/simulation.hpp"
 #include "kinematics/synthetic_rig.hpp"
 
@@ -77,16 +78,9 @@ void k2Figures(const Geometry& g, int seeds) {
   const std::vector<Pose> grid = accuracyGrid(g);
   std::printf("\nK2 true accuracy over %zu workspace poses, %d seeded datasets (72 poses unless stated):\n",
               grid.size(), seeds);
-  Row clean_ls, clean_rob, outl_ls, outl_rob, scale_paper, scale_ext, p20, prior, prior20, opt24, uni24;
+  Row clean_ls, clean_rob, outl_ls, outl_rob, scale_paper, scale_ext, p20, prior, prior20, uni24;
   int false_rej = 0, inadequate_clean = 0;
   double worst_prior_ratio = 0, worst_prior20_ratio = 0, worst_noprior20 = 0, worst_prior_acc = 0, worst_prior20_acc = 0;
-  PoseSetSpec spec;
-  const std::vector<Pose> cand = designCandidates(g, spec, 500), cand2 = designCandidates(g, spec, 500, 2.0);
-  const PoseDesign design = optimisePoseSet(g, cand, 24, grid), design2 = optimisePoseSet(g, cand2, 24, grid);
-  std::vector<Pose> opt_poses, opt_poses2;
-  for (int k : design.chosen) opt_poses.push_back(cand[static_cast<std::size_t>(k)]);
-  for (int k : design2.chosen) opt_poses2.push_back(cand2[static_cast<std::size_t>(k)]);
-  Row opt24x2;
   for (int seed = 1; seed <= seeds; ++seed) {
     SyntheticRigOptions ro;
     ro.seed = static_cast<std::uint64_t>(seed);
@@ -125,13 +119,6 @@ void k2Figures(const Geometry& g, int seeds) {
     worst_prior_acc = std::max(worst_prior_acc, pr.accuracy.stats.mean_mm / c1.accuracy.stats.mean_mm);
     worst_prior20_acc = std::max(worst_prior20_acc, pr20.accuracy.stats.mean_mm / t0.accuracy.stats.mean_mm);
     prior20.add(pr20, r20 <= 3 && pr20.accuracy.stats.mean_mm <= t0.accuracy.stats.mean_mm * 1.02);
-    SyntheticRigOptions ro24 = ro;
-    ro24.commanded = opt_poses;
-    const auto d24 = calibrateSynthetic(g, ro24, knownNoiseOptions(RobustLoss::Huber), grid);
-    opt24.add(d24, d24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
-    ro24.commanded = opt_poses2;
-    const auto e24 = calibrateSynthetic(g, ro24, knownNoiseOptions(RobustLoss::Huber), grid);
-    opt24x2.add(e24, e24.accuracy.stats.mean_mm <= 1.2 * c1.accuracy.stats.mean_mm);
     SyntheticRigOptions rou = ro;
     rou.poses = 24;
     uni24.add(calibrateSynthetic(g, rou, knownNoiseOptions(RobustLoss::Huber), grid), true);
@@ -146,8 +133,6 @@ void k2Figures(const Geometry& g, int seeds) {
   p20.print("20 poses (Halton), huber", "converged");
   prior.print("clean, huber, prior 1.5 mm", "|d|<=3 sigma, not worse");
   prior20.print("20 poses, huber, prior 1.5 mm", "|d|<=3 sigma, not worse");
-  opt24.print("24 I-optimal poses, candidates in the box", "<= 1.2x clean 72");
-  opt24x2.print("24 I-optimal poses, candidates in 2x the box", "<= 1.2x clean 72");
   uni24.print("24 uniform poses (Halton), huber", "-");
   std::printf("  false rejections in clean datasets: %d of %d samples; clean datasets judged inadequate: %d of %d\n",
               false_rej, 72 * seeds, inadequate_clean, seeds);
@@ -155,11 +140,71 @@ void k2Figures(const Geometry& g, int seeds) {
               worst_prior_ratio, worst_prior20_ratio, worst_noprior20);
   std::printf("  worst (mean true error with prior) / (without), per dataset: 72 poses %.3f, 20 poses %.3f\n",
               worst_prior_acc, worst_prior20_acc);
-  const DesignQuality q72 = evaluatePoseSet(g, gridPoseSet(g, spec).poses, grid);
-  std::printf("  predicted RMS dP (first order): 72 Fig. 2 grid %.2f um (cond %.4g); 24 optimised %.2f um (cond %.4g), "
-              "from 2x box %.2f um (cond %.4g)\n",
-              q72.predicted_rms_mm * 1e3, q72.condition_number, design.quality.predicted_rms_mm * 1e3,
-              design.quality.condition_number, design2.quality.predicted_rms_mm * 1e3, design2.quality.condition_number);
+}
+
+/// One pose set of the design table: its poses, and per seed the true accuracy of a calibration with it.
+struct DesignRow {
+  const char* label;
+  std::vector<Pose> poses;
+  DesignQuality predicted;
+  std::vector<double> mean_um, max_um;
+};
+
+double average(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / static_cast<double>(v.size());
+}
+
+/// [K2] acceptance "24 optimised poses reach the true accuracy of 72 uniform ones within 1.2x": the same
+/// seeded truths (nominal +/- 1.5 mm) calibrated from each pose set, huber, known sigma.
+void poseDesignFigures(const Geometry& g, int seeds, int rays) {
+  const PoseSetSpec spec;
+  const std::vector<Pose> grid = accuracyGrid(g, spec);
+  const ReachableSpec reach;
+  const auto t0 = Clock::now();
+  const std::vector<Pose> cand = reachableCandidates(g, rays, reach);
+  const PoseDesign opt = optimisePoseSet(g, cand, 24, grid);
+  const double design_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::vector<Pose> box_cand = designCandidates(g, spec, 500);
+  const PoseDesign opt_box = optimisePoseSet(g, box_cand, 24, grid);
+  PoseSetSpec whole = spec;  // uniform over the region the reachable candidates come from
+  whole.position_half_range = reach.position_reach_mm;
+  whole.orientation_half_range = reach.orientation_reach_rad;
+  std::mt19937_64 rng(99);
+  std::vector<DesignRow> rows;
+  rows.push_back({"72 Fig. 2 grid (corners of the box)", gridPoseSet(g, spec).poses, {}, {}, {}});
+  rows.push_back({"72 uniform, Halton in the box", haltonPoseSet(g, spec, 72).poses, {}, {}, {}});
+  rows.push_back({"72 uniform, random in the box", randomWorkspacePoses(g, spec, 72, rng), {}, {}, {}});
+  rows.push_back({"72 uniform, Halton in the reachable set", haltonPoseSet(g, whole, 72).poses, {}, {}, {}});
+  rows.push_back({"24 I-optimal of the reachable set", {}, {}, {}, {}});
+  for (int k : opt.chosen) rows.back().poses.push_back(cand[static_cast<std::size_t>(k)]);
+  rows.push_back({"24 I-optimal of the box candidates", {}, {}, {}, {}});
+  for (int k : opt_box.chosen) rows.back().poses.push_back(box_cand[static_cast<std::size_t>(k)]);
+  for (DesignRow& r : rows) {
+    r.predicted = evaluatePoseSet(g, r.poses, grid);
+    for (int seed = 1; seed <= seeds; ++seed) {
+      SyntheticRigOptions ro;
+      ro.seed = static_cast<std::uint64_t>(seed);
+      ro.commanded = r.poses;
+      const auto c = calibrateSynthetic(g, ro, knownNoiseOptions(RobustLoss::Huber), grid);
+      r.mean_um.push_back(c.summary.converged ? c.accuracy.stats.mean_mm * 1e3 : NAN);
+      r.max_um.push_back(c.summary.converged ? c.accuracy.stats.max_mm * 1e3 : NAN);
+    }
+  }
+  std::printf("\nK2 pose sets: 24 optimised vs 72 uniform, true accuracy over %zu grid poses, seeds 1..%d "
+              "(%zu reachable candidates from %d rays, design %.2f s wall, %d exchange passes)\n",
+              grid.size(), seeds, cand.size(), rays, design_s, opt.exchange_passes);
+  std::printf("  %-42s %5s %9s %13s %17s %17s %18s\n", "pose set", "poses", "pred RMS", "mean / max", "24 opt / this",
+              "worst seed ratio", "cond");
+  const DesignRow& o = rows[4];
+  for (const DesignRow& r : rows) {
+    double worst = 0;
+    for (int k = 0; k < seeds; ++k) worst = std::max(worst, o.mean_um[static_cast<std::size_t>(k)] / r.mean_um[static_cast<std::size_t>(k)]);
+    std::printf("  %-42s %5zu %6.2f um %5.2f / %5.1f um %17.3f %17.3f %18.4g\n", r.label, r.poses.size(),
+                r.predicted.predicted_rms_mm * 1e3, average(r.mean_um), average(r.max_um),
+                average(o.mean_um) / average(r.mean_um), worst, r.predicted.condition_number);
+  }
 }
 
 }  // namespace
@@ -234,5 +279,6 @@ int main(int argc, char** argv) {
   }
   benchRobust(g, quick);
   k2Figures(g, quick ? 3 : 20);
+  poseDesignFigures(g, quick ? 5 : 20, quick ? 500 : 2000);
   return 0;
 }

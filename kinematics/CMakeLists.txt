@@ -18,6 +18,7 @@ add_library(stewart_kinematics STATIC
   pose_average.cpp
   pose_design.cpp
   pose_set.cpp
+  reachable_poses.cpp
   schedule_io.cpp
   simulation.cpp
   synthetic_rig.cpp

@@ -32,6 +32,19 @@ std::vector<Mat> poseModels(const Geometry& g, const ErrorModel& model, const st
   return out;
 }
 
+/// Σ_prior⁻¹ in the whitened r-units of poseModels: lengths σ/r_a, scale factors σ_scale.
+/// Zero without a prior.
+Mat priorInformation(const ErrorModel& model, double r_a, const PoseDesignOptions& opt) {
+  const int np = model.size();
+  Mat P = Mat::Zero(np, np);
+  if (!(opt.prior_sigma_mm > 0)) return P;
+  for (int k = 0; k < np; ++k) {
+    const double s = model.isLength(k) ? opt.prior_sigma_mm / r_a : opt.prior_sigma_scale;
+    P(k, k) = 1.0 / (s * s);
+  }
+  return P;
+}
+
 bool inverse(const Mat& M, Mat& Minv, double* log_det = nullptr) {
   const Eigen::LLT<Mat> llt(M);
   if (llt.info() != Eigen::Success) return false;
@@ -82,14 +95,19 @@ DesignQuality evaluatePoseSet(const Geometry& g, const std::vector<Pose>& poses,
     Aw.middleRows(6 * static_cast<Eigen::Index>(j), 6) = Gw[j];
   }
   Mat Minv;
-  if (poses.empty() || !inverse(Aw.transpose() * Aw, Minv, &q.log_det)) {
+  const Mat M = Aw.transpose() * Aw + priorInformation(model, g.r_a(), opt);
+  if ((poses.empty() && !(opt.prior_sigma_mm > 0)) || !inverse(M, Minv, &q.log_det)) {
     q.failure = "the information matrix is singular: too few or degenerate poses";
     return q;
   }
-  q.condition_number = conditionNumber(A);
-  SvdSolve s;
-  solveLeastSquares(Aw, Eigen::VectorXd::Zero(Aw.rows()), 1e-12, s);
-  q.O1 = std::exp(s.singular_values.array().log().mean()) / std::sqrt(static_cast<double>(poses.size()));
+  if (A.rows() >= np) {  // fewer equations than parameters (only possible with a prior): the data alone are singular
+    q.condition_number = conditionNumber(A);
+    SvdSolve s;
+    solveLeastSquares(Aw, Eigen::VectorXd::Zero(Aw.rows()), 1e-12, s);
+    q.O1 = std::exp(s.singular_values.array().log().mean()) / std::sqrt(static_cast<double>(poses.size()));
+  } else {
+    q.condition_number = std::numeric_limits<double>::infinity();
+  }
   const double r_a = g.r_a();
   double vp = 0, vo = 0;
   for (const Mat& Gx : poseModels(g, model, grid, opt, false)) {
@@ -126,7 +144,8 @@ PoseDesign optimisePoseSet(const Geometry& g, const std::vector<Pose>& candidate
   double avg = 0;
   for (const Mat& Gj : G) avg += Gj.squaredNorm();
   const double ridge = 1e-8 * avg / std::max(1, n) / np;  // keeps M invertible while it has < 7 poses
-  Mat M = ridge * Mat::Identity(np, np), Minv;
+  Mat M = opt.prior_sigma_mm > 0 ? priorInformation(model, g.r_a(), opt) : Mat(ridge * Mat::Identity(np, np));
+  Mat Minv;
   std::vector<char> in(static_cast<std::size_t>(n), 0);
   const Mat none;
   // Greedy D-optimal start.
@@ -149,6 +168,7 @@ PoseDesign optimisePoseSet(const Geometry& g, const std::vector<Pose>& candidate
   // Sequential exchange with the chosen criterion: take one pose out, put the best candidate in.
   for (int pass = 0; pass < opt.exchange_passes; ++pass) {
     int swaps = 0;
+    ++d.exchange_passes;
     for (int& c : d.chosen) {
       const Mat& Gc = G[static_cast<std::size_t>(c)];
       const Mat Mminus = M - Gc.transpose() * Gc;
@@ -174,6 +194,7 @@ PoseDesign optimisePoseSet(const Geometry& g, const std::vector<Pose>& candidate
         ++swaps;
       }
     }
+    d.swaps += swaps;
     if (swaps == 0) break;
   }
   std::vector<Pose> chosen;

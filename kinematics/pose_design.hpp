@@ -30,7 +30,14 @@ struct PoseDesignOptions {
   std::string model = "paper";
   double sigma_mm = 0.015;                       ///< measurement σ per position axis
   double sigma_rad = 0.005 * M_PI / 180.0;       ///< per angle
-  int exchange_passes = 10;
+  /// Exchange passes over the chosen poses; the exchange stops earlier when a
+  /// whole pass swaps nothing (no single exchange improves the criterion).
+  int exchange_passes = 100;
+  /// Prior of the identification (IdentificationOptions::prior_sigma_mm): the
+  /// information becomes M + Σ_prior⁻¹, so the design does not spend poses on
+  /// directions the prior already holds. 0: no prior.
+  double prior_sigma_mm = 0;
+  double prior_sigma_scale = 0.01;               ///< σ of each dimensionless parameter (k_i)
   /// I-optimal: weight of the orientation variance (mm per rad, e.g. r_a to count a
   /// rotation by its displacement at the platform joints); 0: position only, as dP.
   double orientation_weight_mm = 0;
@@ -50,6 +57,8 @@ struct DesignQuality {
 struct PoseDesign {
   std::vector<int> chosen;       ///< indices into the candidates
   DesignQuality quality;
+  int exchange_passes = 0;       ///< passes run (the last one swapped nothing unless the limit was hit)
+  int swaps = 0;                 ///< exchanges made in all
 };
 
 /// Candidate poses: the 3×3×3 position × 3×3×3 orientation nodes (−, 0, +) of

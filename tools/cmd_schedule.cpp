@@ -4,6 +4,7 @@
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/pose_design.hpp"
 #include "kinematics/pose_set.hpp"
+#include "kinematics/reachable_poses.hpp"
 #include "kinematics/true_accuracy.hpp"
 #include "kinematics/schedule_io.hpp"
 
@@ -25,6 +26,106 @@ void printRejected(const std::vector<RejectedPose>& rejected) {
     std::fprintf(stderr, "  rejected [%.2f %.2f %.2f mm, %.2f %.2f %.2f deg]: %s\n", r.pose.t[0], r.pose.t[1],
                  r.pose.t[2], rad2deg(r.pose.angles[0]), rad2deg(r.pose.angles[1]), rad2deg(r.pose.angles[2]),
                  r.reason.c_str());
+}
+
+struct OptimizeArgs {
+  std::string platform, out, criterion = "i", candidate_set = "reachable";
+  int candidates = 1000, poses = 24, validation = 30;
+  unsigned long long seed = 1;
+  double sigma_mm = 0.015, sigma_deg = 0.005, prior_mm = 0, margin = 0.02, reach_mm = 200, reach_deg = 45;
+  std::vector<double> prange{50, 50, 30}, orange{10, 10, 10};
+};
+
+std::string fmtNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+std::vector<Pose> optimizeCandidates(const Geometry& geo, const OptimizeArgs& op, const PoseSetSpec& spec) {
+  if (op.candidate_set == "box") return haltonPoseSet(geo, spec, op.candidates).poses;
+  ReachableSpec rs;
+  rs.margin = op.margin;
+  rs.position_reach_mm = Vec3::Constant(op.reach_mm);
+  rs.orientation_reach_rad = Vec3::Constant(deg2rad(op.reach_deg));
+  return reachableCandidates(geo, op.candidates, rs);
+}
+
+/// The report: the optimised set against uniform sets of the same box (as many poses, and 72) and the
+/// Fig. 2 grid, by the first-order prediction over the accuracy grid (what true accuracy measures).
+void printComparison(const Geometry& geo, const PoseSetSpec& spec, const std::vector<Pose>& grid,
+                     const PoseDesignOptions& po, const DesignQuality& optimised) {
+  struct Row {
+    std::string label;
+    DesignQuality q;
+  };
+  std::vector<Row> rows{{"optimised", optimised}};
+  rows.push_back({"uniform (Halton), " + std::to_string(optimised.poses),
+                  evaluatePoseSet(geo, haltonPoseSet(geo, spec, optimised.poses).poses, grid, po)});
+  rows.push_back({"uniform (Halton), 72", evaluatePoseSet(geo, haltonPoseSet(geo, spec, 72).poses, grid, po)});
+  rows.push_back({"Fig. 2 grid", evaluatePoseSet(geo, gridPoseSet(geo, spec).poses, grid, po)});
+  std::printf("  %-24s %6s %19s %9s %21s %9s %13s\n", "pose set", "poses", "cond(J_Sr^-1 J_Pr)", "O1",
+              "predicted RMS dP mm", "dPhi deg", "optimised/row");
+  for (const Row& r : rows) {
+    if (!r.q.failure.empty()) {
+      std::printf("  %-24s %6d   %s\n", r.label.c_str(), r.q.poses, r.q.failure.c_str());
+      continue;
+    }
+    std::printf("  %-24s %6d %19.4g %9.4g %21.5f %9.5f %12.3fx\n", r.label.c_str(), r.q.poses,
+                r.q.condition_number, r.q.O1, r.q.predicted_rms_mm, r.q.predicted_rms_deg,
+                optimised.predicted_rms_mm / r.q.predicted_rms_mm);
+  }
+  char prior[64] = "";
+  if (po.prior_sigma_mm > 0) std::snprintf(prior, sizeof prior, ", prior %.4g mm", po.prior_sigma_mm);
+  std::printf("  predicted from sigma %.4g mm / %.4g deg%s over %zu workspace grid poses (first order; the uniform "
+              "sets and the grid lie in the box)\n",
+              po.sigma_mm, rad2deg(po.sigma_rad), prior, grid.size());
+}
+
+void runOptimize(const OptimizeArgs& op) {
+  const Geometry geo = loadPlatform(op.platform);
+  if (op.poses < 7 || op.candidates < op.poses)
+    throw Exit{2, "need --poses >= 7 (42 unknowns, 6 equations per pose) and --candidates >= --poses"};
+  if (!(op.sigma_mm > 0) || !(op.sigma_deg > 0)) throw Exit{2, "--sigma-mm and --sigma-deg must be > 0"};
+  if (!(op.prior_mm >= 0)) throw Exit{2, "--prior-mm must be >= 0"};
+  if (!(op.margin >= 0 && op.margin < 1)) throw Exit{2, "--margin must be in [0, 1)"};
+  if (!(op.reach_mm > 0) || !(op.reach_deg > 0)) throw Exit{2, "--reach-mm and --reach-deg must be > 0"};
+  if (op.criterion != "i" && op.criterion != "d") throw Exit{2, "--criterion must be i or d"};
+  if (op.candidate_set != "reachable" && op.candidate_set != "box")
+    throw Exit{2, "--candidate-set must be reachable or box"};
+  PoseSetSpec spec;
+  spec.position_half_range = Vec3(op.prange[0], op.prange[1], op.prange[2]);
+  spec.orientation_half_range = Vec3(op.orange[0], op.orange[1], op.orange[2]) * (M_PI / 180.0);
+  const std::vector<Pose> cand = optimizeCandidates(geo, op, spec);
+  if (static_cast<int>(cand.size()) < op.poses)
+    throw Exit{1, "only " + std::to_string(cand.size()) + " candidate poses are inside the workspace"};
+  PoseDesignOptions po;
+  po.criterion = op.criterion == "d" ? DesignCriterion::DOptimal : DesignCriterion::IOptimal;
+  po.sigma_mm = op.sigma_mm;
+  po.sigma_rad = deg2rad(op.sigma_deg);
+  po.prior_sigma_mm = op.prior_mm;
+  const std::vector<Pose> grid = accuracyGrid(geo, spec);
+  const PoseDesign d = optimisePoseSet(geo, cand, op.poses, grid, po);
+  if (!d.quality.failure.empty()) throw Exit{1, d.quality.failure};
+  Schedule s;
+  s.platform = geo.name;
+  for (int k : d.chosen) s.calibration.push_back(cand[static_cast<std::size_t>(k)]);
+  std::mt19937_64 rng(op.seed);
+  s.validation = randomWorkspacePoses(geo, spec, op.validation, rng);
+  std::ostringstream how;
+  how << toString(po.criterion) << " pose set: " << s.calibration.size() << " of " << cand.size()
+      << (op.candidate_set == "box" ? " Halton candidates in the box"
+                                    : " candidates on the reachable workspace's boundary (within +/-" +
+                                          fmtNumber(op.reach_mm) + " mm, " + fmtNumber(op.reach_deg) + " deg)")
+      << " (" << d.exchange_passes << " exchange passes, " << d.swaps << " exchanges), " << s.validation.size()
+      << " random validation poses (seed " << op.seed << "), accuracy box position +/-" << op.prange[0] << "/"
+      << op.prange[1] << "/" << op.prange[2] << " mm, orientation +/-" << op.orange[0] << "/" << op.orange[1] << "/"
+      << op.orange[2] << " deg about home";
+  if (op.prior_mm > 0) how << ", prior " << op.prior_mm << " mm";
+  s.generator = how.str();
+  writeOutput(op.out, endsWith(op.out, ".csv") ? scheduleToCsv(s) : scheduleToYaml(s));
+  std::printf("wrote %s: %s\n", op.out.c_str(), s.generator.c_str());
+  printComparison(geo, spec, grid, po, d.quality);
 }
 
 }  // namespace
@@ -91,75 +192,37 @@ void registerSchedule(CLI::App& app) {
     std::printf("wrote %s: %s\n", g->out.c_str(), s.generator.c_str());
   });
 
-  struct Opt {
-    std::string platform, out, criterion = "i";
-    int candidates = 500, poses = 24, validation = 30;
-    unsigned long long seed = 1;
-    double sigma_mm = 0.015, sigma_deg = 0.005;
-    std::vector<double> prange{50, 50, 30}, orange{10, 10, 10};
-  };
-  auto op = std::make_shared<Opt>();
+  auto op = std::make_shared<OptimizeArgs>();
   CLI::App* opt = sched->add_subcommand(
-      "optimize", "Choose --poses of --candidates workspace-checked Halton poses (I- or D-optimal), same schedule format");
+      "optimize", "Choose --poses of --candidates workspace-checked poses (I- or D-optimal), same schedule format");
   addPlatformOption(*opt, op->platform);
-  opt->add_option("--candidates", op->candidates, "Candidate poses (Halton, inside the workspace)")->capture_default_str();
+  opt->add_option("--candidates", op->candidates,
+                  "Candidate poses: rays to the workspace boundary (reachable) or Halton poses (box)")
+      ->capture_default_str();
+  opt->add_option("--candidate-set", op->candidate_set,
+                  "reachable: the platform's whole reachable workspace (legs' strokes, joint cones, clearance); "
+                  "box: Halton poses in the position/orientation box")
+      ->capture_default_str();
+  opt->add_option("--margin", op->margin, "reachable: fraction of each ray kept clear of the workspace boundary")
+      ->capture_default_str();
+  opt->add_option("--reach-mm", op->reach_mm,
+                  "reachable: search no further than this from home per position axis (e.g. the cameras' view)")
+      ->capture_default_str();
+  opt->add_option("--reach-deg", op->reach_deg, "reachable: likewise per angle (deg)")->capture_default_str();
   opt->add_option("--poses", op->poses, "Poses to choose")->capture_default_str();
   opt->add_option("--criterion", op->criterion,
                   "i: I-optimal (mean predicted pose variance over the workspace grid), d: D-optimal (log det)")
       ->capture_default_str();
   opt->add_option("--sigma-mm", op->sigma_mm, "Measurement sigma per position axis (mm)")->capture_default_str();
   opt->add_option("--sigma-deg", op->sigma_deg, "Measurement sigma per angle (deg)")->capture_default_str();
+  opt->add_option("--prior-mm", op->prior_mm, "Prior of the identification (as stewart identify --prior-mm): "
+                                              "information M + prior^-1; 0: none")
+      ->capture_default_str();
   opt->add_option("--validation", op->validation, "Random held-out validation poses")->capture_default_str();
   opt->add_option("--seed", op->seed, "Seed for the validation poses")->capture_default_str();
   addRangeOptions(*opt, op->prange, op->orange);
   opt->add_option("--out", op->out, "Output file: .yaml (for the daemon) or .csv")->required();
-  opt->callback([op] {
-    const Geometry geo = loadPlatform(op->platform);
-    if (op->poses < 7 || op->candidates < op->poses)
-      throw Exit{2, "need --poses >= 7 (42 unknowns, 6 equations per pose) and --candidates >= --poses"};
-    if (!(op->sigma_mm > 0) || !(op->sigma_deg > 0)) throw Exit{2, "--sigma-mm and --sigma-deg must be > 0"};
-    if (op->criterion != "i" && op->criterion != "d") throw Exit{2, "--criterion must be i or d"};
-    PoseSetSpec spec;
-    spec.position_half_range = Vec3(op->prange[0], op->prange[1], op->prange[2]);
-    spec.orientation_half_range = Vec3(op->orange[0], op->orange[1], op->orange[2]) * (M_PI / 180.0);
-    const PoseSet cand = haltonPoseSet(geo, spec, op->candidates);
-    if (static_cast<int>(cand.poses.size()) < op->poses)
-      throw Exit{1, "only " + std::to_string(cand.poses.size()) + " candidate poses are inside the workspace"};
-    PoseDesignOptions po;
-    po.criterion = op->criterion == "d" ? DesignCriterion::DOptimal : DesignCriterion::IOptimal;
-    po.sigma_mm = op->sigma_mm;
-    po.sigma_rad = deg2rad(op->sigma_deg);
-    const std::vector<Pose> grid = accuracyGrid(geo, spec);
-    const PoseDesign d = optimisePoseSet(geo, cand.poses, op->poses, grid, po);
-    if (!d.quality.failure.empty()) throw Exit{1, d.quality.failure};
-    Schedule s;
-    s.platform = geo.name;
-    for (int k : d.chosen) s.calibration.push_back(cand.poses[static_cast<std::size_t>(k)]);
-    std::mt19937_64 rng(op->seed);
-    s.validation = randomWorkspacePoses(geo, spec, op->validation, rng);
-    std::ostringstream how;
-    how << toString(po.criterion) << " pose set: " << s.calibration.size() << " of " << cand.poses.size()
-        << " Halton candidates, " << s.validation.size() << " random validation poses (seed " << op->seed
-        << "), position +/-" << op->prange[0] << "/" << op->prange[1] << "/" << op->prange[2]
-        << " mm, orientation +/-" << op->orange[0] << "/" << op->orange[1] << "/" << op->orange[2] << " deg about home";
-    s.generator = how.str();
-    writeOutput(op->out, endsWith(op->out, ".csv") ? scheduleToCsv(s) : scheduleToYaml(s));
-    // Comparison with uniform sets: the same number of Halton poses, and the Fig. 2 grid.
-    const DesignQuality uni = evaluatePoseSet(geo, haltonPoseSet(geo, spec, op->poses).poses, grid, po);
-    PoseSetSpec fig2 = spec;
-    const DesignQuality g72 = evaluatePoseSet(geo, gridPoseSet(geo, fig2).poses, grid, po);
-    std::printf("wrote %s: %s\n", op->out.c_str(), s.generator.c_str());
-    std::printf("                          poses   cond(J_Sr^-1 J_Pr)        O1   predicted RMS dP mm   dPhi deg\n");
-    auto row = [](const char* label, const DesignQuality& q) {
-      std::printf("  %-22s %6d   %18.4g  %8.4g   %19.5f   %8.5f\n", label, q.poses, q.condition_number, q.O1,
-                  q.predicted_rms_mm, q.predicted_rms_deg);
-    };
-    row("optimised", d.quality);
-    row("uniform (Halton)", uni);
-    row("uniform (Fig. 2 grid)", g72);
-    std::printf("  predicted from sigma %.4g mm / %.4g deg over %zu workspace grid poses (first order)\n", op->sigma_mm,
-                op->sigma_deg, grid.size());
-  });
+  opt->callback([op] { runOptimize(*op); });
 
   struct Val {
     std::string platform, file;
