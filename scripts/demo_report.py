@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-LEG_PARAMS = ["B.x", "B.y", "B.z", "A.x", "A.y", "A.z", "S"]
+PLAUSIBILITY_BOUND = 3.0  # [K2] item 4: no identified parameter beyond 3 sigma of the prior
 
 
 def read_schedule(path):
@@ -52,6 +52,38 @@ def evaluate(stewart, samples, geometries, out):
     if r.returncode != 0:
         raise SystemExit(f"stewart evaluate failed: {r.stderr.strip()}")
     return json.load(open(out))
+
+
+def table3(names, identified, truth, sd, prior):
+    """Table 3 as rows of the 42 parameters: identified δζ with its standard deviation, the truth, the error, and
+    both in units of the prior's σ; the [K2] item 4 plausibility bound (|identified δζ| <= 3 σ_prior) checked."""
+    err = identified - truth
+    head = "| leg | parameter | identified (mm) | std. dev. (mm) | true (mm) | error (mm) |"
+    if prior > 0:
+        head += " \\|identified\\| / σ_prior | \\|error\\| / σ_prior |"
+    rows = [head, "|---" * (8 if prior > 0 else 6) + "|"]
+    for k, n in enumerate(names):
+        cells = [str(k // 7 + 1), n, f"{identified[k]:+.4f}", f"{sd[k]:.4f}" if sd is not None else "-",
+                 f"{truth[k]:+.4f}", f"{err[k]:+.4f}"]
+        if prior > 0:
+            r = abs(identified[k]) / prior
+            cells += [f"{r:.2f}" + (" **> 3**" if r > PLAUSIBILITY_BOUND else ""), f"{abs(err[k]) / prior:.3f}"]
+        rows.append("| " + " | ".join(cells) + " |")
+    worst = int(np.argmax(np.abs(identified)))
+    plaus = {"prior_sigma_mm": prior, "max_identified_over_prior": None, "max_error_over_prior": None, "holds": None}
+    if prior > 0:
+        ratio = abs(identified[worst]) / prior
+        plaus.update(max_identified_over_prior=float(ratio), max_error_over_prior=float(np.abs(err).max() / prior),
+                     holds=bool(ratio <= PLAUSIBILITY_BOUND))
+        note = (f"Prior σ_prior = {prior:g} mm about nominal (calibration.prior_mm: the tolerance of stewart-sim's truth "
+                f"draw). Plausibility bound ([K2] item 4, every |identified| <= {PLAUSIBILITY_BOUND:g} σ_prior): "
+                f"**{'holds' if plaus['holds'] else 'VIOLATED'}** — largest |identified| {abs(identified[worst]):.4f} mm "
+                f"= {ratio:.2f} σ_prior ({names[worst]}); largest |error| {np.abs(err).max():.4f} mm "
+                f"= {np.abs(err).max() / prior:.3f} σ_prior.")
+    else:
+        note = (f"No prior (calibration.prior_mm 0): the plausibility bound of [K2] item 4 is not checked; largest "
+                f"|identified| {abs(identified[worst]):.4f} mm ({names[worst]}).")
+    return rows, note, plaus
 
 
 def fig2(cal, val, out):
@@ -163,6 +195,7 @@ def main():
     oracle_mean_mm, oracle_mean_deg = oracle["stats"]["mean_mm"], oracle["stats"]["mean_deg"]
     after_over_oracle = rep["after_mean_mm"] / oracle_mean_mm if oracle_mean_mm > 0 else float("inf")
     param_err = identified - truth
+    t3, prior_note, plaus = table3(names, identified, truth, sd, rep.get("prior_sigma_mm") or 0.0)
 
     fig2(cal, val, d)
     fig3a(names, identified, truth, sd, d)
@@ -174,7 +207,10 @@ def main():
         "identified_params": rep["identified_params"], "iterations": rep["iterations"],
         "condition_number": rep["condition_number"], "n_poses": rep["n_poses"], "n_validation": rep["n_validation"],
         "true_params": {n: float(v) for n, v in zip(names, truth)},
-        "max_abs_param_error_mm": float(np.abs(param_err).max()), "rms_param_error_mm": float(np.sqrt((param_err ** 2).mean())),
+        "max_abs_param_error_mm": float(np.abs(param_err).max()),
+        "prior_sigma_mm": plaus["prior_sigma_mm"], "max_identified_over_prior": plaus["max_identified_over_prior"],
+        "max_error_over_prior": plaus["max_error_over_prior"], "plausibility_bound_sigma": PLAUSIBILITY_BOUND,
+        "plausibility_bound_holds": plaus["holds"], "rms_param_error_mm": float(np.sqrt((param_err ** 2).mean())),
         "oracle_mean_mm": oracle_mean_mm, "oracle_mean_deg": oracle_mean_deg, "oracle_max_mm": oracle["stats"]["max_mm"],
         "oracle_max_deg": oracle["stats"]["max_deg"], "after_over_oracle_position": after_over_oracle,
         "after_over_oracle_orientation": rep["after_mean_deg"] / oracle_mean_deg if oracle_mean_deg > 0 else None,
@@ -197,10 +233,6 @@ def main():
     t2.append("| std. dev. | " + " | ".join(f"{x:.5f}" for x in rep_sd) + " |")
     t2.append("| range | " + " | ".join(f"{x:.5f}" for x in rep_range) + " |")
     t2.append("| expected std. dev. | " + " | ".join(f"{x:.5f}" for x in expected_sd) + " |")
-    t3 = ["| leg | " + " | ".join(LEG_PARAMS) + " |", "|---" * 8 + "|"]
-    for leg in range(6):
-        cells = [f"{identified[7 * leg + k]:+.4f} ({truth[7 * leg + k]:+.4f})" for k in range(7)]
-        t3.append(f"| {leg + 1} | " + " | ".join(cells) + " |")
     pct = lambda b, a: 100 * (b - a) / b if b else 0.0  # noqa: E731
     t4md = f"""| | before | after | improvement | oracle (true geometry) |
 |---|---|---|---|---|
@@ -221,9 +253,11 @@ poses); {phases.get('images_hz')} stereo pairs/s of 2 x 2048x1536 GRAY, leg read
 Spread over the visits / expected from the per-frame measurement scatter (its std. dev. / sqrt(frames)):
 {', '.join(f'{a.split()[0]} {r:.2f}x' for a, r in zip(axes, ratio))}.
 
-## Table 3 — identified parameter errors (mm), true values in parentheses
+## Table 3 — identified parameters (mm, identified − nominal) against the truth and the prior
 
 {chr(10).join(t3)}
+
+{prior_note}
 
 Largest |identified - true|: {np.abs(param_err).max():.4f} mm; RMS {np.sqrt((param_err ** 2).mean()):.4f} mm;
 {rep['iterations']} iterations; cond(J_Sr^-1 J_Pr) stacked = {rep['condition_number']:.4g}.

@@ -28,6 +28,12 @@ import time
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"  # = lcm_url of config/rig.yaml
 REPEAT_POSE = ([62.0, 57.0, 514.0], [-14.0, 12.0, 1.0])  # z: home 520 - 6 mm (paper §5)
 IMAGE_CHANNELS = "STEWART_STEREO|STEWART_CAM_LEFT|STEWART_CAM_RIGHT"
+# The prior of the identification (calibration.prior_mm, [K2] item 4): the manufacturing tolerance of the simulated
+# platform. stewart-sim --write-truth draws every one of the 42 parameters uniform in +-a, with a scaled so that the
+# mean pose error before calibration is sim.truth_mean_position_mm (2.5 mm): the largest |delta zeta| of a draw
+# (just under a) is 0.65-1.66 mm over seeds 1-10 (1.66 for seed 1), so the draw's standard deviation a / sqrt(3) is
+# 0.38-0.96 mm. The prior's sigma is the largest of these, rounded up.
+PRIOR_MM = 1.0
 
 
 def fail(msg):
@@ -61,7 +67,7 @@ class Procs:
         return codes
 
 
-def write_config(src, out, quick):
+def write_config(src, out, quick, prior_mm):
     text = open(os.path.join(src, "config", "rig.yaml")).read()
     cfgdir = os.path.join(src, "config")
     text = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
@@ -69,6 +75,9 @@ def write_config(src, out, quick):
     sched = "schedules/quick.yaml" if quick else "schedules/reference.yaml"
     text = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, sched), text, flags=re.M)
     text = re.sub(r"^(  stage: )dots", r"\1coded_targets", text, flags=re.M)
+    text, n = re.subn(r"^(  prior_mm: )\S+", lambda m: f"{m.group(1)}{prior_mm:g}", text, flags=re.M)
+    if n != 1:
+        fail("config/rig.yaml: no calibration.prior_mm line to set")
     path = os.path.join(out, "rig.yaml")
     open(path, "w").write(text)
     return path, os.path.join(cfgdir, sched)
@@ -81,6 +90,9 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--log-images", action="store_true",
                     help="also log the stereo images (about 126 MB/s at 20 pairs/s)")
+    ap.add_argument("--prior-mm", type=float, default=PRIOR_MM,
+                    help=f"sigma of the identification's prior about nominal (default {PRIOR_MM:g}: the tolerance of "
+                         "the simulated truth; 0: none)")
     ap.add_argument("--timeout-s", type=float, default=0, help="give up after this long (default 8 or 20 min)")
     a = ap.parse_args()
     if os.environ.get("STEWART_IN_NETNS") != "1":
@@ -95,11 +107,13 @@ def main():
 
     out = os.path.abspath(a.out)
     os.makedirs(out, exist_ok=True)
-    cfg, sched = write_config(src, out, a.quick)
+    if not a.prior_mm >= 0:
+        fail("--prior-mm must be >= 0")
+    cfg, sched = write_config(src, out, a.quick, a.prior_mm)
     images_hz = 10 if a.quick else 20
     repeats = 5 if a.quick else 15
     timeout = a.timeout_s or (8 * 60 if a.quick else 20 * 60)
-    phases = {"quick": a.quick, "seed": a.seed, "images_hz": images_hz, "schedule_file": sched}
+    phases = {"quick": a.quick, "seed": a.seed, "prior_mm": a.prior_mm, "images_hz": images_hz, "schedule_file": sched}
     t_begin = time.monotonic()
 
     # 1. truth
