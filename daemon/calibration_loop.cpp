@@ -479,9 +479,17 @@ void CalibrationLoop::setParams(const Geometry& g, bool identified, const Calibr
   p.r_a_mm = g.r_a();
   const Vec42 dz = g.parameters() - setup_.nominal.parameters();
   for (int k = 0; k < kParams; ++k) p.delta_zeta_mm[k] = dz[k];
+  // k_i of the paper+scale model (leg length = S_i + q_i·(1 + k_i)); zero for the paper model.
+  for (int i = 0; i < kLegs; ++i) p.actuator_scale[i] = g.k[static_cast<std::size_t>(i)];
+  // Parameters loaded from a file (no result): the model their k_i need.
+  p.model = !identified ? "" : r ? r->summary.model : (g.hasActuatorScale() ? "paper+scale" : "paper");
   if (r) {
-    if (r->summary.has_std_dev)
+    if (r->summary.has_std_dev) {
       for (int k = 0; k < kParams; ++k) p.std_dev_mm[k] = r->summary.std_dev[k];
+      // Extension parameters follow the 42 in the model's order: the k_i for paper+scale.
+      if (r->summary.model == "paper+scale" && r->summary.std_dev_params.size() == kParams + kLegs)
+        for (int i = 0; i < kLegs; ++i) p.actuator_scale_std_dev[i] = r->summary.std_dev_params[kParams + i];
+    }
     p.n_poses = r->n_calibration;
     p.n_validation = r->n_validation;
     p.iterations = r->summary.iterations;

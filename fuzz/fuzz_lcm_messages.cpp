@@ -1,4 +1,5 @@
-// LCM message decoding of the daemon's input channels: leg readings and commands through lcm-gen's
+// LCM message decoding of the daemon's input channels (leg readings, commands) and of the kinematic
+// parameters it publishes (a controller decodes them) through lcm-gen's
 // decode, wrapped as the daemon wraps it (any exception is a counted refusal, [R1] defect 1), and
 // the zero-copy image views the daemon parses images with. The first byte picks the type; the rest is
 // the message. Not lcm-gen's images_t/image_t decode: the daemon never runs it on received bytes, and it
@@ -8,6 +9,7 @@
 #include "daemon/image_view.hpp"
 
 #include <stewart/command_t.hpp>
+#include <stewart/kinematic_params_t.hpp>
 #include <stewart/leg_readings_t.hpp>
 #include <stewart/pose_request_t.hpp>
 
@@ -33,10 +35,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size < 1) return 0;
   const std::uint8_t* msg = data + 1;
   const std::size_t n = size - 1;
-  switch (data[0] % 4) {
+  switch (data[0] % 5) {
     case 0: decode<stewart::leg_readings_t>(msg, n); break;
     case 1: decode<stewart::command_t>(msg, n); break;
     case 2: decode<stewart::pose_request_t>(msg, n); break;  // stewart-sim's input channel
+    case 4: decode<stewart::kinematic_params_t>(msg, n); break;  // what a controller reads of the daemon
     default: {
       stewart::daemon::ImagesView v;
       stewart::daemon::parseImagesMessage(msg, n, v);

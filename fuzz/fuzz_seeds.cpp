@@ -1,7 +1,7 @@
 // Writes the seed corpora of the harnesses (scripts/fuzz runs it; nothing binary is committed):
 //   image_decode/  bot_core.image_t of every pixel format (GRAY, padded GRAY, LE_GRAY16, RGB, BGR,
 //                  MJPEG with JPEG and with PNG payload) from a real camera image, and an images_t pair
-//   lcm_messages/  selector byte + real leg_readings_t, command_t, pose_request_t, images_t encodings
+//   lcm_messages/  selector byte + real leg_readings_t, command_t, pose_request_t, images_t, kinematic_params_t encodings
 //   lcm_log/       an LCM log file (lcm::LogFile) holding those messages
 //   config_files/  selector byte + the project's own files: a dataset CSV, config/platforms, config/targets,
 //                  config/cameras, config/rig.yaml (the daemon configuration, with absolute paths)
@@ -12,6 +12,7 @@
 #include <bot_core/image_t.hpp>
 #include <bot_core/images_t.hpp>
 #include <stewart/command_t.hpp>
+#include <stewart/kinematic_params_t.hpp>
 #include <stewart/leg_readings_t.hpp>
 #include <stewart/pose_request_t.hpp>
 
@@ -140,6 +141,21 @@ int main(int argc, char** argv) {
   write(out / "lcm_messages" / "command.bin", withSelector(1, encode(cmd)));
   write(out / "lcm_messages" / "pose_request.bin", withSelector(2, encode(req)));
   write(out / "lcm_messages" / "images_view.bin", withSelector(3, encode(pair)));
+  // The daemon's parameters as a controller decodes them: the paper+scale model with its k_i ([K2]).
+  stewart::kinematic_params_t params{};
+  params.utime = legs.utime;
+  params.calibration_id = "cal-seed";
+  params.source = stewart::kinematic_params_t::SOURCE_IDENTIFIED;
+  params.platform = "reference";
+  params.model = "paper+scale";
+  for (int i = 0; i < 6; ++i) {
+    params.initial_offsets_mm[i] = 485.9;
+    params.actuator_scale[i] = 1e-3 * (i - 2.5);
+    params.actuator_scale_std_dev[i] = 2e-5;
+  }
+  params.r_a_mm = 200;
+  params.n_poses = 72;
+  write(out / "lcm_messages" / "kinematic_params.bin", withSelector(4, encode(params)));
 
   // --- an LCM log of them ---------------------------------------------------------------------------
   fs::create_directories(out / "lcm_log");

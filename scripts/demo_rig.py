@@ -214,7 +214,9 @@ def main():
             procs.stop_all()
             fail(f"no identified parameters after {timeout:.0f} s; see {out}/stewart-calibd.log")
     phases["calibration_wall_s"] = time.monotonic() - t_cal
-    print(f"  parameters identified ({identified.calibration_id}): held-out mean error "
+    print(f"  parameters identified ({identified.calibration_id}, model {identified.model}"
+          + (", k_i " + " ".join(f"{k:+.2e}" for k in identified.actuator_scale) if any(identified.actuator_scale) else "")
+          + "): held-out mean error "
           f"{identified.before_mean_mm:.4f} -> {identified.after_mean_mm:.4f} mm, "
           f"{identified.before_mean_deg:.4f} -> {identified.after_mean_deg:.4f} deg", flush=True)
 

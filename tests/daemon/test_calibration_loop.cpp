@@ -166,12 +166,15 @@ TEST_CASE("calibration loop: a whole schedule through journal, identification, g
   // Parameters: nominal first, then identified, latched (several identical messages after DONE).
   REQUIRE(!out.params.empty());
   CHECK(out.params.front().source == stewart::kinematic_params_t::SOURCE_NOMINAL);
+  CHECK(out.params.front().model.empty());
   int identified_msgs = 0;
   for (const auto& p : out.params)
     if (p.source == stewart::kinematic_params_t::SOURCE_IDENTIFIED) {
       ++identified_msgs;
       CHECK(p.delta_zeta_mm[0] == Approx(r.summary.delta_zeta[0]).margin(1e-12));
       CHECK(p.n_poses == 16);
+      CHECK(p.model == "paper");  // the paper's model: no k_i
+      for (int i = 0; i < 6; ++i) CHECK((p.actuator_scale[i] == 0.0 && p.actuator_scale_std_dev[i] == 0.0));
     }
   CHECK(identified_msgs >= 3);
   CHECK(out.params.back().after_mean_mm == Approx(r.validation.after.mean_mm));
@@ -183,6 +186,38 @@ TEST_CASE("calibration loop: a whole schedule through journal, identification, g
   }
   CHECK(saw_capturing);
   CHECK(saw_done);
+}
+
+TEST_CASE("calibration loop: the paper+scale model publishes its k_i and its name in kinematic_params_t", "[K2]") {
+  SimRig rig;
+  for (int i = 0; i < kLegs; ++i) rig.truth.effects.actuator_scale[static_cast<std::size_t>(i)] = 1.0 + (i % 2 ? 2e-3 : -2e-3);
+  CalibrationSetup s = setupFor(rig.g, freshDir("paper-scale"));
+  s.config.identification.identification.model = "paper+scale";
+  CalibrationLoop loop(s, rig.out);
+  REQUIRE(loop.open().empty());
+  runRig(loop, rig.ctrl, 3'000'000);
+  REQUIRE(loop.result());
+  const CalibrationResult& r = *loop.result();
+  INFO(r.reason);
+  REQUIRE(r.accepted);
+  REQUIRE(r.summary.model == "paper+scale");
+  REQUIRE(r.summary.std_dev_params.size() == kParams + kLegs);
+  REQUIRE(!rig.out.params.empty());
+  CHECK(rig.out.params.front().source == stewart::kinematic_params_t::SOURCE_NOMINAL);
+  CHECK(rig.out.params.front().model.empty());
+  const stewart::kinematic_params_t& p = rig.out.params.back();
+  REQUIRE(p.source == stewart::kinematic_params_t::SOURCE_IDENTIFIED);
+  CHECK(p.model == "paper+scale");
+  for (int i = 0; i < kLegs; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    CHECK(p.actuator_scale[i] == r.summary.identified.k[ii]);
+    CHECK(p.actuator_scale_std_dev[i] == r.summary.std_dev_params[kParams + i]);
+    CHECK(p.actuator_scale_std_dev[i] > 0);
+    // The simulated actuators are off by -/+0.2 %: identified within 5 standard deviations (and the sign right).
+    const double truth_k = rig.truth.effects.actuator_scale[ii] - 1.0;
+    CHECK(std::abs(p.actuator_scale[i] - truth_k) < 5 * p.actuator_scale_std_dev[i] + 2e-4);
+    CHECK(p.actuator_scale[i] * truth_k > 0);
+  }
 }
 
 TEST_CASE("calibration loop: same records give the same parameters, and a kill at 20 random points and resume, bit-identical") {
@@ -287,6 +322,7 @@ TEST_CASE("calibration loop: --params starts from identified parameters, which t
   dz[6] = -0.4;  // S1
   CalibrationSetup s = setupFor(g, freshDir("params"));
   s.current = g.perturbed(dz);
+  s.current.k[2] = 1.5e-3;  // a geometry file of the paper+scale model carries actuator_scale
   s.params_identified = true;
   s.params_source = "sessions/cal-earlier/geometry.yaml";
   std::vector<stewart::pose_request_t> requests;
@@ -314,6 +350,9 @@ TEST_CASE("calibration loop: --params starts from identified parameters, which t
   CHECK(p.calibration_id == "sessions/cal-earlier/geometry.yaml");
   CHECK(p.delta_zeta_mm[0] == Approx(0.7).margin(1e-12));
   CHECK(p.delta_zeta_mm[6] == Approx(-0.4).margin(1e-12));
+  CHECK(p.model == "paper+scale");
+  CHECK(p.actuator_scale[2] == 1.5e-3);
+  CHECK(p.actuator_scale[0] == 0.0);
   REQUIRE(requests.size() == 1);
   const Pose target = s.schedule.calibration.front();
   const LegVector q_current = inverseKinematics(s.current, target).q, q_nominal = inverseKinematics(g, target).q;

@@ -122,11 +122,13 @@ while not got and time.time() < end:
 if not got:
     sys.exit(3)
 p = got[0]
-print(p.source, p.calibration_id, repr(p.delta_zeta_mm[0]))
+print(p.source, p.calibration_id, repr(p.delta_zeta_mm[0]), p.model or "-", max(abs(k) for k in p.actuator_scale))
 """], env=env, capture_output=True, text=True, timeout=30)
     if late.returncode != 0:
         fail(f"a late controller received no parameters (exit {late.returncode}): {late.stderr}")
-    source, cal_id, dz0 = late.stdout.split()
+    source, cal_id, dz0, model, kmax = late.stdout.split()
+    if model != "paper" or float(kmax) != 0.0:
+        fail(f"the late controller got model {model!r}, largest |k_i| {kmax}: expected the paper model, no k_i")
     if int(source) != 1 or abs(float(dz0) - live[0]) > 1e-12:
         fail(f"the late controller got {late.stdout!r}, expected the identified parameters (B1.x = {live[0]!r})")
     print(f"2. late controller: identified parameters of {cal_id} received (latched)", flush=True)
