@@ -5,7 +5,8 @@
 //    worker threads (default 2) through detectParallel(), and single-threaded;
 //    decoding the 24 MP frame from PNG and JPEG (cv::imdecode) timed separately;
 //  - tracking mode (vpDot2 + sub-pixel refinement + ID re-read) per 3 MP frame.
-// Usage: bench_targets [--only3mp] [--threads T]
+// Usage: bench_targets [--only3mp] [--only24mp] [--mode light16|auto16|light9|auto9] [--reps R] [--threads T]
+//  (--mode runs that 3 MP mode only, R times: for profiling with perf record.)
 #include "vision/targets/detector.hpp"
 #include "vision/targets/parallel_detect.hpp"
 #include "vision/targets/renderer.hpp"
@@ -13,6 +14,8 @@
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <ctime>
@@ -51,6 +54,7 @@ cv::Mat frame(cv::Size size, int n_targets, double dot0, double dot1, double foc
 struct Stats {
   double median = 0, p99 = 0, min = 0;  ///< wall clock, ms
   double cpu_median = 0, cpu_p99 = 0;   ///< CPU time of the calling thread, ms (immune to being descheduled on a shared machine)
+  double proc_median = 0, proc_p99 = 0; ///< CPU time of the whole process (all threads), ms
 };
 
 double threadCpuMs() {
@@ -59,42 +63,73 @@ double threadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+double processCpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return (u.ru_utime.tv_sec + u.ru_stime.tv_sec) * 1e3 + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-3;
+}
+
 template <class F>
 Stats timeMs(int reps, F&& f) {
-  std::vector<double> t, c;
+  std::vector<double> t, c, pc;
   for (int i = 0; i < reps; ++i) {
-    const double c0 = threadCpuMs();
+    const double c0 = threadCpuMs(), p0 = processCpuMs();
     const auto a = std::chrono::steady_clock::now();
     f(i);
     t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
     c.push_back(threadCpuMs() - c0);
+    pc.push_back(processCpuMs() - p0);
   }
   std::sort(t.begin(), t.end());
   std::sort(c.begin(), c.end());
+  std::sort(pc.begin(), pc.end());
   const std::size_t p99 = std::min(t.size() - 1, static_cast<std::size_t>(std::ceil(0.99 * t.size())) - 1);
-  return {t[t.size() / 2], t[p99], t.front(), c[c.size() / 2], c[p99]};
+  return {t[t.size() / 2], t[p99], t.front(), c[c.size() / 2], c[p99], pc[pc.size() / 2], pc[p99]};
 }
+
+void run3mp(const std::string& mode, int reps);
+void run24mp(int threads);
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool only3mp = false;
-  int threads = 2;
+  bool only3mp = false, only24mp = false;
+  int threads = 2, reps = 100;
+  std::string mode;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--only3mp")) only3mp = true;
+    else if (!std::strcmp(argv[i], "--only24mp")) only24mp = true;
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--mode") && i + 1 < argc) mode = argv[++i];
+    else {
+      std::fprintf(stderr, "bench_targets: unknown argument '%s'; usage: bench_targets [--only3mp] [--only24mp] "
+                   "[--mode light16|auto16|light9|auto9] [--reps R] [--threads T]\n", argv[i]);
+      return 2;
+    }
   }
+  if (!mode.empty()) only3mp = true;
   cv::setNumThreads(1);  // one core: no OpenCV worker threads
+  if (!only24mp) run3mp(mode, reps);
+  if (only3mp) return 0;
+  run24mp(threads);
+  return 0;
+}
+
+namespace {
+
+void run3mp(const std::string& mode, int reps) {
   std::vector<cv::Mat> frames;
   for (int i = 0; i < 10; ++i)
     frames.push_back(frame({2048, 1536}, 16, 20, 30, 2400, 0.3 * i, static_cast<std::uint64_t>(i) + 1));
   const double mp = frames[0].total() / 1e6;
-  std::printf("bench_targets: %dx%d grey, 16 targets (N = 14, dot 20-30 px, tilt 17-43 deg), 1 thread, 100 runs per mode\n",
-              frames[0].cols, frames[0].rows);
-  struct Run { double min_dot; Polarity pol; };
+  std::printf("bench_targets: %dx%d grey, 16 targets (N = 14, dot 20-30 px, tilt 17-43 deg), 1 thread, %d runs per mode\n",
+              frames[0].cols, frames[0].rows, reps);
+  struct Run { double min_dot; Polarity pol; const char* name; };
   const double def_min = DetectorOptions{}.min_dot_diameter_px;
-  for (const Run run : {Run{16, Polarity::Light}, Run{16, Polarity::Auto}, Run{def_min, Polarity::Light},
-                        Run{def_min, Polarity::Auto}}) {
+  for (const Run run : {Run{16, Polarity::Light, "light16"}, Run{16, Polarity::Auto, "auto16"},
+                        Run{def_min, Polarity::Light, "light9"}, Run{def_min, Polarity::Auto, "auto9"}}) {
+    if (!mode.empty() && mode != run.name) continue;
     DetectorOptions o;
     o.polarity = run.pol;
     o.min_dot_diameter_px = run.min_dot;
@@ -105,7 +140,7 @@ int main(int argc, char** argv) {
     const RejectCounts rc = det.rejects();
     const cv::Mat empty = finishImage(makeCanvas(frames[0].size(), 35.0), {0.8, 2.0, 99});
     const Stats e = timeMs(20, [&](int) { det.detect(empty); });
-    const Stats s = timeMs(100, [&](int i) { found = std::min(found, det.detect(frames[i % 10]).size()); });
+    const Stats s = timeMs(reps, [&](int i) { found = std::min(found, det.detect(frames[i % 10]).size()); });
     std::printf("  3 MP, polarity %-5s, min dot %2.0f px: wall median %6.2f ms, p99 %6.2f, min %6.2f; CPU median %6.2f ms, "
                 "p99 %6.2f  (%6.1f MP/s)  found (min) %zu of %d candidates; empty frame CPU median %.2f ms\n",
                 toString(run.pol), run.min_dot, s.median, s.p99, s.min, s.cpu_median, s.cpu_p99,
@@ -114,6 +149,7 @@ int main(int argc, char** argv) {
                 "same target %d\n",
                 rc.border, rc.contrast, rc.gap, rc.edge_fit, rc.ring, rc.ambiguous, rc.geometry, rc.duplicate);
   }
+  if (!mode.empty()) return;
   {
     TrackerOptions to;
     to.detector.min_dot_diameter_px = 16;
@@ -128,7 +164,9 @@ int main(int argc, char** argv) {
                 "CPU median %6.3f  tracked (min) %zu\n",
                 s.median, s.p99, s.min, s.cpu_median, tracked);
   }
-  if (only3mp) return 0;
+}
+
+void run24mp(int threads) {
   std::vector<cv::Mat> big;
   for (int i = 0; i < 3; ++i) big.push_back(frame({6000, 4000}, 48, 30, 60, 6000, 0.5 * i, 100 + static_cast<std::uint64_t>(i)));
   std::vector<unsigned char> png, jpg;
@@ -147,11 +185,12 @@ int main(int argc, char** argv) {
     ParallelRingDetector pd(o, t);
     std::size_t found = pd.detect(big[0]).size();
     const Stats s = timeMs(20, [&](int i) { found = std::min(found, pd.detect(big[i % 3]).size()); });
-    std::printf("  24 MP, polarity light, min dot 16 px, %d thread%s: wall median %6.2f ms, p99 %6.2f, min %6.2f%s  "
-                "found (min) %zu\n",
-                t, t > 1 ? "s" : "", s.median, s.p99, s.min,
-                t == 1 ? (" (CPU median " + std::to_string(s.cpu_median) + " ms)").c_str() : "", found);
+    std::printf("  24 MP, polarity light, min dot 16 px, %d thread%s: wall median %6.2f ms, p99 %6.2f, min %6.2f; "
+                "CPU (all threads) median %6.2f ms, p99 %6.2f; calling thread CPU median %6.2f  found (min) %zu\n",
+                t, t > 1 ? "s" : "", s.median, s.p99, s.min, s.proc_median, s.proc_p99, s.cpu_median, found);
     if (threads == 1) break;
   }
-  return 0;
 }
+
+}  // namespace
+
