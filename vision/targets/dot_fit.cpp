@@ -39,45 +39,65 @@ bool toEllipse(const Params& p, Ellipse& e) {
   return true;
 }
 
+// Φ(−z) (the standard normal's upper tail at z) and the density φ(z) from one
+// exponential: erfc(x) = t·P(t)·e^(−x²), t = 1/(1 + p·x), x = |z|/√2 ≥ 0, with
+// Abramowitz & Stegun 7.1.26 (|error| ≤ 1.5·10⁻⁷ in erfc, i.e. ≤ 3·10⁻⁵ grey
+// levels at a contrast of 200: far below the noise); e^(−x²) = e^(−z²/2) = √(2π)·φ.
+inline void upperTail(double z, double& Phi, double& phi) {
+  const double e = std::exp(-0.5 * z * z);
+  phi = kInvSqrt2Pi * e;
+  const double x = std::abs(z) * kInvSqrt2;
+  const double t = 1.0 / (1.0 + 0.3275911 * x);
+  const double poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+  const double erfc_x = poly * e;
+  Phi = z >= 0 ? 0.5 * erfc_x : 1.0 - 0.5 * erfc_x;
+}
+
 // Accumulates JᵀJ, Jᵀr and Σr² over the pixels within `band` of the ellipse and
-// with F = ρ² − 1 ≤ max_F; returns their count.
+// with F = ρ² − 1 ≤ max_F; returns their count. JᵀJ's lower triangle is summed
+// by hand (36 products per pixel), which the compiler unrolls.
 int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, double max_F, Mat8& H, Vec8& b,
                double& ss) {
-  H.setZero();
-  b.setZero();
+  double h[8][8] = {}, bb[8] = {};
   ss = 0;
   int n = 0;
+  const double inv_s = 1.0 / p.s;
   for (const DotPixel& q : px) {
     const double u1 = q.x - p.c.x(), u2 = q.y - p.c.y();
     const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
-    const double gg = std::sqrt(w1 * w1 + w2 * w2);
-    if (!(gg > 1e-9)) continue;
+    const double g2 = w1 * w1 + w2 * w2;
+    if (!(g2 > 1e-18)) continue;
     const double F = u1 * w1 + u2 * w2 - 1.0;
     if (F > max_F || F <= -1.0) continue;
-    const double rho = std::sqrt(1.0 + F);
+    const double gg = std::sqrt(g2), rho = std::sqrt(1.0 + F);
     const double d = (rho - 1.0) * rho / gg;  // exact for a circle
     if (std::abs(d) > band) continue;
-    const double z = d / p.s;
-    const double Phi = 0.5 * std::erfc(z * kInvSqrt2), phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+    const double z = d * inv_s;
+    double Phi, phi;
+    upperTail(z, Phi, phi);
     const double r = q.v - (p.ground + p.contrast * Phi);
-    const double dI_dd = -p.contrast * phi / p.s;
+    const double dI_dd = -p.contrast * phi * inv_s;
     // d = (F + 1 − ρ)/g: ∂d = F'·(1 − 1/(2ρ))/g − d·g'/g with ∂F/∂u = 2w, ∂g/∂u = Qw/g,
     // ∂F/∂q = (u1², 2u1u2, u2²), g' = (w·∂w)/g; ∂d/∂c = −∂d/∂u.
     const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2;
-    const double a = (1.0 - 0.5 / rho) / gg, k = d / (gg * gg);
+    const double a = (1.0 - 0.5 / rho) / gg, k = d / g2;
     const double dd_du1 = 2.0 * w1 * a - k * Qw1, dd_du2 = 2.0 * w2 * a - k * Qw2;
     const double dd_q0 = u1 * u1 * a - k * (w1 * u1);
     const double dd_q1 = 2.0 * u1 * u2 * a - k * (w1 * u2 + w2 * u1);
     const double dd_q2 = u2 * u2 * a - k * (w2 * u2);
-    Vec8 J;
-    J << -dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
-        p.contrast * phi * d / (p.s * p.s);
-    H.selfadjointView<Eigen::Lower>().rankUpdate(J);
-    b += J * r;
+    const double J[8] = {-dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
+                         p.contrast * phi * z * inv_s};
+    for (int i = 0; i < 8; ++i) {
+      for (int j = 0; j <= i; ++j) h[i][j] += J[i] * J[j];
+      bb[i] += J[i] * r;
+    }
     ss += r * r;
     ++n;
   }
-  H = H.selfadjointView<Eigen::Lower>();
+  for (int i = 0; i < 8; ++i) {
+    b(i) = bb[i];
+    for (int j = 0; j <= i; ++j) H(i, j) = H(j, i) = h[i][j];
+  }
   return n;
 }
 
