@@ -141,7 +141,21 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
   const double dmin = options_.min_dot_diameter_px / dec, dmax = options_.max_dot_diameter_px / dec;
   int win = static_cast<int>(std::lround(2.5 * dmax)) | 1;
   win = std::clamp(win, 7, 255);
-  cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  // The box mean over `win` px is smooth at the scale of the window: it is taken
+  // on src reduced f× (window win/f ≥ 9, f ≤ win/8) and interpolated back, which
+  // costs a fraction of the full-resolution box filter.
+  int f = 1;
+  while (f < 8 && win >= 16 * f && src->cols >= 64 * f && src->rows >= 64 * f) f *= 2;
+  if (f == 1) {
+    cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  } else {  // exact factors (f×f blocks from the top left): shifts by multiples of f·dec give the same mean
+    const int tw = src->cols / f, th = src->rows / f;
+    cv::resize((*src)(cv::Rect(0, 0, tw * f, th * f)), tiny_, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    const int wt = std::max(3, (win / f) | 1);
+    cv::blur(tiny_, tiny_mean_, cv::Size(wt, wt), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::resize(tiny_mean_, up_, cv::Size(tw * f, th * f), 0, 0, cv::INTER_LINEAR);
+    cv::copyMakeBorder(up_, mean_, 0, src->rows - th * f, 0, src->cols - tw * f, cv::BORDER_REPLICATE);
+  }
   const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
   if (polarity == Polarity::Light) {
     cv::add(mean_, cv::Scalar(off), thresh_);

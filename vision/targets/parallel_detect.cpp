@@ -24,7 +24,10 @@ const Detections& ParallelRingDetector::detect(const cv::Mat& grey) {
     return d;
   }
   auto run = [&](int k) {
-    const int y0 = std::max(0, k * strip - overlap), y1 = std::min(grey.rows, (k + 1) * strip + overlap);
+    // Strip edges on multiples of 16 rows: the candidate stage's reductions (2× and
+    // the box mean's up to 8×) then see the same pixel blocks as on the whole frame.
+    const int y0 = std::max(0, k * strip - overlap) / 16 * 16;
+    const int y1 = std::min(grey.rows, ((k + 1) * strip + overlap + 15) / 16 * 16);
     found_[static_cast<std::size_t>(k)].clear();
     workers_[static_cast<std::size_t>(k)]->clearRejects();
     workers_[static_cast<std::size_t>(k)]->collect(grey, cv::Rect(0, y0, grey.cols, y1 - y0),
