@@ -37,20 +37,54 @@ void halfExtent(const Ellipse& e, double s, double& hx, double& hy) {
   hy = s * std::sqrt(e.a * e.a * sn * sn + e.b * e.b * c * c);
 }
 
-// Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1], from the side
-// where sign·(v − level) > 0 (ρ below the crossing) to the other; the crossing
-// nearest to rho_expect. d is the image vector of the normalised unit direction.
+// Bilinear sample as sampleBilinear() for a point known to lie inside the image
+// (no clamping; the same arithmetic, so the same value).
+inline float sampleInside(const unsigned char* base, std::size_t step, double x, double y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const unsigned char* p = base + static_cast<std::size_t>(y0) * step + x0;
+  const unsigned char* q = p + step;
+  const float top = p[0] + fx * (p[1] - p[0]);
+  const float bot = q[0] + fx * (q[1] - q[0]);
+  return top + fy * (bot - top);
+}
+
+// Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1] (samples every
+// step_px from rho0), from the side where sign·(v − level) > 0 (ρ below the
+// crossing) to the other; the crossing nearest to rho_expect. d is the image
+// vector of the normalised unit direction. window > 0: only a crossing within
+// `window` of rho_expect is wanted — the samples outside are skipped (the grid
+// stays that of [rho0, rho1], so the result is the full search's whenever its
+// crossing lies within the window, and false otherwise).
 bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double rho0, double rho1,
-              double level, double sign, double rho_expect, double step_px, double& rho_out) {
+              double level, double sign, double rho_expect, double step_px, double& rho_out, double window = 0) {
   const double len = d.norm();
   if (!(len > 1e-9)) return false;
   const double dr = step_px / len;
-  double prev_r = rho0;
-  double prev_s = sign * (sampleBilinear(g, c.x() + rho0 * d.x(), c.y() + rho0 * d.y()) - level);
+  double r = rho0;
+  if (window > 0) {  // the last grid point at or below rho_expect − window
+    while (r + dr <= rho_expect - window) r += dr;
+    rho1 = std::min(rho1, rho_expect + window + dr);
+  }
+  // The whole segment inside the image: no clamping needed (a segment is convex).
+  const double xmax = g.cols - 1.001, ymax = g.rows - 1.001;
+  auto inside = [&](double t) {
+    const double x = c.x() + t * d.x(), y = c.y() + t * d.y();
+    return x >= 0 && y >= 0 && x <= xmax && y <= ymax;
+  };
+  const bool unclamped = inside(r) && inside(rho1 + dr);
+  const unsigned char* base = g.ptr<unsigned char>(0);
+  const std::size_t step = g.step[0];
+  auto sample = [&](double t) {
+    const double x = c.x() + t * d.x(), y = c.y() + t * d.y();
+    return unclamped ? sampleInside(base, step, x, y) : sampleBilinear(g, x, y);
+  };
+  double prev_r = r;
+  double prev_s = sign * (sample(r) - level);
   bool found = false;
   double best = 0;
-  for (double r = rho0 + dr; r <= rho1 + 1e-12; r += dr) {
-    const double s = sign * (sampleBilinear(g, c.x() + r * d.x(), c.y() + r * d.y()) - level);
+  for (r += dr; r <= rho1 + 1e-12; r += dr) {
+    const double s = sign * (sample(r) - level);
     if (prev_s > 0 && s <= 0) {
       const double x = prev_r + (r - prev_r) * prev_s / (prev_s - s);
       if (!found || std::abs(x - rho_expect) < std::abs(best - rho_expect)) best = x;
@@ -59,6 +93,7 @@ bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d&
     prev_r = r;
     prev_s = s;
   }
+  if (window > 0 && found && std::abs(best - rho_expect) > window) found = false;
   rho_out = best;
   return found;
 }
@@ -222,7 +257,7 @@ void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std
 }
 
 bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays_wanted,
-                                double& rms, int& n, double step_px) {
+                                double& rms, int& n, double step_px, double window) {
   const int rays = std::max(16, rays_wanted);
   const int iterations = 1;
   for (int it = 0; it < iterations; ++it) {
@@ -231,7 +266,7 @@ bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, d
     for (int i = 0; i < rays; ++i) {
       const Eigen::Vector2d d = A * unit(kTwoPi * (i + 0.5) / rays);
       double rho;
-      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho)) pts_.push_back(e.centre + rho * d);
+      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho, window)) pts_.push_back(e.centre + rho * d);
     }
     if (pts_.size() < static_cast<std::size_t>(0.8 * rays)) return false;
     const EllipseFit f = fitEllipse(pts_);
@@ -493,7 +528,9 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     ground = ringMean(grey, e, 1.5, 32);
     contrast = sign * (dot - ground);
     if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
-    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, options_.edge_rays, rms, n)) {
+    // The coarse fit leaves the edge within a few percent of ρ = 1: edge points
+    // farther than 0.35 from it are outliers, and their samples are skipped.
+    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, options_.edge_rays, rms, n, 0.35, 0.35)) {
       ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
     }
   }

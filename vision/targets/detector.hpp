@@ -122,8 +122,9 @@ class RingTargetDetector {
   void findCandidates(const cv::Mat& grey, Polarity polarity);
   void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);
+  /// window > 0: edge points only within `window` of the ellipse (ρ units), see findEdge().
   bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays, double& rms, int& n,
-              double step_px = 0.35);
+              double step_px = 0.35, double window = 0);
   bool decodeRing(const cv::Mat& grey, const RingMap& map, double ground, double contrast, double sign,
                   std::uint32_t& segments_out, double& phase_out, double& margin_out, const char*& reason);
   bool ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level, double sign,
