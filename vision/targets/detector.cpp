@@ -19,12 +19,22 @@ constexpr double kTwoPi = 6.283185307179586;
 
 Eigen::Vector2d unit(double phi) { return {std::cos(phi), std::sin(phi)}; }
 
+// unit(2π·(i + 0.5)/n), i < n: the directions of n rays, computed once per n and thread.
+const Eigen::Vector2d& rayDir(int i, int n) {
+  thread_local std::vector<std::vector<Eigen::Vector2d>> tables;
+  if (static_cast<std::size_t>(n) >= tables.size()) tables.resize(static_cast<std::size_t>(n) + 1);
+  std::vector<Eigen::Vector2d>& t = tables[static_cast<std::size_t>(n)];
+  if (t.empty())
+    for (int k = 0; k < n; ++k) t.push_back(unit(kTwoPi * (k + 0.5) / n));
+  return t[static_cast<std::size_t>(i)];
+}
+
 // Mean grey level on a circle of normalised radius rho (n samples).
 double ringMean(const cv::Mat& g, const Ellipse& e, double rho, int n) {
   const Eigen::Matrix2d A = e.A();
   double s = 0;
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = e.centre + rho * (A * unit(kTwoPi * (i + 0.5) / n));
+    const Eigen::Vector2d p = e.centre + rho * (A * rayDir(i, n));
     s += sampleBilinear(g, p.x(), p.y());
   }
   return s / n;
@@ -264,7 +274,7 @@ bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, d
     pts_.clear();
     const Eigen::Matrix2d A = e.A();
     for (int i = 0; i < rays; ++i) {
-      const Eigen::Vector2d d = A * unit(kTwoPi * (i + 0.5) / rays);
+      const Eigen::Vector2d d = A * rayDir(i, rays);
       double rho;
       if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho, window)) pts_.push_back(e.centre + rho * d);
     }
@@ -288,10 +298,10 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   profile_.resize(static_cast<std::size_t>(M));
   static constexpr double kRadii[3] = {2.3, 2.5, 2.7};
   for (int j = 0; j < M; ++j) {
-    const double phi = kTwoPi * j / M;
+    const double phi = kTwoPi * j / M, cs = std::cos(phi), sn = std::sin(phi);
     double s = 0;
     for (const double r : kRadii) {
-      const Eigen::Vector2d p = map.at(r, phi);
+      const Eigen::Vector2d p = map.at(r, cs, sn);
       s += sampleBilinear(grey, p.x(), p.y());
     }
     profile_[static_cast<std::size_t>(j)] = static_cast<float>(sign * (s / 3 - ground) / contrast);
@@ -427,7 +437,7 @@ std::optional<Eigen::Vector3d> RingTargetDetector::pencilFromRays(const cv::Mat&
   pts_.clear();
   pencil_k_.clear();
   for (int i = 0; i < rays; ++i) {
-    const Eigen::Vector2d u = unit(kTwoPi * (i + 0.5) / rays), d = A * u;
+    const Eigen::Vector2d u = rayDir(i, rays), d = A * u;
     double r_in, r_out;
     if (!findEdge(grey, e.centre, d, 1.3, 2.8, level, -sign, 2.0, 0.35, r_in)) continue;
     if (!findEdge(grey, e.centre, d, std::max(2.2, r_in + 0.4), 3.9, level, sign, 3.0, 0.35, r_out)) continue;
@@ -509,7 +519,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     const Eigen::Matrix2d A = e.A();
     int ink = 0;
     for (int i = 0; i < 16; ++i) {
-      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / 16));
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * rayDir(i, 16));
       ink += sign * (sampleBilinear(grey, p.x(), p.y()) - 0.5 * (dot + ground)) > 0;
     }
     if (ink > 6) { ++rejects_.gap; r.reason = "no gap around the dot"; return r; }
@@ -544,14 +554,14 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   {
     const Eigen::Matrix2d A = e.A();
     for (int i = 0; i <= 8; ++i) {
-      const Eigen::Vector2d p = i == 8 ? e.centre : e.centre + 0.5 * (A * unit(kTwoPi * (i + 0.5) / 8));
+      const Eigen::Vector2d p = i == 8 ? e.centre : e.centre + 0.5 * (A * rayDir(i, 8));
       if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - dot) / contrast) > 0.35) {
         ++rejects_.gap; r.reason = "the dot is not filled"; return r;
       }
     }
     const int ng = 48;
     for (int i = 0; i < ng; ++i) {
-      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / ng));
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * rayDir(i, ng));
       if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) > 0.3) {
         ++rejects_.gap; r.reason = "gap around the dot is not uniform"; return r;
       }

@@ -69,8 +69,10 @@ struct RejectCounts {
 /// dot's ellipse and the ring's (the pencil's vanishing line m).
 struct RingMap {
   Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
-  Eigen::Vector2d at(double rho, double phi) const {
-    const Eigen::Vector3d p = G * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), 1.0);
+  Eigen::Vector2d at(double rho, double phi) const { return at(rho, std::cos(phi), std::sin(phi)); }
+  /// The same with cos φ and sin φ given.
+  Eigen::Vector2d at(double rho, double cos_phi, double sin_phi) const {
+    const Eigen::Vector3d p = G * Eigen::Vector3d(rho * cos_phi, rho * sin_phi, 1.0);
     return p.head<2>() / p.z();
   }
   static RingMap affine(const Ellipse& e);
