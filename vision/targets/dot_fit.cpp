@@ -117,11 +117,36 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
   const int y0 = std::max(0, static_cast<int>(std::floor(start.centre.y() - hy)));
   const int y1 = std::min(grey.rows - 1, static_cast<int>(std::ceil(start.centre.y() + hy)));
   // The pixels near the start ellipse's edge (half a pixel more than the band: the fit moves it a little).
+  // Per row, only the x between the outer limit (F ≤ max_F + 0.2) and outside the
+  // inner disc ρ < ρ_in, where d ≤ (ρ − 1)·b < −(band + 0.5) for sure, are tested
+  // (both bounds widened by a pixel: the pixels kept are those of the full box).
+  const double Fo = max_F + 0.2, rho_in = 1.0 - (band_px + 0.5) / start.b - 0.05;
+  const double Fi = rho_in > 0.2 ? rho_in * rho_in - 1.0 : -2.0;
+  // Interval of u1 where q0·u1² + 2·q1·u2·u1 + q2·u2² − 1 ≤ Fl in row u2 (false: empty).
+  auto span = [&](double u2, double Fl, double& lo, double& hi) {
+    const double bq = p.q1 * u2, D = bq * bq - p.q0 * (p.q2 * u2 * u2 - 1.0 - Fl);
+    if (!(D >= 0)) return false;
+    const double r = std::sqrt(D);
+    lo = (-bq - r) / p.q0;
+    hi = (-bq + r) / p.q0;
+    return true;
+  };
   pixels.clear();
   for (int y = y0; y <= y1; ++y) {
     const unsigned char* row = grey.ptr<unsigned char>(y);
-    for (int x = x0; x <= x1; ++x) {
-      const double u1 = x - p.c.x(), u2 = y - p.c.y();
+    const double u2 = y - p.c.y();
+    double lo, hi, ilo = 1, ihi = -1;
+    if (!span(u2, Fo, lo, hi)) continue;
+    const int xa = std::max(x0, static_cast<int>(std::floor(p.c.x() + lo)) - 1);
+    const int xb = std::min(x1, static_cast<int>(std::ceil(p.c.x() + hi)) + 1);
+    int ia = xb + 1, ib = xb;  // the inner run to skip, [ia, ib)
+    if (Fi > -1.0 && span(u2, Fi, ilo, ihi)) {
+      ia = static_cast<int>(std::ceil(p.c.x() + ilo)) + 1;
+      ib = static_cast<int>(std::floor(p.c.x() + ihi));
+    }
+    for (int x = xa; x <= xb; ++x) {
+      if (x == ia && ia < ib) x = ib;
+      const double u1 = x - p.c.x();
       const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
       const double gg = std::sqrt(w1 * w1 + w2 * w2);
       const double F = u1 * w1 + u2 * w2 - 1.0;
