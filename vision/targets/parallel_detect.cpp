@@ -14,9 +14,12 @@ ParallelRingDetector::ParallelRingDetector(const DetectorOptions& options, int t
 
 const Detections& ParallelRingDetector::detect(const cv::Mat& grey) {
   const int n = static_cast<int>(workers_.size());
-  // Overlap: a whole target (ring radius 3r = 1.5 dot diameters, border margin 3.65 r)
-  // of the largest dot, plus the candidate stage's reduction.
-  const int overlap = static_cast<int>(std::ceil(3.65 * main_->options().max_dot_diameter_px * 1.2)) + 8;
+  // Overlap: a whole target of the largest dot (border margin 3.65 r, r ≤ 0.6·max
+  // diameter), plus half the candidate stage's box-mean window (1.25 max diameters)
+  // and its reduction blocks: a target owned by a strip (dot centre in its core rows)
+  // then sees the same threshold, candidates and pixels as on the whole frame.
+  const double dmax = main_->options().max_dot_diameter_px;
+  const int overlap = static_cast<int>(std::ceil((3.65 * 0.6 + 1.25) * dmax)) + 32;
   const int strip = (grey.rows + n - 1) / n;
   if (n == 1 || strip < 2 * overlap || grey.empty()) {
     const Detections& d = main_->detect(grey);
@@ -40,8 +43,10 @@ const Detections& ParallelRingDetector::detect(const cv::Mat& grey) {
   all_.clear();
   rejects_ = RejectCounts{};
   for (int k = 0; k < n; ++k) {
-    const auto& f = found_[static_cast<std::size_t>(k)];
-    all_.insert(all_.end(), f.begin(), f.end());
+    // Each target from the strip that owns it (the others may see it near their edge).
+    const double c0 = k * strip, c1 = k + 1 == n ? grey.rows : (k + 1) * strip;
+    for (const TargetDetection& d : found_[static_cast<std::size_t>(k)])
+      if (d.ellipse_centre.y() >= c0 && d.ellipse_centre.y() < c1) all_.push_back(d);
     const RejectCounts& r = workers_[static_cast<std::size_t>(k)]->rejects();
     rejects_.candidates += r.candidates; rejects_.border += r.border; rejects_.contrast += r.contrast;
     rejects_.edge_fit += r.edge_fit; rejects_.gap += r.gap; rejects_.ring += r.ring; rejects_.ambiguous += r.ambiguous;
