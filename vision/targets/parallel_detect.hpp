@@ -1,8 +1,9 @@
 // Full-frame ring-target detection on several threads for big images (e.g.
 // 24 MP photographs): the frame is cut into horizontal strips that overlap by
-// the largest target's extent (so every target lies whole in one strip), each
-// strip is searched by its own RingTargetDetector on its own thread, and the
-// union is resolved once (one detection per target, duplicate IDs withheld), so
+// the largest target's extent plus half the candidate stage's box-mean window
+// (so every target lies whole in the strip that owns its dot centre and sees
+// the same threshold there), each strip is searched by its own RingTargetDetector
+// on its own thread, its own targets are kept, and the union is resolved once (one detection per target, duplicate IDs withheld), so
 // the result equals RingTargetDetector::detect() on the whole frame.
 #pragma once
 
