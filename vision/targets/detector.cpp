@@ -178,11 +178,9 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
   const int dec = options_.decimation > 0
                       ? std::min(options_.decimation, 2)
                       : (grey.total() >= 1000000 && options_.min_dot_diameter_px >= 14 ? 2 : 1);
-  const cv::Mat* src = &grey;
-  if (dec == 2) {
-    cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
-    src = &small_;
-  }
+  const cv::Mat* src = dec == 2 ? &small_ : &grey;
+  // The reduced image and the local mean serve both polarities of one collect().
+  if (dec == 2 && !mean_ready_) cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
   const double dmin = options_.min_dot_diameter_px / dec, dmax = options_.max_dot_diameter_px / dec;
   int win = static_cast<int>(std::lround(2.5 * dmax)) | 1;
   win = std::clamp(win, 7, 255);
@@ -191,9 +189,9 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
   // costs a fraction of the full-resolution box filter.
   int f = 1;
   while (f < 8 && win >= 16 * f && src->cols >= 64 * f && src->rows >= 64 * f) f *= 2;
-  if (f == 1) {
+  if (!mean_ready_ && f == 1) {
     cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
-  } else {  // exact factors (f×f blocks from the top left): shifts by multiples of f·dec give the same mean
+  } else if (!mean_ready_) {  // exact factors (f×f blocks from the top left): shifts by multiples of f·dec give the same mean
     const int tw = src->cols / f, th = src->rows / f;
     cv::resize((*src)(cv::Rect(0, 0, tw * f, th * f)), tiny_, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
     const int wt = std::max(3, (win / f) | 1);
@@ -201,6 +199,7 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
     cv::resize(tiny_mean_, up_, cv::Size(tw * f, th * f), 0, 0, cv::INTER_LINEAR);
     cv::copyMakeBorder(up_, mean_, 0, src->rows - th * f, 0, src->cols - tw * f, cv::BORDER_REPLICATE);
   }
+  mean_ready_ = true;
   const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
   if (polarity == Polarity::Light) {
     cv::add(mean_, cv::Scalar(off), thresh_);
@@ -686,6 +685,7 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
   const cv::Mat grey = grey_full(roi);
   cand_.clear();
   cand_pol_.clear();
+  mean_ready_ = false;
   if (options_.polarity != Polarity::Dark) findCandidates(grey, Polarity::Light);
   if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
   rejects_.candidates += static_cast<int>(cand_.size());

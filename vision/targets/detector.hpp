@@ -154,6 +154,7 @@ class RingTargetDetector {
   std::vector<double> transitions_;
   std::vector<char> conflict_;
   bool geometry_failed_ = false;
+  bool mean_ready_ = false;  ///< small_ and mean_ hold this collect()'s image
   std::vector<double> quality_;
 };
 
