@@ -101,13 +101,10 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
   return n;
 }
 
-}  // namespace
-
-DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot,
-                       std::vector<DotPixel>& pixels, double band_px, double max_rho, int max_iterations) {
-  DotFit f;
-  const double max_F = max_rho * max_rho - 1.0;  // F = ρ² − 1
-  Params p = fromEllipse(start, ground, dot);
+// The pixels within band_px + 0.5 of the start ellipse's edge (half a pixel more
+// than the band: the fit moves it a little) and with F ≤ max_F + 0.2, row by row.
+void gatherPixels(const cv::Mat& grey, const Ellipse& start, const Params& p, double band_px, double max_F,
+                  std::vector<DotPixel>& pixels) {
   // Box: the ellipse grown by the band (and one pixel), clipped to the image.
   const double c = std::cos(start.theta), sn = std::sin(start.theta);
   const double ga = start.a + band_px + 1, gb = start.b + band_px + 1;
@@ -116,7 +113,6 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
   const int x1 = std::min(grey.cols - 1, static_cast<int>(std::ceil(start.centre.x() + hx)));
   const int y0 = std::max(0, static_cast<int>(std::floor(start.centre.y() - hy)));
   const int y1 = std::min(grey.rows - 1, static_cast<int>(std::ceil(start.centre.y() + hy)));
-  // The pixels near the start ellipse's edge (half a pixel more than the band: the fit moves it a little).
   // Per row, only the x between the outer limit (F ≤ max_F + 0.2) and outside the
   // inner disc ρ < ρ_in, where d ≤ (ρ − 1)·b < −(band + 0.5) for sure, are tested
   // (both bounds widened by a pixel: the pixels kept are those of the full box).
@@ -156,6 +152,16 @@ DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground,
         pixels.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(row[x])});
     }
   }
+}
+
+}  // namespace
+
+DotFit fitDotIntensity(const cv::Mat& grey, const Ellipse& start, double ground, double dot,
+                       std::vector<DotPixel>& pixels, double band_px, double max_rho, int max_iterations) {
+  DotFit f;
+  const double max_F = max_rho * max_rho - 1.0;  // F = ρ² − 1
+  Params p = fromEllipse(start, ground, dot);
+  gatherPixels(grey, start, p, band_px, max_F, pixels);
   Mat8 H;
   Vec8 b;
   double ss = 0;
