@@ -19,12 +19,22 @@ constexpr double kTwoPi = 6.283185307179586;
 
 Eigen::Vector2d unit(double phi) { return {std::cos(phi), std::sin(phi)}; }
 
+// unit(2π·(i + 0.5)/n), i < n: the directions of n rays, computed once per n and thread.
+const Eigen::Vector2d& rayDir(int i, int n) {
+  thread_local std::vector<std::vector<Eigen::Vector2d>> tables;
+  if (static_cast<std::size_t>(n) >= tables.size()) tables.resize(static_cast<std::size_t>(n) + 1);
+  std::vector<Eigen::Vector2d>& t = tables[static_cast<std::size_t>(n)];
+  if (t.empty())
+    for (int k = 0; k < n; ++k) t.push_back(unit(kTwoPi * (k + 0.5) / n));
+  return t[static_cast<std::size_t>(i)];
+}
+
 // Mean grey level on a circle of normalised radius rho (n samples).
 double ringMean(const cv::Mat& g, const Ellipse& e, double rho, int n) {
   const Eigen::Matrix2d A = e.A();
   double s = 0;
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d p = e.centre + rho * (A * unit(kTwoPi * (i + 0.5) / n));
+    const Eigen::Vector2d p = e.centre + rho * (A * rayDir(i, n));
     s += sampleBilinear(g, p.x(), p.y());
   }
   return s / n;
@@ -37,20 +47,54 @@ void halfExtent(const Ellipse& e, double s, double& hx, double& hy) {
   hy = s * std::sqrt(e.a * e.a * sn * sn + e.b * e.b * c * c);
 }
 
-// Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1], from the side
-// where sign·(v − level) > 0 (ρ below the crossing) to the other; the crossing
-// nearest to rho_expect. d is the image vector of the normalised unit direction.
+// Bilinear sample as sampleBilinear() for a point known to lie inside the image
+// (no clamping; the same arithmetic, so the same value).
+inline float sampleInside(const unsigned char* base, std::size_t step, double x, double y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const unsigned char* p = base + static_cast<std::size_t>(y0) * step + x0;
+  const unsigned char* q = p + step;
+  const float top = p[0] + fx * (p[1] - p[0]);
+  const float bot = q[0] + fx * (q[1] - q[0]);
+  return top + fy * (bot - top);
+}
+
+// Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1] (samples every
+// step_px from rho0), from the side where sign·(v − level) > 0 (ρ below the
+// crossing) to the other; the crossing nearest to rho_expect. d is the image
+// vector of the normalised unit direction. window > 0: only a crossing within
+// `window` of rho_expect is wanted — the samples outside are skipped (the grid
+// stays that of [rho0, rho1], so the result is the full search's whenever its
+// crossing lies within the window, and false otherwise).
 bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double rho0, double rho1,
-              double level, double sign, double rho_expect, double step_px, double& rho_out) {
+              double level, double sign, double rho_expect, double step_px, double& rho_out, double window = 0) {
   const double len = d.norm();
   if (!(len > 1e-9)) return false;
   const double dr = step_px / len;
-  double prev_r = rho0;
-  double prev_s = sign * (sampleBilinear(g, c.x() + rho0 * d.x(), c.y() + rho0 * d.y()) - level);
+  double r = rho0;
+  if (window > 0) {  // the last grid point at or below rho_expect − window
+    while (r + dr <= rho_expect - window) r += dr;
+    rho1 = std::min(rho1, rho_expect + window + dr);
+  }
+  // The whole segment inside the image: no clamping needed (a segment is convex).
+  const double xmax = g.cols - 1.001, ymax = g.rows - 1.001;
+  auto inside = [&](double t) {
+    const double x = c.x() + t * d.x(), y = c.y() + t * d.y();
+    return x >= 0 && y >= 0 && x <= xmax && y <= ymax;
+  };
+  const bool unclamped = inside(r) && inside(rho1 + dr);
+  const unsigned char* base = g.ptr<unsigned char>(0);
+  const std::size_t step = g.step[0];
+  auto sample = [&](double t) {
+    const double x = c.x() + t * d.x(), y = c.y() + t * d.y();
+    return unclamped ? sampleInside(base, step, x, y) : sampleBilinear(g, x, y);
+  };
+  double prev_r = r;
+  double prev_s = sign * (sample(r) - level);
   bool found = false;
   double best = 0;
-  for (double r = rho0 + dr; r <= rho1 + 1e-12; r += dr) {
-    const double s = sign * (sampleBilinear(g, c.x() + r * d.x(), c.y() + r * d.y()) - level);
+  for (r += dr; r <= rho1 + 1e-12; r += dr) {
+    const double s = sign * (sample(r) - level);
     if (prev_s > 0 && s <= 0) {
       const double x = prev_r + (r - prev_r) * prev_s / (prev_s - s);
       if (!found || std::abs(x - rho_expect) < std::abs(best - rho_expect)) best = x;
@@ -59,6 +103,7 @@ bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d&
     prev_r = r;
     prev_s = s;
   }
+  if (window > 0 && found && std::abs(best - rho_expect) > window) found = false;
   rho_out = best;
   return found;
 }
@@ -133,15 +178,28 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
   const int dec = options_.decimation > 0
                       ? std::min(options_.decimation, 2)
                       : (grey.total() >= 1000000 && options_.min_dot_diameter_px >= 14 ? 2 : 1);
-  const cv::Mat* src = &grey;
-  if (dec == 2) {
-    cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
-    src = &small_;
-  }
+  const cv::Mat* src = dec == 2 ? &small_ : &grey;
+  // The reduced image and the local mean serve both polarities of one collect().
+  if (dec == 2 && !mean_ready_) cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
   const double dmin = options_.min_dot_diameter_px / dec, dmax = options_.max_dot_diameter_px / dec;
   int win = static_cast<int>(std::lround(2.5 * dmax)) | 1;
   win = std::clamp(win, 7, 255);
-  cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  // The box mean over `win` px is smooth at the scale of the window: it is taken
+  // on src reduced f× (window win/f ≥ 9, f ≤ win/8) and interpolated back, which
+  // costs a fraction of the full-resolution box filter.
+  int f = 1;
+  while (f < 8 && win >= 16 * f && src->cols >= 64 * f && src->rows >= 64 * f) f *= 2;
+  if (!mean_ready_ && f == 1) {
+    cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  } else if (!mean_ready_) {  // exact factors (f×f blocks from the top left): shifts by multiples of f·dec give the same mean
+    const int tw = src->cols / f, th = src->rows / f;
+    cv::resize((*src)(cv::Rect(0, 0, tw * f, th * f)), tiny_, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    const int wt = std::max(3, (win / f) | 1);
+    cv::blur(tiny_, tiny_mean_, cv::Size(wt, wt), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::resize(tiny_mean_, up_, cv::Size(tw * f, th * f), 0, 0, cv::INTER_LINEAR);
+    cv::copyMakeBorder(up_, mean_, 0, src->rows - th * f, 0, src->cols - tw * f, cv::BORDER_REPLICATE);
+  }
+  mean_ready_ = true;
   const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
   if (polarity == Polarity::Light) {
     cv::add(mean_, cv::Scalar(off), thresh_);
@@ -208,16 +266,16 @@ void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std
 }
 
 bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays_wanted,
-                                double& rms, int& n, double step_px) {
+                                double& rms, int& n, double step_px, double window) {
   const int rays = std::max(16, rays_wanted);
   const int iterations = 1;
   for (int it = 0; it < iterations; ++it) {
     pts_.clear();
     const Eigen::Matrix2d A = e.A();
     for (int i = 0; i < rays; ++i) {
-      const Eigen::Vector2d d = A * unit(kTwoPi * (i + 0.5) / rays);
+      const Eigen::Vector2d d = A * rayDir(i, rays);
       double rho;
-      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho)) pts_.push_back(e.centre + rho * d);
+      if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho, window)) pts_.push_back(e.centre + rho * d);
     }
     if (pts_.size() < static_cast<std::size_t>(0.8 * rays)) return false;
     const EllipseFit f = fitEllipse(pts_);
@@ -239,10 +297,10 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   profile_.resize(static_cast<std::size_t>(M));
   static constexpr double kRadii[3] = {2.3, 2.5, 2.7};
   for (int j = 0; j < M; ++j) {
-    const double phi = kTwoPi * j / M;
+    const double phi = kTwoPi * j / M, cs = std::cos(phi), sn = std::sin(phi);
     double s = 0;
     for (const double r : kRadii) {
-      const Eigen::Vector2d p = map.at(r, phi);
+      const Eigen::Vector2d p = map.at(r, cs, sn);
       s += sampleBilinear(grey, p.x(), p.y());
     }
     profile_[static_cast<std::size_t>(j)] = static_cast<float>(sign * (s / 3 - ground) / contrast);
@@ -378,7 +436,7 @@ std::optional<Eigen::Vector3d> RingTargetDetector::pencilFromRays(const cv::Mat&
   pts_.clear();
   pencil_k_.clear();
   for (int i = 0; i < rays; ++i) {
-    const Eigen::Vector2d u = unit(kTwoPi * (i + 0.5) / rays), d = A * u;
+    const Eigen::Vector2d u = rayDir(i, rays), d = A * u;
     double r_in, r_out;
     if (!findEdge(grey, e.centre, d, 1.3, 2.8, level, -sign, 2.0, 0.35, r_in)) continue;
     if (!findEdge(grey, e.centre, d, std::max(2.2, r_in + 0.4), 3.9, level, sign, 3.0, 0.35, r_out)) continue;
@@ -460,7 +518,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     const Eigen::Matrix2d A = e.A();
     int ink = 0;
     for (int i = 0; i < 16; ++i) {
-      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / 16));
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * rayDir(i, 16));
       ink += sign * (sampleBilinear(grey, p.x(), p.y()) - 0.5 * (dot + ground)) > 0;
     }
     if (ink > 6) { ++rejects_.gap; r.reason = "no gap around the dot"; return r; }
@@ -479,7 +537,9 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     ground = ringMean(grey, e, 1.5, 32);
     contrast = sign * (dot - ground);
     if (contrast < options_.min_contrast) { ++rejects_.contrast; r.reason = "contrast too low"; return r; }
-    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, options_.edge_rays, rms, n)) {
+    // The coarse fit leaves the edge within a few percent of ρ = 1: edge points
+    // farther than 0.35 from it are outliers, and their samples are skipped.
+    if (!fitDot(grey, e, 0.5 * (dot + ground), sign, options_.edge_rays, rms, n, 0.35, 0.35)) {
       ++rejects_.edge_fit; r.reason = "no elliptical dot edge"; return r;
     }
   }
@@ -493,14 +553,14 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   {
     const Eigen::Matrix2d A = e.A();
     for (int i = 0; i <= 8; ++i) {
-      const Eigen::Vector2d p = i == 8 ? e.centre : e.centre + 0.5 * (A * unit(kTwoPi * (i + 0.5) / 8));
+      const Eigen::Vector2d p = i == 8 ? e.centre : e.centre + 0.5 * (A * rayDir(i, 8));
       if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - dot) / contrast) > 0.35) {
         ++rejects_.gap; r.reason = "the dot is not filled"; return r;
       }
     }
     const int ng = 48;
     for (int i = 0; i < ng; ++i) {
-      const Eigen::Vector2d p = e.centre + 1.5 * (A * unit(kTwoPi * (i + 0.5) / ng));
+      const Eigen::Vector2d p = e.centre + 1.5 * (A * rayDir(i, ng));
       if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) > 0.3) {
         ++rejects_.gap; r.reason = "gap around the dot is not uniform"; return r;
       }
@@ -625,6 +685,7 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
   const cv::Mat grey = grey_full(roi);
   cand_.clear();
   cand_pol_.clear();
+  mean_ready_ = false;
   if (options_.polarity != Polarity::Dark) findCandidates(grey, Polarity::Light);
   if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
   rejects_.candidates += static_cast<int>(cand_.size());

@@ -69,8 +69,10 @@ struct RejectCounts {
 /// dot's ellipse and the ring's (the pencil's vanishing line m).
 struct RingMap {
   Eigen::Matrix3d G = Eigen::Matrix3d::Identity();
-  Eigen::Vector2d at(double rho, double phi) const {
-    const Eigen::Vector3d p = G * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), 1.0);
+  Eigen::Vector2d at(double rho, double phi) const { return at(rho, std::cos(phi), std::sin(phi)); }
+  /// The same with cos φ and sin φ given.
+  Eigen::Vector2d at(double rho, double cos_phi, double sin_phi) const {
+    const Eigen::Vector3d p = G * Eigen::Vector3d(rho * cos_phi, rho * sin_phi, 1.0);
     return p.head<2>() / p.z();
   }
   static RingMap affine(const Ellipse& e);
@@ -122,8 +124,9 @@ class RingTargetDetector {
   void findCandidates(const cv::Mat& grey, Polarity polarity);
   void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);
+  /// window > 0: edge points only within `window` of the ellipse (ρ units), see findEdge().
   bool fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays, double& rms, int& n,
-              double step_px = 0.35);
+              double step_px = 0.35, double window = 0);
   bool decodeRing(const cv::Mat& grey, const RingMap& map, double ground, double contrast, double sign,
                   std::uint32_t& segments_out, double& phase_out, double& margin_out, const char*& reason);
   bool ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level, double sign,
@@ -137,7 +140,7 @@ class RingTargetDetector {
   RingCodebook book_;
   RejectCounts rejects_;
   // Workspace, reused between calls.
-  cv::Mat small_, mean_, thresh_, mask_, split_mask_;
+  cv::Mat small_, tiny_, tiny_mean_, up_, mean_, thresh_, mask_, split_mask_;
   std::vector<std::vector<cv::Point>> contours_, split_contours_, split_parts_;
   std::vector<cv::Vec4i> hierarchy_, split_hierarchy_;
   cv::Rect split_parent_;
@@ -151,6 +154,7 @@ class RingTargetDetector {
   std::vector<double> transitions_;
   std::vector<char> conflict_;
   bool geometry_failed_ = false;
+  bool mean_ready_ = false;  ///< small_ and mean_ hold this collect()'s image
   std::vector<double> quality_;
 };
 
