@@ -23,6 +23,7 @@ add_library(stewart_daemon STATIC
   net_check.cpp
   reasons.cpp
   replay.cpp
+  log_reader.cpp
   rigid_fit.cpp
   stage_factory.cpp
 )

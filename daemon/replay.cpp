@@ -5,6 +5,7 @@
 #include "daemon/image_decode.hpp"
 #include "daemon/image_view.hpp"
 #include "daemon/leg_buffer.hpp"
+#include "daemon/log_reader.hpp"
 #include "daemon/message_out.hpp"
 #include "daemon/message_decode.hpp"
 
@@ -39,27 +40,6 @@ std::string stem(const std::string& path) {
     if (s.size() > std::strlen(ext) && s.compare(s.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
       s.resize(s.size() - std::strlen(ext));
   return s;
-}
-
-/// Offset of the next LCM event sync word (0xEDA1DA01) at or after `from`, or -1.
-long findSync(const std::string& path, long from) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return -1;
-  std::vector<unsigned char> buf(1 << 20);
-  long base = from, found = -1;
-  static const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
-  while (found < 0 && std::fseek(f, base, SEEK_SET) == 0) {
-    const std::size_t n = std::fread(buf.data(), 1, buf.size(), f);
-    if (n < 4) break;
-    for (std::size_t i = 0; i + 4 <= n; ++i)
-      if (std::memcmp(&buf[i], sync, 4) == 0) {
-        found = base + static_cast<long>(i);
-        break;
-      }
-    base += static_cast<long>(n) - 3;
-  }
-  std::fclose(f);
-  return found;
 }
 
 struct PendingPair {
@@ -107,7 +87,7 @@ class LogReplay {
       res_.message = err;
       return res_;
     }
-    lcm::LogFile in(log_path_, "r");
+    LogReader in(log_path_);
     if (!in.good()) {
       res_.message = "cannot open " + log_path_ + " as an LCM log (missing or unreadable)";
       return res_;
@@ -119,40 +99,13 @@ class LogReplay {
     double next_progress = t0 + 0.5;
     int next_decile = 1;
     std::int64_t first_utime = -1, last_utime = -1;
-    long good_end = 0;                 // file offset after the last whole event
-    std::int64_t last_eventnum = -1, lost_events = 0;
-    long first_gap_at = -1;
-    std::int64_t skipped_bytes = 0;
-    int resyncs = 0;
-    for (;;) {
-      const lcm::LogEvent* ev = in.readNextEvent();
-      if (!ev) {
-        // End of file, or damage (LCM stops at a bad header): look for the next event's sync
-        // word after the last whole event and go on from there.
-        if (size <= 0 || static_cast<double>(good_end) >= size || resyncs >= 1000) break;
-        const long next = findSync(log_path_, good_end + 1);
-        if (next < 0) break;
-        if (first_gap_at < 0) first_gap_at = good_end;
-        skipped_bytes += next - good_end;
-        ++resyncs;
-        good_end = next;
-        if (std::fseek(in.getFilePtr(), next, SEEK_SET) != 0) break;
-        continue;
-      }
+    while (const lcm::LogEvent* ev = in.next()) {
       ++res_.events;
-      // LCM skips a damaged stretch by searching for the next event's sync word; the event
-      // numbers then jump: count what was lost and where.
-      if (last_eventnum >= 0 && ev->eventnum > last_eventnum + 1) {
-        lost_events += ev->eventnum - last_eventnum - 1;
-        if (first_gap_at < 0) first_gap_at = good_end;
-      }
-      last_eventnum = ev->eventnum;
-      good_end = std::ftell(in.getFilePtr());
       if (first_utime < 0) first_utime = ev->timestamp;
       last_utime = std::max(last_utime, ev->timestamp);
       handle(*ev);
       if (opt_.progress) {
-        const double done = size > 0 ? static_cast<double>(std::ftell(in.getFilePtr())) / size : 0.0;
+        const double done = size > 0 ? static_cast<double>(in.position()) / size : 0.0;
         const double now = wallSeconds();
         if (tty && now >= next_progress) {
           next_progress = now + 0.5;
@@ -167,10 +120,14 @@ class LogReplay {
       }
     }
     if (tty) std::fprintf(stderr, "\n");
+    const LogDamage dmg = in.damage();
+    const long good_end = dmg.good_end;
+    const int resyncs = dmg.resyncs;
+    const std::int64_t lost_events = dmg.lost_events;
     if (resyncs > 0) {
       res_.damaged = true;
-      res_.message = "damaged: " + std::to_string(skipped_bytes) + " bytes skipped in " + std::to_string(resyncs) +
-                     " place(s) from byte " + std::to_string(first_gap_at) + " on; the events after were processed";
+      res_.message = "damaged: " + std::to_string(dmg.skipped_bytes) + " bytes skipped in " + std::to_string(resyncs) +
+                     " place(s) from byte " + std::to_string(dmg.first_gap_at) + " on; the events after were processed";
     }
     if (size > 0 && static_cast<double>(good_end) < size) {
       // No further event after good_end: the log ends mid-event (truncated, or its writer was
