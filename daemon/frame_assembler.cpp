@@ -19,7 +19,7 @@ FrameAssembler::FrameAssembler(const DaemonConfig& cfg) : cfg_(cfg) {
 }
 
 Reason FrameAssembler::images(const void* data, std::size_t size, cv::Mat& left, cv::Mat& right,
-                              std::int64_t& utime) {
+                              std::int64_t& utime, bool borrow) {
   const Reason r = parseImagesMessage(data, size, images_view_);
   if (r != Reason::None && r != Reason::ImageMissingLeftRight) {
     detail_ = "message of " + std::to_string(size) + " bytes is not a valid bot_core.images_t";
@@ -36,8 +36,9 @@ Reason FrameAssembler::images(const void* data, std::size_t size, cv::Mat& left,
               " RIGHT images (need one of each)";
     return Reason::ImageMissingLeftRight;
   }
-  ImageDecodeResult d = decodeToGrey(m.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, left, scratch_);
-  if (d.ok()) d = decodeToGrey(m.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, right, scratch_);
+  ImageDecodeResult d =
+      decodeToGrey(m.images[static_cast<std::size_t>(li)], cfg_.width, cfg_.height, left, scratch_, borrow);
+  if (d.ok()) d = decodeToGrey(m.images[static_cast<std::size_t>(ri)], cfg_.width, cfg_.height, right, scratch_, borrow);
   if (!d.ok()) {
     detail_ = d.detail;
     return d.reason;

@@ -41,8 +41,10 @@ class FrameAssembler {
 
   /// A bot_core.images_t: its one LEFT and one RIGHT decoded into `left`/`right`
   /// (allocated at the calibrated size). Reason::None and `utime` set, or why it
-  /// was refused (detail() says more).
-  Reason images(const void* data, std::size_t size, cv::Mat& left, cv::Mat& right, std::int64_t& utime);
+  /// was refused (detail() says more). `borrow`: GRAY images become headers into
+  /// `data` instead of copies (decodeToGrey; replay keeps the message while the pair lives).
+  Reason images(const void* data, std::size_t size, cv::Mat& left, cv::Mat& right, std::int64_t& utime,
+                bool borrow = false);
   /// A bot_core.image_t of camera 0 (LEFT) or 1 (RIGHT), received at `received_us`.
   HalfResult half(int camera, const void* data, std::size_t size, std::int64_t received_us);
   /// After half() said complete: the staged pair into `left`/`right` (buffers exchanged,

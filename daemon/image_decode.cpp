@@ -70,7 +70,8 @@ ImageDecodeResult decodeToGrey(const image_t& msg, int width, int height, cv::Ma
   return decodeToGrey(v, width, height, grey, scratch);
 }
 
-ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::Mat& grey, ImageDecodeScratch& scratch) {
+ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::Mat& grey, ImageDecodeScratch& scratch,
+                               bool borrow) {
   if (img.size < 0 || (img.size > 0 && img.data == nullptr))
     return fail(Reason::ImageSizeMismatch, "size field " + std::to_string(img.size));
   if (img.width != width || img.height != height)
@@ -130,7 +131,10 @@ ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::
   auto* p = const_cast<std::uint8_t*>(data);
   const auto stride = static_cast<std::size_t>(img.row_stride);
   switch (img.pixelformat) {
-    case image_t::PIXEL_FORMAT_GRAY: cv::Mat(height, width, CV_8UC1, p, stride).copyTo(grey); break;
+    case image_t::PIXEL_FORMAT_GRAY:
+      if (borrow) grey = cv::Mat(height, width, CV_8UC1, p, stride);
+      else cv::Mat(height, width, CV_8UC1, p, stride).copyTo(grey);
+      break;
     case image_t::PIXEL_FORMAT_LE_GRAY16:
       cv::Mat(height, width, CV_16UC1, p, stride).convertTo(grey, CV_8U, 1.0 / 256.0);
       break;

@@ -34,8 +34,11 @@ std::string pixelFormatName(int pixelformat);
 
 /// Validates `img` against the calibrated size (width × height) and converts it
 /// to `grey` (CV_8UC1, already allocated at that size; its data is reused).
+/// `borrow` (replay, whose message bytes outlive the pair): an 8-bit GRAY image is not
+/// copied — `grey` becomes a header into img.data; the caller points `grey` at its own
+/// buffer again before the next decode.
 ImageDecodeResult decodeToGrey(const ImageView& img, int width, int height, cv::Mat& grey,
-                               ImageDecodeScratch& scratch);
+                               ImageDecodeScratch& scratch, bool borrow = false);
 /// The same for a decoded message (tests, tools).
 ImageDecodeResult decodeToGrey(const bot_core::image_t& img, int width, int height, cv::Mat& grey,
                                ImageDecodeScratch& scratch);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sys/stat.h>
+#include <utility>
 #include <vector>
 
 namespace stewart::daemon {
@@ -115,6 +116,15 @@ const lcm::LogEvent* LogReader::next() {
   out_.datalen = current_->datalen;
   out_.data = current_->data;
   return &out_;
+}
+
+std::shared_ptr<const void> LogReader::take() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  _lcm_eventlog_event_t* e = std::exchange(current_, nullptr);
+  if (!e) return nullptr;
+  return std::shared_ptr<const void>(e, [](const void* p) {
+    lcm_eventlog_free_event(static_cast<lcm_eventlog_event_t*>(const_cast<void*>(p)));
+  });
 }
 
 LogDamage LogReader::damage() const {

@@ -15,6 +15,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -43,6 +44,9 @@ class LogReader {
   bool good() const { return log_ != nullptr; }
   /// The next event, valid until the next call; nullptr at the end of the file.
   const lcm::LogEvent* next();
+  /// Keeps the event next() returned alive beyond the next call (its data stays valid as long
+  /// as the returned handle does).
+  std::shared_ptr<const void> take();
   /// Bytes of the file read so far (progress).
   long position() const { return position_.load(std::memory_order_relaxed); }
   /// What the reader skipped; complete once next() returned nullptr.

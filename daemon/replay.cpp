@@ -44,7 +44,9 @@ std::string stem(const std::string& path) {
 
 struct PendingPair {
   std::int64_t utime = 0, seq = 0;
-  cv::Mat left, right;
+  cv::Mat left, right;          ///< the pair's own buffers, or headers into `message`
+  cv::Mat own_left, own_right;  ///< the own buffers while left/right point into `message`
+  std::shared_ptr<const void> message;  ///< the log event whose GRAY pixels left/right point into
 };
 
 /// One log through the pipeline.
@@ -88,6 +90,7 @@ class LogReplay {
       return res_;
     }
     LogReader in(log_path_);
+    reader_ = &in;
     if (!in.good()) {
       res_.message = "cannot open " + log_path_ + " as an LCM log (missing or unreadable)";
       return res_;
@@ -188,7 +191,19 @@ class LogReplay {
       if (last_pair_utime_ >= 0 && s.utime - last_pair_utime_ > 1'000'000) loop_->tick(s.utime - 1'000'000);
     } else if (cfg_.input_mode == InputMode::ImagesT && ev.channel == ch.stereo) {
       PendingPair& p = claimPair();
-      if (refuse(assembler_.images(ev.data, size, p.left, p.right, p.utime))) return;
+      // GRAY pixels are not copied: the pair keeps the log event they are in.
+      p.own_left = p.left;
+      p.own_right = p.right;
+      const Reason r = assembler_.images(ev.data, size, p.left, p.right, p.utime, true);
+      if (p.left.data != p.own_left.data || p.right.data != p.own_right.data) {
+        if (r == Reason::None) {
+          p.message = reader_->take();
+        } else {  // refused after one image was borrowed: back to the own buffers
+          p.left = p.own_left;
+          p.right = p.own_right;
+        }
+      }
+      if (refuse(r)) return;
       queuePair();
     } else if (cfg_.input_mode == InputMode::ImagePair && (ev.channel == ch.left || ev.channel == ch.right)) {
       // The same halves, paired by the same rule as live (the log's order is the arrival order).
@@ -218,7 +233,13 @@ class LogReplay {
   /// when none is free: the legs stopped).
   PendingPair& claimPair() {
     if (free_.empty()) emitOldest();
-    return free_.back();
+    PendingPair& p = free_.back();
+    if (p.message) {  // its pixels were the log event's: back to its own buffers
+      p.message.reset();
+      p.left = p.own_left;
+      p.right = p.own_right;
+    }
+    return p;
   }
   /// The claimed pair is complete: on to the pending pairs, which wait for the legs past their utime.
   void queuePair() {
@@ -299,6 +320,7 @@ class LogReplay {
   Measurement m_;
   FrameRecord rec_;
   std::int64_t last_pair_utime_ = -1;
+  LogReader* reader_ = nullptr;  ///< the log being read (run())
 };
 
 }  // namespace
