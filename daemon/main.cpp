@@ -10,6 +10,7 @@
 #include "daemon/replay.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/schedule_io.hpp"
+#include "kinematics/yaml_util.hpp"
 #include "daemon/stage_factory.hpp"
 #include "kinematics/config_error.hpp"
 
@@ -90,6 +91,9 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("stewart-calibd"));
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ stewart-calibd: %v");
+  // Unknown / duplicate keys of the other YAML files (platform, schedule, layout, stereo rig, bb_T_ee) in the
+  // daemon's log, like rig.yaml's start-up remarks.
+  stewart::yaml::setWarningSink([](const std::string& m) { spdlog::warn("{}", m); });
 
   try {
     stewart::daemon::DaemonConfig cfg = stewart::daemon::loadDaemonConfig(config_path);

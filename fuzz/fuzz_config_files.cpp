@@ -10,12 +10,16 @@
 #include "kinematics/config_error.hpp"
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/yaml_util.hpp"
 #include "vision/stereo/camera_model.hpp"
 #include "vision/stereo/target_layout.hpp"
 
 #include <opencv2/core.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  // Unknown-key warnings are the loaders' normal answer to fuzzed keys: not printed a million times.
+  static const bool quiet = (stewart::yaml::setWarningSink([](const std::string&) {}), true);
+  (void)quiet;
   if (size < 1) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
   try {
