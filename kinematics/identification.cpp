@@ -1,5 +1,7 @@
 #include "kinematics/identification.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include "kinematics/chi2.hpp"
 #include "kinematics/jacobians.hpp"
 #include "kinematics/model_check.hpp"
@@ -62,15 +64,6 @@ Mat6 whitening(const Sample& s, const IdentificationOptions& opt, const Vec6& D)
 
 /// Median of |e| of a good sample in units of the per-component σ: √(χ²₆ median).
 constexpr double kChi6Median = 2.31256;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  double m = *mid;
-  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), mid));
-  return m;
-}
 
 double robustWeight(RobustLoss loss, double u, double c) {
   switch (loss) {

@@ -1,18 +1,13 @@
 #include "kinematics/pose_average.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace stewart {
 
 namespace {
-double median(std::vector<double> v) {
-  const std::size_t n = v.size();
-  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
-  double m = v[n / 2];
-  if (n % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + n / 2));
-  return m;
-}
 }  // namespace
 
 PoseAverage averagePoses(const std::vector<Pose>& poses, const std::vector<Mat6>* covs,

@@ -24,15 +24,6 @@ std::vector<Vec3> grid3(const std::array<int, 3>& n, const Vec3& half, bool cent
   return out;
 }
 
-double halton(int index, int base) {
-  double f = 1, r = 0;
-  for (int i = index; i > 0; i /= base) {
-    f /= base;
-    r += f * (i % base);
-  }
-  return r;
-}
-
 void addChecked(const Geometry& g, const Pose& p, PoseSet& set) {
   const WorkspaceCheck c = checkWorkspace(g, p);
   if (c.ok()) set.poses.push_back(p);
@@ -83,6 +74,15 @@ std::vector<Pose> randomWorkspacePoses(const Geometry& g, const PoseSetSpec& spe
     if (checkWorkspace(g, p).ok()) out.push_back(p);
   }
   return out;
+}
+
+double halton(int index, int base) {
+  double f = 1, r = 0;
+  for (int i = index; i > 0; i /= base) {
+    f /= base;
+    r += f * (i % base);
+  }
+  return r;
 }
 
 }  // namespace stewart

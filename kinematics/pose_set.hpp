@@ -44,6 +44,9 @@ PoseSet gridPoseSet(const Geometry& g, const PoseSetSpec& spec);
 /// (bases 2, 3, 5, 7, 11, 13), skipping poses outside the workspace; for pose
 /// counts that are not a grid product.
 PoseSet haltonPoseSet(const Geometry& g, const PoseSetSpec& spec, int n);
+/// The index-th element (index ≥ 1) of the van der Corput sequence in `base`, in [0, 1):
+/// one coordinate of a Halton point (bases 2, 3, 5, 7, 11, 13 for the six pose coordinates).
+double halton(int index, int base);
 
 /// gridPoseSet when n equals the grid size of spec, else haltonPoseSet.
 PoseSet measurementPoseSet(const Geometry& g, const PoseSetSpec& spec, int n);

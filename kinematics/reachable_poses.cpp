@@ -1,17 +1,10 @@
 #include "kinematics/reachable_poses.hpp"
 
+#include "kinematics/pose_set.hpp"
+
 namespace stewart {
 
 namespace {
-
-double halton(int index, int base) {
-  double f = 1, r = 0;
-  for (int i = index; i > 0; i /= base) {
-    f /= base;
-    r += f * (i % base);
-  }
-  return r;
-}
 
 Pose along(const Geometry& g, const Vec6& dir, double s) {
   return Pose{g.home.t + s * dir.head<3>(), g.home.angles + s * dir.tail<3>()};

@@ -12,7 +12,7 @@ using namespace stewart;
 
 namespace {
 const char* kHeader = "q1_mm,q2_mm,q3_mm,q4_mm,q5_mm,q6_mm,x_mm,y_mm,z_mm,alpha_deg,beta_deg,gamma_deg,set\n";
-std::string errorOf(const std::string& text) {
+std::string datasetErrorOf(const std::string& text) {
   try {
     parseDataset(text, "data.csv");
   } catch (const ConfigError& e) {
@@ -37,27 +37,27 @@ TEST_CASE("dataset CSV parses rows, units and sets") {
 }
 
 TEST_CASE("dataset errors name file, line and column") {
-  CHECK(errorOf("q1_mm,x_mm\n").find("alpha_deg") != std::string::npos);
-  std::string e = errorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8,9,0,0,0,calibration\n1,2,x,4,5,6,7,8,9,0,0,0,calibration\n");
+  CHECK(datasetErrorOf("q1_mm,x_mm\n").find("alpha_deg") != std::string::npos);
+  std::string e = datasetErrorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8,9,0,0,0,calibration\n1,2,x,4,5,6,7,8,9,0,0,0,calibration\n");
   CHECK(e.find("data.csv:3: q3_mm") != std::string::npos);
-  e = errorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8,9,0,0,nan,calibration\n");
+  e = datasetErrorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8,9,0,0,nan,calibration\n");
   CHECK(e.find("gamma_deg") != std::string::npos);
   CHECK(e.find("finite") != std::string::npos);
-  e = errorOf(std::string(kHeader) + "1,2,3\n");
+  e = datasetErrorOf(std::string(kHeader) + "1,2,3\n");
   CHECK(e.find("data.csv:2") != std::string::npos);
   CHECK(e.find("cells") != std::string::npos);
-  e = errorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8,9,0,0,0,training\n");
+  e = datasetErrorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8,9,0,0,0,training\n");
   CHECK(e.find("set") != std::string::npos);
-  CHECK(errorOf("").find("no header") != std::string::npos);
+  CHECK(datasetErrorOf("").find("no header") != std::string::npos);
   CHECK_THROWS_AS(loadDataset("/nonexistent.csv"), ConfigError);
 }
 
 TEST_CASE("dataset numbers are decimal only: 0x10 is refused, not read as 16") {
-  std::string e = errorOf(std::string(kHeader) + "0x10,2,3,4,5,6,7,8,9,0,0,0,calibration\n");
+  std::string e = datasetErrorOf(std::string(kHeader) + "0x10,2,3,4,5,6,7,8,9,0,0,0,calibration\n");
   CHECK(e.find("data.csv:2: q1_mm") != std::string::npos);
   CHECK(e.find("not a decimal number: '0x10'") != std::string::npos);
   for (const char* bad : {"inf", "1e", ".", "+", "1.2.3", "0X1p3", "1e+"})
-    CHECK_FALSE(errorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8," + bad + ",0,0,0,calibration\n").empty());
+    CHECK_FALSE(datasetErrorOf(std::string(kHeader) + "1,2,3,4,5,6,7,8," + bad + ",0,0,0,calibration\n").empty());
   const Dataset d = parseDataset(std::string(kHeader) + "-1.5e+2,+2.,.5,4E-1,5,6,7,8,9,0,0,0,calibration\n", "ok.csv");
   CHECK(d.calibration[0].q[0] == -150);
   CHECK(d.calibration[0].q[1] == 2);
@@ -86,7 +86,7 @@ TEST_CASE("the daemon's samples.csv per-axis sigma columns give the covariance, 
   CHECK_FALSE(d.calibration[1].has_covariance);  // zero sigma (one frame): falls back to --sigma-*
   CHECK(d.validation_rows == std::vector<int>{0});
   CHECK(d.calibration_rows == std::vector<int>{1, 2});
-  CHECK(errorOf("# daemon\n" + header + "0,calibration,1,1,2,3,4,5,6,7,8,9,0,0,0,-0.01,0.02,0.03,0.001,0.002,0.004,1,0\n")
+  CHECK(datasetErrorOf("# daemon\n" + header + "0,calibration,1,1,2,3,4,5,6,7,8,9,0,0,0,-0.01,0.02,0.03,0.001,0.002,0.004,1,0\n")
             .find("sigma_x_mm") != std::string::npos);
 }
 

@@ -19,7 +19,7 @@ std::string yamlOf(const std::string& replace_from = "", const std::string& repl
   }
   return s;
 }
-std::string errorOf(const std::string& text) {
+std::string geometryErrorOf(const std::string& text) {
   try {
     parseGeometry(text, "platform.yaml");
   } catch (const ConfigError& e) {
@@ -77,26 +77,26 @@ TEST_CASE("geometry YAML round trip keeps full precision") {
 }
 
 TEST_CASE("broken geometry files name file, line and key") {
-  std::string e = errorOf(yamlOf("initial_offsets_mm", "initial_offset"));
+  std::string e = geometryErrorOf(yamlOf("initial_offsets_mm", "initial_offset"));
   CHECK(e.find("platform.yaml") != std::string::npos);
   CHECK(e.find("initial_offsets_mm") != std::string::npos);
   CHECK(e.find("missing") != std::string::npos);
 
-  e = errorOf("name: x\nbase_joints_mm:\n  - [1, 2, 3]\n");
+  e = geometryErrorOf("name: x\nbase_joints_mm:\n  - [1, 2, 3]\n");
   CHECK(e.find("platform.yaml:3:") != std::string::npos);  // the sequence starts on line 3
   CHECK(e.find("six") != std::string::npos);
 
-  e = errorOf("name: x\nbase_joints_mm: [[1, 2, .nan], [1, 2, 3], [1, 2, 3], [1, 2, 3], [1, 2, 3], [1, 2, 3]]\n");
+  e = geometryErrorOf("name: x\nbase_joints_mm: [[1, 2, .nan], [1, 2, 3], [1, 2, 3], [1, 2, 3], [1, 2, 3], [1, 2, 3]]\n");
   CHECK(e.find("base_joints_mm[0][2]") != std::string::npos);
   CHECK(e.find("finite") != std::string::npos);
 
-  e = errorOf("name: [unclosed\n");
+  e = geometryErrorOf("name: [unclosed\n");
   CHECK(e.find("syntax") != std::string::npos);
 
-  e = errorOf(yamlOf("stroke_mm: [-150, 150]", "stroke_mm: [150, -150]"));
+  e = geometryErrorOf(yamlOf("stroke_mm: [-150, 150]", "stroke_mm: [150, -150]"));
   CHECK(e.find("limits.stroke_mm") != std::string::npos);
 
-  e = errorOf(yamlOf("stroke_mm: [-150, 150]", "stroke_mm: [-150, abc]"));
+  e = geometryErrorOf(yamlOf("stroke_mm: [-150, 150]", "stroke_mm: [-150, abc]"));
   CHECK(e.find("limits.stroke_mm[1]") != std::string::npos);
   CHECK(e.find("abc") != std::string::npos);
 

@@ -1,5 +1,7 @@
 #include "vision/stereo/cluster_registration.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -36,11 +38,6 @@ const TriangulatedPoint* find(const std::vector<TriangulatedPoint>& pts, int id)
   return nullptr;
 }
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 
 }  // namespace
 

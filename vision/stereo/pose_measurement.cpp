@@ -1,5 +1,7 @@
 #include "vision/stereo/pose_measurement.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include "kinematics/yaml_util.hpp"
 
 #include <Eigen/LU>
@@ -12,11 +14,6 @@ namespace stewart::vision {
 
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 
 // ξ = (ρ, φ) with T = exp(ξ)·T̄ (first order: φ from the rotation vector of R·R̄ᵀ).
 Vec6 leftLog(const Eigen::Isometry3d& T, const Eigen::Isometry3d& Tbar) {

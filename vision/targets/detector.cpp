@@ -1,5 +1,7 @@
 #include "vision/targets/detector.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include "vision/targets/ring_geometry.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -15,7 +17,6 @@
 namespace stewart::vision::targets {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 
 Eigen::Vector2d unit(double phi) { return {std::cos(phi), std::sin(phi)}; }
 

@@ -1,5 +1,7 @@
 #include "vision/targets/renderer.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include "vision/targets/coverage_paint.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -10,7 +12,6 @@
 namespace stewart::vision::targets {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 
 // Coverage model of a target in its plane: inside(p) and the distance from p
 // to the nearest boundary (exact for circles, a lower bound elsewhere).

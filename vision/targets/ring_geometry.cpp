@@ -1,5 +1,7 @@
 #include "vision/targets/ring_geometry.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include "vision/targets/ring_code.hpp"
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 namespace stewart::vision::targets {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 
 // x − round(x): distance to the nearest whole number, signed, in [−0.5, 0.5).
 double wrapHalf(double x) { return x - std::floor(x + 0.5); }

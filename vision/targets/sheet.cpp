@@ -1,5 +1,7 @@
 #include "vision/targets/sheet.hpp"
 
+#include "kinematics/small_math.hpp"
+
 #include "vision/targets/renderer.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -13,7 +15,6 @@
 namespace stewart::vision::targets {
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
 
 std::string num(double v) {
   char b[32];
