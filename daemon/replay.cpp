@@ -124,26 +124,23 @@ class LogReplay {
     }
     if (tty) std::fprintf(stderr, "\n");
     const LogDamage dmg = in.damage();
-    const long good_end = dmg.good_end;
-    const int resyncs = dmg.resyncs;
-    const std::int64_t lost_events = dmg.lost_events;
-    if (resyncs > 0) {
+    if (dmg.resyncs > 0) {
       res_.damaged = true;
-      res_.message = "damaged: " + std::to_string(dmg.skipped_bytes) + " bytes skipped in " + std::to_string(resyncs) +
+      res_.message = "damaged: " + std::to_string(dmg.skipped_bytes) + " bytes skipped in " + std::to_string(dmg.resyncs) +
                      " place(s) from byte " + std::to_string(dmg.first_gap_at) + " on; the events after were processed";
     }
-    if (size > 0 && static_cast<double>(good_end) < size) {
+    if (size > 0 && static_cast<double>(dmg.good_end) < size) {
       // No further event after good_end: the log ends mid-event (truncated, or its writer was
       // stopped mid-write). Reported; not a failure by itself.
       res_.damaged = true;
       res_.message += std::string(res_.message.empty() ? "" : "; ") + "truncated or damaged at byte " +
-                      std::to_string(good_end) + " of " + std::to_string(static_cast<long long>(size)) +
-                      ": processed up to there (" + std::to_string(static_cast<long long>(size) - good_end) +
+                      std::to_string(dmg.good_end) + " of " + std::to_string(static_cast<long long>(size)) +
+                      ": processed up to there (" + std::to_string(static_cast<long long>(size) - dmg.good_end) +
                       " bytes of a torn last event ignored)";
     }
-    if (lost_events > 0) {
+    if (dmg.lost_events > 0) {
       res_.damaged = true;
-      res_.message += std::string(res_.message.empty() ? "" : "; ") + std::to_string(lost_events) + " events lost";
+      res_.message += std::string(res_.message.empty() ? "" : "; ") + std::to_string(dmg.lost_events) + " events lost";
     }
     while (!pending_.empty()) emitOldest();
     loop_->finishIdentification();
@@ -154,7 +151,7 @@ class LogReplay {
     res_.final_state = toString(loop_->state());
     const bool done = loop_->state() == ScheduleState::Done;
     // Damage inside the log (skipped bytes, lost events) fails it; a torn last event alone does not.
-    res_.ok = done && resyncs == 0 && lost_events == 0;
+    res_.ok = done && dmg.resyncs == 0 && dmg.lost_events == 0;
     if (res_.events == 0) {
       // Nothing to replay: say what the file is instead of a damage report or an empty reason.
       res_.message = size <= 0 ? "the file is empty: no LCM event to replay"
