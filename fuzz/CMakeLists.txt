@@ -24,11 +24,21 @@ set(image_sources ${src}/daemon/image_decode.cpp ${src}/daemon/image_view.cpp ${
 stewart_fuzzer(fuzz_image_decode SOURCES ${image_sources} LIBS stewart_lcmtypes ${OpenCV_LIBS})
 stewart_fuzzer(fuzz_lcm_messages SOURCES ${image_sources} LIBS stewart_lcmtypes ${OpenCV_LIBS})
 stewart_fuzzer(fuzz_lcm_log LIBS stewart_lcmtypes)
-# daemon/config.cpp checks the identification options (error model, robust loss): the whole kinematics library.
+# The loaders and parsers of kinematics/, without its solvers: the whole library (identification, pose design:
+# Eigen's dense decompositions) was three quarters of this tree's compile time. Compiled once, for two users.
+add_library(fuzz_kinematics_io STATIC
+  ${src}/kinematics/dataset.cpp ${src}/kinematics/geometry.cpp ${src}/kinematics/geometry_yaml.cpp
+  ${src}/kinematics/yaml_util.cpp ${src}/kinematics/error_model.cpp ${src}/kinematics/robust_loss.cpp
+  ${src}/kinematics/jacobians.cpp ${src}/kinematics/inverse_kinematics.cpp ${src}/kinematics/pose.cpp
+  ${src}/kinematics/atomic_file.cpp)
+target_include_directories(fuzz_kinematics_io PUBLIC ${src})
+target_link_libraries(fuzz_kinematics_io PUBLIC Eigen3::Eigen yaml-cpp)
+stewart_target_defaults(fuzz_kinematics_io)
+# daemon/config.cpp checks the identification options (error model, robust loss).
 stewart_fuzzer(fuzz_config_files
   SOURCES ${src}/vision/stereo/target_layout.cpp ${src}/vision/stereo/target_frames.cpp
           ${src}/vision/stereo/camera_model.cpp ${src}/daemon/config.cpp ${src}/vision/targets/ring_code.cpp
-  LIBS stewart_kinematics ${OpenCV_LIBS} stewart_lcmtypes)
+  LIBS fuzz_kinematics_io ${OpenCV_LIBS} stewart_lcmtypes)
 stewart_fuzzer(fuzz_ring_patch
   SOURCES ${src}/vision/targets/detector.cpp ${src}/vision/targets/ring_code.cpp ${src}/vision/targets/ellipse.cpp
           ${src}/vision/targets/dot_fit.cpp ${src}/vision/targets/ring_geometry.cpp
@@ -40,7 +50,7 @@ add_dependencies(fuzz_lcm_messages stewart_lcmtypes_gen)
 add_executable(fuzz_seeds fuzz_seeds.cpp)
 target_include_directories(fuzz_seeds PRIVATE ${src})
 target_include_directories(fuzz_seeds SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(fuzz_seeds PRIVATE stewart_lcmtypes stewart_kinematics ${OpenCV_LIBS})
+target_link_libraries(fuzz_seeds PRIVATE stewart_lcmtypes fuzz_kinematics_io ${OpenCV_LIBS})
 stewart_target_defaults(fuzz_seeds)
 set_target_properties(fuzz_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 add_dependencies(fuzz_seeds stewart_lcmtypes_gen)

@@ -19,6 +19,7 @@ add_library(stewart_kinematics STATIC
   pose_design.cpp
   pose_set.cpp
   reachable_poses.cpp
+  robust_loss.cpp
   schedule_io.cpp
   simulation.cpp
   synthetic_rig.cpp

@@ -16,24 +16,6 @@
 
 namespace stewart {
 
-const char* toString(RobustLoss l) {
-  switch (l) {
-    case RobustLoss::None: return "none";
-    case RobustLoss::Huber: return "huber";
-    case RobustLoss::Cauchy: return "cauchy";
-  }
-  return "?";
-}
-
-bool parseRobustLoss(const std::string& t, RobustLoss& out) {
-  for (RobustLoss l : {RobustLoss::None, RobustLoss::Huber, RobustLoss::Cauchy})
-    if (t == toString(l)) {
-      out = l;
-      return true;
-    }
-  return false;
-}
-
 namespace {
 
 /// Row scaling D of the pose error: δX_r = D·δX, D = diag(1/r_a ×3, 1 ×3).

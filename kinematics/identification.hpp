@@ -33,6 +33,7 @@
 #include "kinematics/error_model.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/least_squares.hpp"
+#include "kinematics/robust_loss.hpp"
 
 #include <string>
 #include <vector>
@@ -47,12 +48,6 @@ struct Sample {
   bool has_covariance = false;
   Mat6 covariance = Mat6::Identity();
 };
-
-/// Robust loss on the σ-normalised pose residual u = |W·δX_r| / s (s: robust scale).
-enum class RobustLoss { None, Huber, Cauchy };
-const char* toString(RobustLoss l);
-/// "none", "huber", "cauchy"; false for anything else.
-bool parseRobustLoss(const std::string& text, RobustLoss& out);
 
 struct IdentificationOptions {
   int max_iterations = 10;   ///< §3: "the maximum iteration number is 10"

@@ -9,17 +9,35 @@ namespace stewart {
 
 namespace {
 
-template <class QR>
-void solveFromQr(const QR& qr, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
-  const Eigen::Index n = qr.matrixQR().cols();
-  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>();
-  const Eigen::VectorXd qtb = (qr.householderQ().transpose() * b).head(n);
-  Eigen::BDCSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+// The SVD of the n×n factor R (A = Q·R). JacobiSVD, not BDCSVD: for n ≈ 42–54 both take well under a
+// millisecond here, Jacobi is the more accurate of the two (small singular values to high relative
+// accuracy), and BDCSVD<MatrixXd> alone cost 64 s of compiler time in the sanitizer build (CI time, [R1]).
+using Svd = Eigen::JacobiSVD<Eigen::MatrixXd>;
+
+/// Householder QR of A in its own storage; returns R (n×n) and, when b is given, the first n entries of Qᵀ·b.
+Eigen::MatrixXd reduceToR(Eigen::Ref<Eigen::MatrixXd> A, const Eigen::VectorXd* b, Eigen::VectorXd* qtb) {
+  const Eigen::Index n = A.cols();
+  const Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(A);
+  if (b) *qtb = (qr.householderQ().transpose() * *b).head(n);
+  return qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+}
+
+double conditionOf(const Eigen::VectorXd& s) {
+  const double smax = s.size() ? s[0] : 0.0;
+  const double smin = s.size() ? s[s.size() - 1] : 0.0;
+  return smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+void solveLeastSquaresInPlace(Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
+  const Eigen::Index n = A.cols();
+  Eigen::VectorXd qtb;
+  const Svd svd(reduceToR(A, &b, &qtb), Eigen::ComputeFullU | Eigen::ComputeFullV);
   out.singular_values = svd.singularValues();
   out.V = svd.matrixV();
-  const double smax = out.singular_values.size() ? out.singular_values[0] : 0.0;
-  const double smin = out.singular_values.size() ? out.singular_values[n - 1] : 0.0;
-  out.condition_number = smin > 0 ? smax / smin : std::numeric_limits<double>::infinity();
+  out.condition_number = conditionOf(out.singular_values);
+  const double smax = n ? out.singular_values[0] : 0.0;
   out.rank = 0;
   Eigen::VectorXd c = svd.matrixU().transpose() * qtb;
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -33,21 +51,14 @@ void solveFromQr(const QR& qr, const Eigen::VectorXd& b, double rcond, SvdSolve&
   out.x = out.V * c;
 }
 
-}  // namespace
-
 void solveLeastSquares(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
-  solveFromQr(Eigen::HouseholderQR<Eigen::MatrixXd>(A), b, rcond, out);
-}
-
-void solveLeastSquaresInPlace(Eigen::MatrixXd& A, const Eigen::VectorXd& b, double rcond, SvdSolve& out) {
-  solveFromQr(Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>>(A), b, rcond, out);
+  Eigen::MatrixXd work = A;  // the in-place solve on a copy: one QR instantiation, the same arithmetic
+  solveLeastSquaresInPlace(work, b, rcond, out);
 }
 
 double conditionNumber(const Eigen::MatrixXd& A) {
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
-  const Eigen::MatrixXd R = qr.matrixQR().topRows(A.cols()).triangularView<Eigen::Upper>();
-  const Eigen::VectorXd s = Eigen::BDCSVD<Eigen::MatrixXd>(R).singularValues();
-  return s[s.size() - 1] > 0 ? s[0] / s[s.size() - 1] : std::numeric_limits<double>::infinity();
+  Eigen::MatrixXd work = A;
+  return conditionOf(Svd(reduceToR(work, nullptr, nullptr)).singularValues());
 }
 
 }  // namespace stewart
