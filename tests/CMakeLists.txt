@@ -1,14 +1,7 @@
 # Catch2 2.13 tests, registered one TEST_CASE per ctest test via catch_discover_tests.
 # stewart_add_test(<name> LABELS <labels> SOURCES <files> LIBS <libs>)
-# STEWART_TEST_OPTIMIZE: the optimisation of the tests' own sources (the product libraries they link keep the
-# build type's, e.g. -O3 in Release). -O1 compiles them about a third faster than -O3 (CI builds two trees);
-# the tests spend their time in the libraries. Empty: the build type's flags.
-set(STEWART_TEST_OPTIMIZE "-O1" CACHE STRING "Optimisation flag for the tests' own sources (empty: the build type's)")
 add_library(stewart_catch_main STATIC catch_main.cpp)
 target_link_libraries(stewart_catch_main PUBLIC Catch2::Catch2)
-if(STEWART_TEST_OPTIMIZE)
-  target_compile_options(stewart_catch_main PRIVATE ${STEWART_TEST_OPTIMIZE})
-endif()
 
 # STEWART_TEST_LABELS (a list, empty = all): only tests carrying one of these labels are built and registered
 # (the sanitizer build of scripts/test-sanitize builds "unit;sanitize" only).
@@ -53,9 +46,6 @@ function(stewart_add_test name)
   target_compile_definitions(${name} PRIVATE
     STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   stewart_target_defaults(${name})
-  if(STEWART_TEST_OPTIMIZE)
-    target_compile_options(${name} PRIVATE ${STEWART_TEST_OPTIMIZE})
-  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # A filter that matches no test case must fail, not pass silently (names with ; [ ] do that).
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial}
