@@ -25,6 +25,17 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 include(cmake/StewartWarnings.cmake)
 
+# GCC links with gold (binutils, already here): the ~60 test and tool executables link about twice as fast as
+# with ld.bfd (measured 1.22 -> 0.58 s for one test executable). Not with clang: gold warns on every ASan
+# binary of clang 14 ("Cannot export local symbol '__asan_check_load_add_16_R8'").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=gold" STEWART_HAVE_GOLD)
+  if(STEWART_HAVE_GOLD)
+    add_link_options(-fuse-ld=gold)
+  endif()
+endif()
+
 # ---------------------------------------------------------------------------
 # Dependencies (Debian packages; see scripts/deps/apt.txt)
 # ---------------------------------------------------------------------------

@@ -12,7 +12,7 @@ if(STEWART_SANITIZE)
   target_compile_options(stewart_build_flags INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
     # GCC 12 reports false -Wmaybe-uninitialized in libstdc++ (std::function, std::regex) under ASan.
-    -Wno-maybe-uninitialized)
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(stewart_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

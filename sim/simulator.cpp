@@ -240,8 +240,7 @@ Simulator::Simulator(const SimConfig& cfg, const Geometry& nominal, const Truth&
       truth_(truth),
       scene_(sceneWithEffects(cfg, truth_.geometry, seed)),
       controller_(nominal_, truth_, seeded(cfg.controller, seed)),
-      renderer_(scene_, seeded(cfg.render, seed)),
-      seed_(seed) {}
+      renderer_(scene_, seeded(cfg.render, seed)) {}
 
 bool Simulator::requestPose(const Pose& X, std::string* reason) {
   ++requests_;

@@ -107,7 +107,6 @@ class Simulator {
   Scene scene_;
   SimulatedController controller_;
   StereoRenderer renderer_;
-  std::uint64_t seed_;
   std::int64_t leg_seq_ = 0, pair_seq_ = 0;
   std::string controller_message_;
   std::vector<std::uint8_t> buf_;

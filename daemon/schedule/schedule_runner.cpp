@@ -52,7 +52,7 @@ std::vector<PoseTarget> scheduleTargets(const Geometry& current, const Schedule&
 
 ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
                                ScheduleOptions opt)
-    : geometry_(current), sink_(sink), opt_(opt), targets_(scheduleTargets(current, schedule)), legs_(8192),
+    : sink_(sink), opt_(opt), targets_(scheduleTargets(current, schedule)), legs_(8192),
       poses_(1024) {
   capture_poses_.reserve(opt_.capture_frames);
   capture_covs_.reserve(opt_.capture_frames);

@@ -116,7 +116,6 @@ class ScheduleRunner {
   void finishCapture(std::int64_t now);
   void checkSettled(std::int64_t now);
 
-  const Geometry& geometry_;
   ScheduleSink& sink_;
   ScheduleOptions opt_;
   std::vector<PoseTarget> targets_;

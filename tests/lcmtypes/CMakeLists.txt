@@ -3,5 +3,5 @@ stewart_add_test(test_lcmtypes LABELS unit SOURCES test_decode_hardening.cpp tes
 if(TARGET test_lcmtypes)
   # GCC 12 at -O3 warns "msg_hash may be used uninitialized" inside lcm-gen's own encode() (getHash) when a
   # TU encodes these types itself; seen with the unmodified generated headers too. A false positive.
-  target_compile_options(test_lcmtypes PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(test_lcmtypes PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()

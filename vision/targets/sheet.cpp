@@ -90,7 +90,10 @@ std::string sheetSvg(const SheetOptions& o) {
       if (!((seg >> k) & 1u)) continue;
       // Segment k spans [k, k+1)·360°/N from the x-axis toward the y-axis (y down).
       const double a0 = kTwoPi * k / o.bits, a1 = kTwoPi * (k + 1) / o.bits;
-      auto P = [&](double rad, double a) { return num(c.x() + rad * std::cos(a)) + "," + num(c.y() + rad * std::sin(a)); };
+      const auto& centre = c;  // C++17 lambdas cannot capture a structured binding
+      auto P = [&](double rad, double a) {
+        return num(centre.x() + rad * std::cos(a)) + "," + num(centre.y() + rad * std::sin(a));
+      };
       s << "<path d=\"M" << P(3 * r, a0) << " A" << num(3 * r) << "," << num(3 * r) << " 0 0 1 " << P(3 * r, a1)
         << " L" << P(2 * r, a1) << " A" << num(2 * r) << "," << num(2 * r) << " 0 0 0 " << P(2 * r, a0)
         << " Z\" fill=\"" << ink << "\"/>\n";
