@@ -6,7 +6,8 @@
 Reads what scripts/demo_rig.py left in DIR (session/report.json, session/samples.csv, truth.yaml,
 repeatability.json, phases.json, rig.yaml) and the per-pose errors from `stewart evaluate`; writes
 DIR/report.md, DIR/report.json and the figures fig2_pose_set.png, fig3a_parameters.png,
-fig3b_convergence.png, fig5_validation_errors.png; prints the tables.
+fig3b_convergence.png, fig5_validation_errors.png, workspace_map.png (the true accuracy after calibration over
+the workspace, from the simulator's truth: true_accuracy.json); prints the tables.
 """
 import json
 import math
@@ -22,6 +23,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 PLAUSIBILITY_BOUND = 3.0  # [K2] item 4: no identified parameter beyond 3 sigma of the prior
+
+
+def pct_of(before, after):
+    """Improvement in per cent of `before`."""
+    return 100 * (before - after) / before if before else 0.0
 
 
 def read_schedule(path):
@@ -52,6 +58,31 @@ def evaluate(stewart, samples, geometries, out):
     if r.returncode != 0:
         raise SystemExit(f"stewart evaluate failed: {r.stderr.strip()}")
     return json.load(open(out))
+
+
+def true_accuracy(stewart, truth, geometries, out):
+    """[E2] item 2, the accuracy a platform owner sees, judged by the simulator's truth (not by the measured poses of
+    Table 4): over the dense workspace grid of `stewart evaluate --truth` (>= 400 poses in its default box, +-50 /
+    +-50 / +-30 mm and +-10 deg about home, each checked against the workspace), command X, legs q = IK_G(X) of each
+    geometry G, the pose FK_truth(q) the simulated rig really reaches; dP, dPhi as in Eq. 20."""
+    r = subprocess.run([stewart, "evaluate", "--truth", truth, "--out", out] +
+                       sum((["--geometry", g] for g in geometries), []), capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"stewart evaluate --truth failed: {r.stderr.strip()}")
+    return json.load(open(out))
+
+
+def workspace_map(src, ta, index, d):
+    """The workspace map of one geometry's true accuracy (scripts/plot_workspace_map.py) as workspace_map.png."""
+    one = dict(ta, results=[ta["results"][index]])
+    path = os.path.join(d, "true_accuracy_after.json")
+    json.dump(one, open(path, "w"))
+    r = subprocess.run([sys.executable, os.path.join(src, "scripts", "plot_workspace_map.py"), path,
+                        os.path.join(d, "workspace_map.png"), "--title",
+                        "true accuracy after calibration (command X -> IK of the identified geometry -> FK of the "
+                        "simulator's truth)"], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"plot_workspace_map.py failed: {r.stderr.strip()}")
 
 
 def table3(names, identified, truth, sd, prior):
@@ -174,6 +205,10 @@ def main():
                   [platform, os.path.join(d, "session", "geometry.yaml"), os.path.join(d, "truth.yaml")],
                   os.path.join(d, "validation_errors.json"))
     before, after, oracle = ev["results"]
+    ta = true_accuracy(stewart, os.path.join(d, "truth.yaml"), [platform, os.path.join(d, "session", "geometry.yaml")],
+                       os.path.join(d, "true_accuracy.json"))
+    ta_before, ta_after = (r["stats"] for r in ta["results"])
+    workspace_map(src, ta, 1, d)
 
     # Table 2: repeatability (mean of 10 pairs per visit; spread over the visits).
     means = np.array([v["mean"] for v in rpt["visits"]])
@@ -202,8 +237,15 @@ def main():
     fig3b(rep["residual_history"], d)
     fig5(before, after, oracle, d)
 
+    keys = ("mean_mm", "max_mm", "rms_mm", "mean_deg", "max_deg", "rms_deg")
     report = dict(t4)
     report.update({
+        "true_accuracy": {"before": {k: ta_before[k] for k in keys}, "after": {k: ta_after[k] for k in keys},
+                          "n_poses": ta_after["n"], "failures": ta["results"][1]["failures"],
+                          "improvement_position_pct": pct_of(ta_before["mean_mm"], ta_after["mean_mm"]),
+                          "improvement_orientation_pct": pct_of(ta_before["mean_deg"], ta_after["mean_deg"]),
+                          "after_over_table4_after": ta_after["mean_mm"] / rep["after_mean_mm"]
+                          if rep["after_mean_mm"] > 0 else None},
         "identified_params": rep["identified_params"], "iterations": rep["iterations"],
         "condition_number": rep["condition_number"], "n_poses": rep["n_poses"], "n_validation": rep["n_validation"],
         "true_params": {n: float(v) for n, v in zip(names, truth)},
@@ -233,7 +275,12 @@ def main():
     t2.append("| std. dev. | " + " | ".join(f"{x:.5f}" for x in rep_sd) + " |")
     t2.append("| range | " + " | ".join(f"{x:.5f}" for x in rep_range) + " |")
     t2.append("| expected std. dev. | " + " | ".join(f"{x:.5f}" for x in expected_sd) + " |")
-    pct = lambda b, a: 100 * (b - a) / b if b else 0.0  # noqa: E731
+    pct = pct_of
+    tamd = "\n".join([
+        "| | before (nominal geometry) | after (identified geometry) | improvement |", "|---|---|---|---|"] + [
+        f"| {label} | {ta_before[k]:.{n}f} | {ta_after[k]:.{n}f} | {pct(ta_before[k], ta_after[k]):.2f} % |"
+        for label, k, n in (("mean dP (mm)", "mean_mm", 4), ("max dP (mm)", "max_mm", 4), ("RMS dP (mm)", "rms_mm", 4),
+                            ("mean dPhi (deg)", "mean_deg", 5), ("max dPhi (deg)", "max_deg", 5))])
     t4md = f"""| | before | after | improvement | oracle (true geometry) |
 |---|---|---|---|---|
 | max dP (mm) | {t4['before_max_mm']:.4f} | {t4['after_max_mm']:.4f} | {pct(t4['before_max_mm'], t4['after_max_mm']):.2f} % | {oracle['stats']['max_mm']:.4f} |
@@ -269,6 +316,19 @@ Largest |identified - true|: {np.abs(param_err).max():.4f} mm; RMS {np.sqrt((par
 After / oracle (mean dP): **{after_over_oracle:.3f}**. Paper §5 (real prototype): mean dP 2.539 -> 0.261 mm
 (89.7 %), mean dPhi 0.228 -> 0.022 deg (90.4 %).
 
+## True accuracy over the workspace — judged by the simulator's truth
+
+Table 4 is the paper's figure: the FK of the legs against the *measured* poses of the held-out poses, so it carries
+the measurement's own error, and the identified geometry partly absorbs the measurement's systematic offset. This
+table is what the platform's owner gets: over {ta_after['n']} poses of a dense workspace grid (box +-50 / +-50 / +-30 mm,
++-10 deg about home), the controller commands X with the legs q = IK_G(X) of a geometry G, and the simulated rig goes
+to FK_truth(q); dP, dPhi between X and that pose (Eq. 20). No measurement is involved.
+
+{tamd}
+
+After-calibration true mean dP / Table 4's after mean dP: {ta_after['mean_mm'] / rep['after_mean_mm'] if rep['after_mean_mm'] > 0 else float('nan'):.3f}.
+Map of the after-calibration error: workspace_map.png (`true_accuracy.json` has every pose).
+
 ## Run
 
 - schedule phase (log time): {rep.get('schedule_s', 0):.1f} s; identification: {rep.get('identification_s', 0) * 1000:.1f} ms;
@@ -283,13 +343,14 @@ After / oracle (mean dP): **{after_over_oracle:.3f}**. Paper §5 (real prototype
 ![parameters](fig3a_parameters.png)
 ![convergence](fig3b_convergence.png)
 ![validation](fig5_validation_errors.png)
+![true accuracy](workspace_map.png)
 """
     open(os.path.join(d, "report.md"), "w").write(md)
     print(md.split("\n## Run")[0].split("\n", 2)[2])
     print(f"schedule {rep.get('schedule_s', 0):.1f} s, identification {rep.get('identification_s', 0) * 1000:.1f} ms, "
           f"frames dropped {rep.get('frames_dropped')}, total {phases.get('total_wall_s', 0):.0f} s")
     print(f"wrote {d}/report.md, report.json, fig2_pose_set.png, fig3a_parameters.png, fig3b_convergence.png, "
-          f"fig5_validation_errors.png")
+          f"fig5_validation_errors.png, workspace_map.png, true_accuracy.json")
     return 0
 
 

@@ -3,7 +3,8 @@
 # the built tree), then report.json checked against [E1] acceptance 2 and 3:
 #   after-calibration mean position error <= 0.05 mm, mean orientation error <= 0.01 deg,
 #   improvement >= 97 % in both, after / oracle (mean position error) <= 1.3,
-#   repeatability spread over the visits <= 2x the expected noise on every axis.
+#   repeatability spread over the visits <= 2x the expected noise on every axis;
+# and [E2] item 2: the true accuracy over >= 400 workspace poses in report.json, after < 0.1 x before.
 # --quick has 16 calibration + 8 validation poses and 5 repeatability visits; the bounds are those of the
 # full demo (the quick schedule meets them: see the numbers this test prints).
 set -euo pipefail
@@ -23,9 +24,13 @@ checks = [
     ("improvement_orientation_pct >= 97", r["improvement_orientation_pct"] >= 97, r["improvement_orientation_pct"]),
     ("after_over_oracle_position <= 1.3", r["after_over_oracle_position"] <= 1.3, r["after_over_oracle_position"]),
     ("repeatability ratio <= 2 on every axis", max(r["repeatability_ratio"]) <= 2.0, r["repeatability_ratio"]),
+    # [E2] item 2: the true accuracy over the workspace grid (the simulator's truth), before and after.
+    ("true_accuracy over >= 400 grid poses", r["true_accuracy"]["n_poses"] >= 400, r["true_accuracy"]["n_poses"]),
+    ("true_accuracy.after.mean_mm < 0.1 x before", r["true_accuracy"]["after"]["mean_mm"]
+     < 0.1 * r["true_accuracy"]["before"]["mean_mm"], r["true_accuracy"]["after"]["mean_mm"]),
 ]
 for f in ("fig2_pose_set.png", "fig3a_parameters.png", "fig3b_convergence.png", "fig5_validation_errors.png",
-          "report.md", "run.lcm", "session/geometry.yaml"):
+          "workspace_map.png", "true_accuracy.json", "report.md", "run.lcm", "session/geometry.yaml"):
     checks.append((f"{f} written", os.path.getsize(os.path.join(d, f)) > 0, os.path.getsize(os.path.join(d, f))))
 bad = 0
 for name, ok, value in checks:
