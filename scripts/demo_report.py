@@ -52,12 +52,18 @@ def read_truth(path):
     return np.array([float(x) for x in m.group(1).split(",")])
 
 
-def evaluate(stewart, samples, geometries, out):
-    r = subprocess.run([stewart, "evaluate", "--data", samples, "--out", out] +
+def run_evaluate(stewart, source, geometries, out):
+    """`stewart evaluate SOURCE --geometry G … --out OUT` (SOURCE: ["--data", CSV] or ["--truth", YAML]) -> its JSON."""
+    r = subprocess.run([stewart, "evaluate"] + source + ["--out", out] +
                        sum((["--geometry", g] for g in geometries), []), capture_output=True, text=True)
     if r.returncode != 0:
-        raise SystemExit(f"stewart evaluate failed: {r.stderr.strip()}")
+        raise SystemExit(f"stewart evaluate {source[0]} failed: {r.stderr.strip()}")
     return json.load(open(out))
+
+
+def evaluate(stewart, samples, geometries, out):
+    """Per-sample errors of each geometry on the dataset (Table 4, Fig. 5)."""
+    return run_evaluate(stewart, ["--data", samples], geometries, out)
 
 
 def true_accuracy(stewart, truth, geometries, out):
@@ -65,11 +71,7 @@ def true_accuracy(stewart, truth, geometries, out):
     Table 4): over the dense workspace grid of `stewart evaluate --truth` (>= 400 poses in its default box, +-50 /
     +-50 / +-30 mm and +-10 deg about home, each checked against the workspace), command X, legs q = IK_G(X) of each
     geometry G, the pose FK_truth(q) the simulated rig really reaches; dP, dPhi as in Eq. 20."""
-    r = subprocess.run([stewart, "evaluate", "--truth", truth, "--out", out] +
-                       sum((["--geometry", g] for g in geometries), []), capture_output=True, text=True)
-    if r.returncode != 0:
-        raise SystemExit(f"stewart evaluate --truth failed: {r.stderr.strip()}")
-    return json.load(open(out))
+    return run_evaluate(stewart, ["--truth", truth], geometries, out)
 
 
 def workspace_map(src, ta, index, d):
