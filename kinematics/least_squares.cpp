@@ -9,9 +9,10 @@ namespace stewart {
 
 namespace {
 
-// The SVD of the n×n factor R (A = Q·R). JacobiSVD, not BDCSVD: for n ≈ 42–54 both take well under a
-// millisecond here, Jacobi is the more accurate of the two (small singular values to high relative
-// accuracy), and BDCSVD<MatrixXd> alone cost 64 s of compiler time in the sanitizer build (CI time, [R1]).
+// The SVD of the n×n factor R (A = Q·R). JacobiSVD, not BDCSVD: measured here, 1.0 / 2.1 ms for n = 42 / 54
+// against BDCSVD's 0.5 / 0.9 ms (a few calls per identification: +0.5 ms of 4 ms), Jacobi is the more accurate
+// of the two (small singular values to high relative accuracy), and BDCSVD<MatrixXd> alone cost 64 s of
+// compiler time in the sanitizer build (CI time, [R1]).
 using Svd = Eigen::JacobiSVD<Eigen::MatrixXd>;
 
 /// Householder QR of A in its own storage; returns R (n×n) and, when b is given, the first n entries of Qᵀ·b.
