@@ -17,7 +17,7 @@
 #include "daemon/dot_rig.hpp"
 #include "daemon/stage_factory.hpp"
 #include "daemon/synth_publisher.hpp"
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 
 #include <CLI/CLI.hpp>

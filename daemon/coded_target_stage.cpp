@@ -1,6 +1,6 @@
 #include "daemon/coded_target_stage.hpp"
 
-#include "kinematics/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -5,7 +5,7 @@
 #include "vision/targets/detector.hpp"
 
 #include "kinematics/geometry_yaml.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <filesystem>
 
@@ -164,48 +164,10 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
   }
 }
 
-DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
-  DaemonConfig cfg;
-  cfg.source = root.file;
-  if (!root.has("platform")) root.fail("platform: missing — name the platform geometry file (e.g. platforms/reference.yaml)");
-  cfg.platform_path = resolve(base, root.child("platform").string());
-  if (!fs::exists(cfg.platform_path)) {
-    const yaml::Ctx p = root.child("platform");
-    p.fail(cfg.platform_path + " does not exist — fix the path (relative to " + base + ")");
-  }
-  cfg.platform = loadGeometry(cfg.platform_path);
-  cfg.stereo_calibration_path = optionalFile(root, "stereo_calibration", base, cfg.notes);
-  cfg.target_layout_path = optionalFile(root, "target_layout", base, cfg.notes);
-
-  cfg.lcm_url = stringOr(root, "lcm_url", cfg.lcm_url);
-  if (root.has("lcm_url_legs")) {
-    cfg.legs_lcm_url = stringOr(root, "lcm_url_legs", "");
-    if (*cfg.legs_lcm_url == cfg.lcm_url)
-      root.child("lcm_url_legs").fail("must differ from lcm_url (another port), or be left out");
-  }
-
-  if (root.has("channels")) {
-    const yaml::Ctx c = root.child("channels");
-    Channels& ch = cfg.channels;
-    ch.stereo = stringOr(c, "stereo", ch.stereo);
-    ch.left = stringOr(c, "left", ch.left);
-    ch.right = stringOr(c, "right", ch.right);
-    ch.legs = stringOr(c, "legs", ch.legs);
-    ch.pose = stringOr(c, "pose", ch.pose);
-    ch.detections = stringOr(c, "detections", ch.detections);
-    ch.status = stringOr(c, "status", ch.status);
-    ch.pose_request = stringOr(c, "pose_request", ch.pose_request);
-    ch.schedule_status = stringOr(c, "schedule_status", ch.schedule_status);
-    ch.params = stringOr(c, "params", ch.params);
-    ch.command = stringOr(c, "command", ch.command);
-  }
-
+/// The real-time path: image input, queues, timeouts, status period, thread priorities.
+void parsePipeline(const yaml::Ctx& root, DaemonConfig& cfg) {
   if (root.has("input")) {
     const yaml::Ctx c = root.child("input");
-    const std::string mode = stringOr(c, "mode", "images_t");
-    if (mode == "images_t") cfg.input_mode = InputMode::ImagesT;
-    else if (mode == "image_pair") cfg.input_mode = InputMode::ImagePair;
-    else c.child("mode").fail("must be images_t (one bot_core.images_t per pair) or image_pair (two image_t channels), got '" + mode + "'");
     cfg.pair_tolerance_us = intOr(c, "pair_tolerance_us", cfg.pair_tolerance_us, 0, 1e7);
     cfg.width = static_cast<int>(intOr(c, "width_px", cfg.width, 16, 65536));
     cfg.height = static_cast<int>(intOr(c, "height_px", cfg.height, 16, 65536));
@@ -236,7 +198,24 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     cfg.receive_priority = static_cast<int>(intOr(c, "receive_priority", 0, 0, 99));
     cfg.worker_priority = static_cast<int>(intOr(c, "worker_priority", 0, 0, 99));
   }
+}
 
+DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
+  DaemonConfig cfg;
+  cfg.source = root.file;
+  if (!root.has("platform")) root.fail("platform: missing — name the platform geometry file (e.g. platforms/reference.yaml)");
+  cfg.platform_path = resolve(base, root.child("platform").string());
+  if (!fs::exists(cfg.platform_path)) {
+    const yaml::Ctx p = root.child("platform");
+    p.fail(cfg.platform_path + " does not exist — fix the path (relative to " + base + ")");
+  }
+  cfg.platform = loadGeometry(cfg.platform_path);
+  cfg.stereo_calibration_path = optionalFile(root, "stereo_calibration", base, cfg.notes);
+  cfg.target_layout_path = optionalFile(root, "target_layout", base, cfg.notes);
+
+  static_cast<RigWiring&>(cfg) = readRigWiring(root);
+
+  parsePipeline(root, cfg);
   if (root.has("calibration")) parseCalibration(root.child("calibration"), base, cfg.calibration);
 
   if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");

@@ -2,6 +2,7 @@
 // daemon/README.md). Loading throws ConfigError("file:line: key: what — what to do").
 #pragma once
 
+#include "common/rig_wiring.hpp"
 #include "daemon/calibration/calibration_job.hpp"
 #include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
@@ -15,24 +16,8 @@
 
 namespace stewart::daemon {
 
-enum class InputMode {
-  ImagesT,    ///< one bot_core.images_t with LEFT and RIGHT per pair (default)
-  ImagePair,  ///< two bot_core.image_t channels paired by utime
-};
-
-struct Channels {
-  std::string stereo = "STEWART_STEREO";        ///< bot_core.images_t (ImagesT)
-  std::string left = "STEWART_CAM_LEFT";        ///< bot_core.image_t  (ImagePair)
-  std::string right = "STEWART_CAM_RIGHT";
-  std::string legs = "STEWART_LEGS";            ///< stewart.leg_readings_t
-  std::string pose = "STEWART_MEASURED_POSE";   ///< stewart.measured_pose_t
-  std::string detections = "STEWART_DETECTIONS";///< stewart.target_detections_t
-  std::string status = "STEWART_DAEMON_STATUS"; ///< stewart.daemon_status_t
-  std::string pose_request = "STEWART_POSE_REQUEST";        ///< out: stewart.pose_request_t ([D2])
-  std::string schedule_status = "STEWART_SCHEDULE_STATUS";  ///< out: stewart.schedule_status_t
-  std::string params = "STEWART_KINEMATIC_PARAMS";          ///< out: stewart.kinematic_params_t (latched)
-  std::string command = "STEWART_COMMAND";                  ///< in:  stewart.command_t
-};
+using stewart::Channels;   // common/rig_wiring.hpp: the channels of rig.yaml, shared with stewart-sim
+using stewart::InputMode;
 
 /// A pinhole camera of the stand-in rig: intrinsics (px) and its pose in {bb}
 /// given as a position and a point it looks at (OpenCV camera frame: x right,
@@ -88,7 +73,8 @@ struct CalibrationConfig {
   CalibrationOptions identification;
 };
 
-struct DaemonConfig {
+/// The shared parts (lcm_url, lcm_url_legs, channels, input.mode) come from common/rig_wiring.
+struct DaemonConfig : RigWiring {
   std::string source;                  ///< the config file (for messages)
   std::string platform_path;           ///< resolved path of the platform geometry
   Geometry platform;
@@ -96,13 +82,6 @@ struct DaemonConfig {
   std::optional<std::string> target_layout_path;       ///< [V2]; not read by the stand-in stage
   std::vector<std::string> notes;      ///< start-up remarks (missing optional files, …)
 
-  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
-  /// Optional second LCM URL (another port) for the leg readings only, so that a
-  /// socket buffer overrun by image fragments cannot take leg readings with it.
-  std::optional<std::string> legs_lcm_url;
-  Channels channels;
-
-  InputMode input_mode = InputMode::ImagesT;
   std::int64_t pair_tolerance_us = 2000;
   int width = 2048, height = 1536;     ///< of both cameras (validated against every image)
   int max_bytes_per_pixel = 1;         ///< largest raw pixel the cameras send (GRAY 1, BGR 3)

@@ -10,9 +10,9 @@
 #include "daemon/replay.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/schedule_io.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "daemon/stage_factory.hpp"
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>

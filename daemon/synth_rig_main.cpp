@@ -4,7 +4,7 @@
 // Exit codes: 0 done, 2 bad command line or configuration, 3 LCM could not be opened.
 #include "daemon/config.hpp"
 #include "daemon/synth_publisher.hpp"
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>

@@ -28,9 +28,9 @@ stewart_fuzzer(fuzz_lcm_log LIBS stewart_lcmtypes)
 # Eigen's dense decompositions) was three quarters of this tree's compile time. Compiled once, for two users.
 add_library(fuzz_kinematics_io STATIC
   ${src}/kinematics/dataset.cpp ${src}/kinematics/geometry.cpp ${src}/kinematics/geometry_yaml.cpp
-  ${src}/kinematics/yaml_util.cpp ${src}/kinematics/error_model.cpp ${src}/kinematics/robust_loss.cpp
+  ${src}/common/yaml_util.cpp ${src}/kinematics/error_model.cpp ${src}/kinematics/robust_loss.cpp
   ${src}/kinematics/jacobians.cpp ${src}/kinematics/inverse_kinematics.cpp ${src}/kinematics/pose.cpp
-  ${src}/kinematics/atomic_file.cpp)
+  ${src}/common/atomic_file.cpp ${src}/common/rig_wiring.cpp)
 target_include_directories(fuzz_kinematics_io PUBLIC ${src})
 target_link_libraries(fuzz_kinematics_io PUBLIC Eigen3::Eigen yaml-cpp)
 stewart_target_defaults(fuzz_kinematics_io)

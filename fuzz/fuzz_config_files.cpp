@@ -7,10 +7,10 @@
 #include "fuzz_input.hpp"
 
 #include "daemon/config.hpp"
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/stereo/camera_model.hpp"
 #include "vision/stereo/target_layout.hpp"
 

@@ -1,7 +1,7 @@
-# kinematics/: Eigen (and yaml-cpp for the loaders) only — no vision, LCM or threads.
+# kinematics/: the mathematics (Eigen) and its geometry files (through common/'s YAML helpers) — no vision,
+# LCM or threads.
 add_library(stewart_kinematics STATIC
   accuracy.cpp
-  atomic_file.cpp
   dataset.cpp
   forward_kinematics.cpp
   geometry.cpp
@@ -25,8 +25,7 @@ add_library(stewart_kinematics STATIC
   synthetic_rig.cpp
   true_accuracy.cpp
   workspace.cpp
-  yaml_util.cpp
 )
 target_include_directories(stewart_kinematics PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stewart_kinematics PUBLIC Eigen3::Eigen yaml-cpp)
+target_link_libraries(stewart_kinematics PUBLIC stewart_common Eigen3::Eigen)
 stewart_target_defaults(stewart_kinematics)

@@ -1,6 +1,6 @@
 #include "kinematics/dataset.hpp"
 
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 
 #include <algorithm>
 #include <array>

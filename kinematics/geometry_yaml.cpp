@@ -1,7 +1,7 @@
 #include "kinematics/geometry_yaml.hpp"
 
-#include "kinematics/atomic_file.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/atomic_file.hpp"
+#include "common/yaml_util.hpp"
 
 #include <cmath>
 #include <iomanip>

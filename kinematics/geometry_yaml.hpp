@@ -15,7 +15,7 @@
 #pragma once
 
 #include "kinematics/geometry.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <map>
 #include <string>

@@ -1,6 +1,6 @@
 #include "kinematics/schedule_io.hpp"
 
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <iomanip>
 #include <sstream>

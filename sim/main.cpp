@@ -6,7 +6,8 @@
 //   stewart-sim --config config/rig.yaml --write-truth truth.yaml [--seed S]
 // Exit codes: 0 done, 2 bad command line or configuration, 3 LCM or log could not be opened,
 // 4 refused for network safety. See sim/README.md.
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
+#include "common/exit_codes.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/schedule_io.hpp"
 #include "sim/simulator.hpp"
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // a parse error is bad input (2), not CLI11's own codes
+    return app.exit(e) == 0 ? exit_code::kOk : exit_code::kBadInput;  // not CLI11's own codes
   }
   // Logs on stderr, as stewart-calibd's.
   spdlog::set_default_logger(spdlog::stderr_color_mt("stewart-sim"));
@@ -123,23 +124,23 @@ int main(int argc, char** argv) {
       const std::string err = sim::saveTruth(write_truth, t);
       if (!err.empty()) {
         spdlog::error("{}", err);
-        return 2;
+        return exit_code::kBadInput;
       }
       spdlog::warn("truth written to {} (seed {}, draw {}): before calibration mean {:.3f} mm / max {:.3f} mm, mean {:.3f} deg / max {:.3f} deg",
                    write_truth, seed, to.seed, before.mean_mm, before.max_mm, before.mean_deg, before.max_deg);
-      return 0;
+      return exit_code::kOk;
     }
     if (log_path.empty()) {  // network safety first, before any work
       std::string refusal = networkRefusal(lcm_url.empty() ? cfg.lcm_url : lcm_url, allow_host);
-      if (refusal.empty() && cfg.lcm_url_legs && lcm_url.empty()) refusal = networkRefusal(*cfg.lcm_url_legs, allow_host);
+      if (refusal.empty() && cfg.legs_lcm_url && lcm_url.empty()) refusal = networkRefusal(*cfg.legs_lcm_url, allow_host);
       if (!refusal.empty()) {
         spdlog::error("{}", refusal);
-        return 4;
+        return exit_code::kLcmUnavailable;  // refused for network safety
       }
     }
     if (truth_path.empty()) {
       spdlog::error("--truth FILE is required (make one with --write-truth FILE)");
-      return 2;
+      return exit_code::kBadInput;
     }
     sim::Truth truth = sim::loadTruth(truth_path, nominal);
     if (backlash) truth.effects.backlash_mm = *backlash;
@@ -154,11 +155,11 @@ int main(int argc, char** argv) {
     if (platform_sigma) cfg.effects.platform_target_sigma_mm = *platform_sigma;
     if (!bb_offset.empty() && !parseOffset(bb_offset, cfg.effects.bb_offset)) {
       spdlog::error("--bb-offset: expected \"x,y,z,alpha,beta,gamma\" (mm, deg), got '{}'", bb_offset);
-      return 2;
+      return exit_code::kBadInput;
     }
     if (!aa_offset.empty() && !parseOffset(aa_offset, cfg.effects.aa_offset)) {
       spdlog::error("--aa-offset: expected \"x,y,z,alpha,beta,gamma\" (mm, deg), got '{}'", aa_offset);
-      return 2;
+      return exit_code::kBadInput;
     }
     if (blur) cfg.render.blur_sigma_px = *blur;
     if (noise) cfg.render.noise_sigma = *noise;
@@ -177,7 +178,7 @@ int main(int argc, char** argv) {
     }
     if (!log_path.empty() && duration_s <= 0 && schedule_path.empty()) {
       spdlog::error("--log needs --duration-s or --schedule (nothing else would stop it)");
-      return 2;
+      return exit_code::kBadInput;
     }
 
     struct sigaction sa {};
@@ -194,12 +195,12 @@ int main(int argc, char** argv) {
       out = sim::makeLogTransport(log_path, &err);
     } else {
       const std::string url = lcm_url.empty() ? cfg.lcm_url : lcm_url;
-      out = sim::makeLcmTransport(url, lcm_url.empty() ? cfg.lcm_url_legs : std::nullopt, cfg.ch_legs, cfg.ch_pose_request,
+      out = sim::makeLcmTransport(url, lcm_url.empty() ? cfg.legs_lcm_url : std::nullopt, cfg.channels.legs, cfg.channels.pose_request,
                                   [&](const void* d, int n) { simulator.onPoseRequestMessage(d, n); }, &err);
     }
     if (!out) {
       spdlog::error("{}", err);
-      return 3;
+      return exit_code::kLcmUnavailable;
     }
     spdlog::info("{} at {:.1f} Hz pairs / {:.0f} Hz legs", log_path.empty() ? "live" : "writing " + log_path, cfg.images_hz,
                  cfg.legs_hz);
@@ -208,9 +209,12 @@ int main(int argc, char** argv) {
                  "readings, {} poses visited, {} requests ({} refused); rendering {:.1f} ms per pair (max {:.1f})",
                  s.stopped_by, s.sim_seconds, s.wall_seconds, s.pairs, s.dropped, s.legs, s.poses_visited, s.requests,
                  s.refused, s.render_ms_mean, s.render_ms_max);
-    return 0;
+    return exit_code::kOk;
   } catch (const ConfigError& e) {
     spdlog::error("configuration: {}", e.what());
-    return 2;
+    return exit_code::kBadInput;
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return exit_code::kInternal;
   }
 }

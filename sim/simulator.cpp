@@ -1,7 +1,7 @@
 #include "sim/simulator.hpp"
 
-#include "kinematics/config_error.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/config_error.hpp"
+#include "common/yaml_util.hpp"
 #include "lcmtypes/decode.hpp"
 
 #include <bot_core/image_t.hpp>
@@ -68,22 +68,7 @@ SimConfig loadSimConfig(const std::string& path) {
   cfg.files.platform = resolve(base, root.child("platform").string());
   cfg.files.stereo_calibration = resolve(base, root.child("stereo_calibration").string());
   cfg.files.target_layout = resolve(base, root.child("target_layout").string());
-  cfg.lcm_url = root.has("lcm_url") ? root.child("lcm_url").string() : "udpm://239.255.76.67:7667?ttl=0";
-  if (root.has("lcm_url_legs")) cfg.lcm_url_legs = root.child("lcm_url_legs").string();
-  if (root.has("channels")) {
-    const yaml::Ctx c = root.child("channels");
-    auto ch = [&](const char* k, std::string& v) { if (c.has(k)) v = c.child(k).string(); };
-    ch("stereo", cfg.ch_stereo);
-    ch("left", cfg.ch_left);
-    ch("right", cfg.ch_right);
-    ch("legs", cfg.ch_legs);
-    ch("pose_request", cfg.ch_pose_request);
-  }
-  if (root.has("input") && root.child("input").has("mode")) {
-    const yaml::Ctx m = root.child("input").child("mode");
-    if (m.string() == "image_pair") cfg.image_pair = true;
-    else if (m.string() != "images_t") m.fail("must be images_t or image_pair");
-  }
+  static_cast<RigWiring&>(cfg) = readRigWiring(root);
   if (!root.has("sim")) return cfg;
   const yaml::Ctx s = root.child("sim");
   if (s.has("truth_channel")) cfg.ch_truth = s.child("truth_channel").string();
@@ -293,7 +278,7 @@ void Simulator::publishLegs(Transport& out, std::int64_t utime) {
   const int n = m.getEncodedSize();
   if (buf_.size() < static_cast<std::size_t>(n)) buf_.resize(static_cast<std::size_t>(n));
   m.encode(buf_.data(), 0, n);
-  out.publish(cfg_.ch_legs, buf_.data(), n, utime);
+  out.publish(cfg_.channels.legs, buf_.data(), n, utime);
 }
 
 Simulator::Exposure Simulator::expose(std::int64_t utime, bool platform_present) {
@@ -335,12 +320,12 @@ void Simulator::sendPair(Transport& out, const Exposure& e, RunStats& st) {
     msg.encode(buf_.data(), 0, n);
     out.publish(ch, buf_.data(), n, utime);
   };
-  if (cfg_.image_pair) {
+  if (cfg_.input_mode == InputMode::ImagePair) {
     bot_core::image_t img;
     fill(img, left_);
-    send(img, cfg_.ch_left);
+    send(img, cfg_.channels.left);
     fill(img, right_);
-    send(img, cfg_.ch_right);
+    send(img, cfg_.channels.right);
   } else {
     static thread_local bot_core::images_t pair;
     pair.utime = utime;
@@ -349,7 +334,7 @@ void Simulator::sendPair(Transport& out, const Exposure& e, RunStats& st) {
     pair.images.resize(2);
     fill(pair.images[0], left_);
     fill(pair.images[1], right_);
-    send(pair, cfg_.ch_stereo);
+    send(pair, cfg_.channels.stereo);
   }
   // Ground truth at the exposure (measured_pose_t with STATUS_TRUTH).
   stewart::measured_pose_t t{};

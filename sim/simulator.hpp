@@ -3,6 +3,7 @@
 // file on a simulated clock). See sim/README.md for every option.
 #pragma once
 
+#include "common/rig_wiring.hpp"
 #include "kinematics/schedule_io.hpp"
 #include "sim/controller.hpp"
 #include "sim/render.hpp"
@@ -21,14 +22,12 @@
 namespace stewart::sim {
 
 /// What stewart-sim takes from the daemon's configuration (config/rig.yaml) and its `sim:` section.
-struct SimConfig {
+/// The shared parts (lcm_url, lcm_url_legs, channels, input.mode: two image_t channels or one images_t) come from
+/// common/rig_wiring, the daemon's reader.
+struct SimConfig : RigWiring {
   std::string source;  ///< the file
   SceneFiles files;
-  std::string lcm_url;
-  std::optional<std::string> lcm_url_legs;
-  std::string ch_stereo = "STEWART_STEREO", ch_left = "STEWART_CAM_LEFT", ch_right = "STEWART_CAM_RIGHT";
-  std::string ch_legs = "STEWART_LEGS", ch_pose_request = "STEWART_POSE_REQUEST", ch_truth = "STEWART_SIM_TRUTH";
-  bool image_pair = false;  ///< input.mode image_pair: two image_t channels instead of one images_t
+  std::string ch_truth = "STEWART_SIM_TRUTH";  ///< sim.truth_channel
   // sim: section
   double images_hz = 20, legs_hz = 500;
   std::int64_t epoch_us = 1700000000000000;  ///< --log mode: utime of simulated time 0

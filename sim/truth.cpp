@@ -1,10 +1,10 @@
 #include "sim/truth.hpp"
 
 #include "kinematics/accuracy.hpp"
-#include "kinematics/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/geometry_yaml.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <random>
 #include <sstream>

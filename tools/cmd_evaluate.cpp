@@ -9,7 +9,7 @@
 // per pose (for scripts/plot_workspace_map.py).
 #include "common.hpp"
 
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/dataset.hpp"
 #include "kinematics/true_accuracy.hpp"
 

@@ -1,7 +1,7 @@
 // stewart identify: dataset (q + measured pose rows) + nominal geometry → identified geometry + report.
 #include "common.hpp"
 
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/holdout.hpp"

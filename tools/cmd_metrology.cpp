@@ -2,7 +2,7 @@
 // single-point accuracy per ASME B89.4.22 (§4 Step 2), repeatability (§5, Table 2, Eq. 20).
 #include "stereo_common.hpp"
 
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "vision/stereo/metrology.hpp"
 
 #include <cstdio>

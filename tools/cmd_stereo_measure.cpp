@@ -2,7 +2,7 @@
 // stewart measure: targets, frames and the platform pose of one pair (§4, Eq. 15-19).
 #include "stereo_common.hpp"
 
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,7 +1,7 @@
 #include "common.hpp"
 
-#include "kinematics/atomic_file.hpp"
-#include "kinematics/config_error.hpp"
+#include "common/atomic_file.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/geometry_yaml.hpp"
 
 #include <cmath>

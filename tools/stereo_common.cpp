@@ -1,7 +1,7 @@
 #include "stereo_common.hpp"
 
-#include "kinematics/config_error.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/config_error.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/grey_image.hpp"
 #include "vision/targets/detector.hpp"
 

@@ -1,6 +1,6 @@
 #include "daemon/calibration/session_files.hpp"
 
-#include "kinematics/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "kinematics/geometry_yaml.hpp"
 
 #include <cerrno>

@@ -1,7 +1,7 @@
 // daemon/config: config/rig.yaml loads; errors name file:line:key and what to do.
 #include "daemon/config.hpp"
-#include "kinematics/config_error.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/config_error.hpp"
+#include "common/yaml_util.hpp"
 
 #include <catch2/catch.hpp>
 

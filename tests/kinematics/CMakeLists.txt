@@ -1,7 +1,6 @@
 stewart_add_test(test_kinematics LABELS unit
   SOURCES
     test_accuracy.cpp
-    test_atomic_file.cpp
     test_dataset.cpp
     test_forward_kinematics.cpp
     test_geometry.cpp

@@ -1,4 +1,4 @@
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/dataset.hpp"
 
 #include <catch2/catch.hpp>

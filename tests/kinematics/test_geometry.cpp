@@ -1,4 +1,4 @@
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "test_support.hpp"
 

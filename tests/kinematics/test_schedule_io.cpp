@@ -1,6 +1,6 @@
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/schedule_io.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <catch2/catch.hpp>
 

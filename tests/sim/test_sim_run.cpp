@@ -5,7 +5,7 @@
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/schedule_io.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "sim/simulator.hpp"
 
 #include <bot_core/images_t.hpp>
@@ -111,10 +111,10 @@ TEST_CASE("sim run loop: a pose request moves the platform - the readings settle
   int pairs = 0, truths = 0;
   stewart::measured_pose_t last_truth;
   for (const auto& m : cap.msgs) {
-    if (m.channel == cfg.ch_legs) {
+    if (m.channel == cfg.channels.legs) {
       legs.emplace_back();
       REQUIRE(legs.back().decode(m.data.data(), 0, static_cast<int>(m.data.size())) > 0);
-    } else if (m.channel == cfg.ch_stereo) {
+    } else if (m.channel == cfg.channels.stereo) {
       bot_core::images_t im;
       REQUIRE(im.decode(m.data.data(), 0, static_cast<int>(m.data.size())) > 0);
       REQUIRE(im.n_images == 2);
@@ -216,9 +216,9 @@ TEST_CASE("stewart-sim refuses udpm outside a private network namespace and with
   if (const char* ns = std::getenv("STEWART_IN_NETNS"); ns && std::string(ns) == "1") {
     // Inside scripts/netns-run udpm with ttl=0 is allowed; ttl > 0 never is.
   } else {
-    CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=0' --duration-s 0.1") == 4);
+    CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=0' --duration-s 0.1") == 3);
   }
-  CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=1' --duration-s 0.1") == 4);
+  CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=1' --duration-s 0.1") == 3);
 }
 
 TEST_CASE("stewart-sim stops cleanly within a second on SIGTERM and leaves a readable log") {

@@ -1,8 +1,8 @@
 #include "sim/truth.hpp"
 
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "kinematics/geometry_yaml.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <catch2/catch.hpp>
 

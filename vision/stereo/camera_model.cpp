@@ -1,9 +1,10 @@
 #include "vision/stereo/camera_model.hpp"
 
-#include "kinematics/atomic_file.hpp"
-#include "kinematics/config_error.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/atomic_file.hpp"
+#include "common/config_error.hpp"
+#include "common/yaml_util.hpp"
 
+#include <Eigen/LU>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>

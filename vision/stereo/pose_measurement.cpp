@@ -2,7 +2,7 @@
 
 #include "kinematics/small_math.hpp"
 
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>

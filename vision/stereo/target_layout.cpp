@@ -1,6 +1,6 @@
 #include "vision/stereo/target_layout.hpp"
 
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/stereo/target_frames.hpp"
 
 #include <algorithm>

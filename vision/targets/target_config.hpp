@@ -16,7 +16,7 @@
 //     apriltag: {quad_decimate: 1.0, threads: 1}
 #pragma once
 
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/targets/apriltag.hpp"
 #include "vision/targets/detector.hpp"
 #include "vision/targets/tracker.hpp"

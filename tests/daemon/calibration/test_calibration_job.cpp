@@ -1,6 +1,6 @@
 #include "daemon/calibration/calibration_job.hpp"
 #include "daemon/calibration/session_files.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include "kinematics/dataset.hpp"
 #include "kinematics/geometry_yaml.hpp"

@@ -1,6 +1,6 @@
 // Camera model and stereo files of vision/stereo/camera_model.hpp.
-#include "kinematics/config_error.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/config_error.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/stereo/camera_model.hpp"
 
 #include <catch2/catch.hpp>

@@ -2,7 +2,7 @@
 // including angles near its limits, registration with hidden and bad targets,
 // and the covariance propagation.
 #include "accuracy_procedure.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/stereo/pose_measurement.hpp"
 
 #include <catch2/catch.hpp>

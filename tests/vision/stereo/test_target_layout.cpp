@@ -1,6 +1,6 @@
 // Layout files (config/targets/*.yaml) and their error messages.
-#include "kinematics/config_error.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/config_error.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/stereo/target_layout.hpp"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
-#include "kinematics/config_error.hpp"
+#include "common/config_error.hpp"
 #include "vision/targets/renderer.hpp"
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 #include "vision/targets/target_config.hpp"
 
 #include <catch2/catch.hpp>

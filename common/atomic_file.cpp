@@ -1,4 +1,4 @@
-#include "kinematics/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 
 #include <cerrno>
 #include <cstring>

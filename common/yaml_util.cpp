@@ -1,4 +1,4 @@
-#include "kinematics/yaml_util.hpp"
+#include "common/yaml_util.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -66,9 +66,9 @@ std::vector<double> Ctx::numbers(std::size_t expected) const {
   return v;
 }
 
-Vec3 Ctx::vec3() const {
+Eigen::Vector3d Ctx::vec3() const {
   const auto v = numbers(3);
-  return Vec3(v[0], v[1], v[2]);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
 namespace {

@@ -2,8 +2,8 @@
 // (file:line:key). Shared by every loader of the project.
 #pragma once
 
-#include "kinematics/config_error.hpp"
-#include "kinematics/types.hpp"
+#include "common/config_error.hpp"
+#include <Eigen/Core>
 
 #include <yaml-cpp/yaml.h>
 
@@ -36,7 +36,7 @@ struct Ctx {
 
   double number() const;
   std::string string() const;
-  Vec3 vec3() const;
+  Eigen::Vector3d vec3() const;
   std::vector<double> numbers(std::size_t expected = 0) const;
   double numberOr(const std::string& k, double fallback) const { return has(k) ? child(k).number() : fallback; }
 };
