@@ -33,6 +33,92 @@ int CalibrationOptions::requiredValidation() const {
   return std::max(1, static_cast<int>(std::ceil(min_validation_fraction * expected_validation - 1e-9)));
 }
 
+namespace {
+
+/// The held-out validation of an identified geometry: FK of the nominal and the identified geometry at the
+/// held-out leg readings against the measured poses (Eq. 20); without held-out poses the calibration residuals
+/// stand in (weaker; the verdict says so).
+void validate(const Geometry& nominal, const std::vector<Sample>& val, const std::vector<int>& val_indices,
+              const CalibrationOptions& opt, CalibrationResult& r) {
+  if (val.empty()) {
+    const auto& h = r.summary.history;
+    r.validation.before.mean_mm = h.front().mean_position_mm;
+    r.validation.before.max_mm = h.front().max_position_mm;
+    r.validation.before.mean_deg = h.front().mean_orientation_deg;
+    r.validation.before.max_deg = h.front().max_orientation_deg;
+    r.validation.after.mean_mm = h.back().mean_position_mm;
+    r.validation.after.max_mm = h.back().max_position_mm;
+    r.validation.after.mean_deg = h.back().mean_orientation_deg;
+    r.validation.after.max_deg = h.back().max_orientation_deg;
+    r.validation.before.n = r.validation.after.n = r.n_calibration;
+    return;
+  }
+  FkWorkspace ws;
+  for (const Sample& s : val) {
+    const FkResult a = forwardKinematics(nominal, s.q, s.measured, ws);
+    const FkResult b = forwardKinematics(r.summary.identified, s.q, s.measured, ws);
+    if (!a.ok() || !b.ok()) {
+      ++r.validation_fk_failures;
+      continue;
+    }
+    r.before.push_back(poseError(s.measured, a.pose));
+    r.after.push_back(poseError(s.measured, b.pose));
+  }
+  r.validation.before = errorStats(r.before);
+  r.validation.after = errorStats(r.after);
+  // The held-out set's own gross outliers (a mis-associated target on a validation pose), listed.
+  const HoldOutValidation h = validateHoldOut(nominal, r.summary, val, opt.identification);
+  for (std::size_t i = 0; i < h.rejected.size(); ++i)
+    r.validation_outliers.emplace_back(val_indices[static_cast<std::size_t>(h.rejected[i])], h.reasons[i]);
+}
+
+/// The gate: accepted only with the held-out poses the configuration asks for and a held-out error that improved.
+void judge(bool no_held_out, const CalibrationOptions& opt, CalibrationResult& r) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(4) << "mean position error " << r.validation.before.mean_mm << " -> "
+     << r.validation.after.mean_mm << " mm, orientation " << r.validation.before.mean_deg << " -> "
+     << r.validation.after.mean_deg << " deg on "
+     << (no_held_out ? "the calibration poses (no held-out poses)" : std::to_string(r.validation.after.n) + " held-out poses");
+  const int required = opt.requiredValidation();
+  const int held_out = no_held_out ? 0 : r.validation.after.n;  // evaluated held-out poses
+  if (held_out < required) {
+    // Never accepted without the held-out poses the configuration asks for (a resumed session
+    // whose remaining poses were all skipped had published on 0 of 30).
+    r.reason = std::to_string(held_out) + " of the schedule's " + std::to_string(opt.expected_validation) +
+               " held-out poses were measured, " + std::to_string(required) +
+               " are required (calibration.min_validation_poses): parameters not published — see the skipped poses' "
+               "reasons, then measure the missing poses (--resume) or lower the minimum";
+  } else if (r.validation.after.n == 0) {
+    r.reason = "no held-out pose could be evaluated (forward kinematics failed on all of them)";
+  } else if (!(r.validation.after.mean_mm < r.validation.before.mean_mm)) {
+    r.reason = "held-out error did not improve (" + os.str() + "); parameters not published";
+  } else {
+    r.accepted = true;
+    r.reason = os.str();
+  }
+}
+
+/// What the verdict adds: an inadequate model (K2's model check; published all the same when it beats the gate)
+/// and the outliers of both sets.
+void addRemarks(CalibrationResult& r) {
+  const ModelCheck& mc = r.summary.model_check;
+  if (mc.available && !mc.adequate) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "; model check: residuals %.2fx the noise (chi2/dof, p = %.2g)", mc.chi2_per_dof,
+                  mc.p_value);
+    r.reason += buf;
+    r.reason += mc.largest_systematic.empty() ? " — no known extension explains it"
+                                              : " — largest systematic: " + mc.largest_systematic +
+                                                    (mc.largest_systematic == "leg scale" ? " (try calibration.model: paper+scale)" : "");
+  }
+  if (!r.summary.rejected.empty())
+    r.reason += "; " + std::to_string(r.summary.rejected.size()) + " calibration sample(s) rejected as outliers (report)";
+  if (!r.validation_outliers.empty())
+    r.reason += "; " + std::to_string(r.validation_outliers.size()) + " held-out sample(s) are outliers (listed in the report)";
+}
+
+}  // namespace
+
 CalibrationResult runCalibration(const Geometry& nominal, const std::vector<CapturedSample>& captured,
                                  const CalibrationOptions& opt) {
   CalibrationResult r;
@@ -54,73 +140,9 @@ CalibrationResult runCalibration(const Geometry& nominal, const std::vector<Capt
     r.reason = "identification did not converge: " + r.summary.termination;
     return r;
   }
-  if (val.empty()) {
-    // No held-out poses: judge on the calibration residuals (weaker; said so).
-    const auto& h = r.summary.history;
-    r.validation.before.mean_mm = h.front().mean_position_mm;
-    r.validation.before.max_mm = h.front().max_position_mm;
-    r.validation.before.mean_deg = h.front().mean_orientation_deg;
-    r.validation.before.max_deg = h.front().max_orientation_deg;
-    r.validation.after.mean_mm = h.back().mean_position_mm;
-    r.validation.after.max_mm = h.back().max_position_mm;
-    r.validation.after.mean_deg = h.back().mean_orientation_deg;
-    r.validation.after.max_deg = h.back().max_orientation_deg;
-    r.validation.before.n = r.validation.after.n = r.n_calibration;
-  } else {
-    FkWorkspace ws;
-    for (const Sample& s : val) {
-      const FkResult a = forwardKinematics(nominal, s.q, s.measured, ws);
-      const FkResult b = forwardKinematics(r.summary.identified, s.q, s.measured, ws);
-      if (!a.ok() || !b.ok()) {
-        ++r.validation_fk_failures;
-        continue;
-      }
-      r.before.push_back(poseError(s.measured, a.pose));
-      r.after.push_back(poseError(s.measured, b.pose));
-    }
-    r.validation.before = errorStats(r.before);
-    r.validation.after = errorStats(r.after);
-    // The held-out set's own gross outliers (a mis-associated target on a validation pose), listed.
-    const HoldOutValidation h = validateHoldOut(nominal, r.summary, val, opt.identification);
-    for (std::size_t i = 0; i < h.rejected.size(); ++i)
-      r.validation_outliers.emplace_back(val_indices[static_cast<std::size_t>(h.rejected[i])], h.reasons[i]);
-  }
-  std::ostringstream os;
-  os << std::fixed << std::setprecision(4) << "mean position error " << r.validation.before.mean_mm << " -> "
-     << r.validation.after.mean_mm << " mm, orientation " << r.validation.before.mean_deg << " -> "
-     << r.validation.after.mean_deg << " deg on " << (val.empty() ? "the calibration poses (no held-out poses)" : std::to_string(r.validation.after.n) + " held-out poses");
-  const int required = opt.requiredValidation();
-  const int held_out = val.empty() ? 0 : r.validation.after.n;  // evaluated held-out poses
-  if (held_out < required) {
-    // Never accepted without the held-out poses the configuration asks for (a resumed session
-    // whose remaining poses were all skipped had published on 0 of 30).
-    r.reason = std::to_string(held_out) + " of the schedule's " + std::to_string(opt.expected_validation) +
-               " held-out poses were measured, " + std::to_string(required) +
-               " are required (calibration.min_validation_poses): parameters not published — see the skipped poses' "
-               "reasons, then measure the missing poses (--resume) or lower the minimum";
-  } else if (r.validation.after.n == 0) {
-    r.reason = "no held-out pose could be evaluated (forward kinematics failed on all of them)";
-  } else if (!(r.validation.after.mean_mm < r.validation.before.mean_mm)) {
-    r.reason = "held-out error did not improve (" + os.str() + "); parameters not published";
-  } else {
-    r.accepted = true;
-    r.reason = os.str();
-  }
-  // Published when it beats the held-out gate, but an inadequate model is said (K2's model check).
-  const ModelCheck& mc = r.summary.model_check;
-  if (mc.available && !mc.adequate) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "; model check: residuals %.2fx the noise (chi2/dof, p = %.2g)", mc.chi2_per_dof,
-                  mc.p_value);
-    r.reason += buf;
-    r.reason += mc.largest_systematic.empty() ? " — no known extension explains it"
-                                              : " — largest systematic: " + mc.largest_systematic +
-                                                    (mc.largest_systematic == "leg scale" ? " (try calibration.model: paper+scale)" : "");
-  }
-  if (!r.summary.rejected.empty())
-    r.reason += "; " + std::to_string(r.summary.rejected.size()) + " calibration sample(s) rejected as outliers (report)";
-  if (!r.validation_outliers.empty())
-    r.reason += "; " + std::to_string(r.validation_outliers.size()) + " held-out sample(s) are outliers (listed in the report)";
+  validate(nominal, val, val_indices, opt, r);
+  judge(val.empty(), opt, r);
+  addRemarks(r);
   return r;
 }
 
