@@ -48,9 +48,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 # Project
 # ---------------------------------------------------------------------------
 # Folders in dependency order (DESIGN.md): kinematics <- vision <- daemon, sim, tools;
-# lcmtypes <- daemon, sim. A folder joins the build once it has a CMakeLists.txt.
+# lcmtypes <- daemon, sim; kinematics, lcmtypes <- kit. A folder joins the build once it has a CMakeLists.txt.
 set(STEWART_VENV "${PROJECT_SOURCE_DIR}/.venv" CACHE PATH "Project Python venv (scripts/setup)")
-foreach(dir kinematics common vision lcmtypes daemon sim tools)
+foreach(dir kinematics common vision lcmtypes kit daemon sim tools)
   if(dir STREQUAL tools AND NOT STEWART_BUILD_TOOLS)
     continue()
   endif()
@@ -73,3 +73,6 @@ endif()
 if(STEWART_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Install rules, the exported CMake package, pkg-config and the Debian packages (cpack): cmake/install.cmake.
+include(cmake/install.cmake)

@@ -54,11 +54,11 @@ add_library(stewart_lcmtypes INTERFACE)
 add_dependencies(stewart_lcmtypes stewart_lcmtypes_gen)
 target_include_directories(stewart_lcmtypes SYSTEM INTERFACE ${_out})
 target_link_libraries(stewart_lcmtypes INTERFACE lcm)
-# liblcm.so lives in the venv's site-packages/lib: record it in the RPATH of everything linking it.
+# liblcm.so lives in the venv's site-packages/lib: CMake puts that directory into the build-tree RPATH of
+# everything linking it (cmake/install.cmake bundles the library and sets the installed RPATH).
 get_target_property(_liblcm lcm IMPORTED_LOCATION_RELEASE)
 get_filename_component(STEWART_LCM_LIBDIR ${_liblcm} DIRECTORY)
 set(STEWART_LCM_LIBDIR ${STEWART_LCM_LIBDIR} CACHE INTERNAL "directory of liblcm.so")
-target_link_options(stewart_lcmtypes INTERFACE "LINKER:-rpath,${STEWART_LCM_LIBDIR}")
 
 # Java: the jar lcm-spy needs to decode our channels (scripts/lcm-spy puts it on the classpath).
 find_package(Java COMPONENTS Development QUIET)

@@ -40,3 +40,8 @@ add_test(NAME integration_soak_3min
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run ${_py} ${PROJECT_SOURCE_DIR}/bench/soak_daemon.py
                  --build ${CMAKE_BINARY_DIR} --source ${PROJECT_SOURCE_DIR} --minutes 3)
 set_tests_properties(integration_soak_3min PROPERTIES LABELS "integration;slow" TIMEOUT 400 RUN_SERIAL TRUE)
+# [P1] acceptance 1: cmake --install into a temporary prefix, examples/controller_shim built against it only, and
+# the shim as the controller of the installed stewart-calibd and stewart-sim through the quick schedule (netns).
+add_test(NAME integration_install_kit
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/install_kit.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(integration_install_kit PROPERTIES LABELS "integration;slow" TIMEOUT 600 RUN_SERIAL TRUE)
