@@ -97,8 +97,11 @@ install(TARGETS ${_export_targets} EXPORT stewart_calib_targets
 set_property(TARGET stewart_lcmtypes PROPERTY INTERFACE_LINK_LIBRARIES
              "$<BUILD_INTERFACE:lcm>;$<INSTALL_INTERFACE:stewart_calib::lcm>")
 get_filename_component(_lcm_prefix ${STEWART_LCM_LIBDIR} DIRECTORY)
-file(GLOB _liblcm_files ${STEWART_LCM_LIBDIR}/liblcm.so*)
-install(FILES ${_liblcm_files} DESTINATION ${STEWART_INSTALL_PRIVATEDIR} COMPONENT runtime)
+# The wheel holds three copies of the library (wheels have no symlinks): the SONAME file, and a link for linking.
+install(FILES ${STEWART_LCM_LIBDIR}/liblcm.so.1 DESTINATION ${STEWART_INSTALL_PRIVATEDIR} COMPONENT runtime)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/packaging)
+file(CREATE_LINK liblcm.so.1 ${CMAKE_BINARY_DIR}/packaging/liblcm.so SYMBOLIC)
+install(FILES ${CMAKE_BINARY_DIR}/packaging/liblcm.so DESTINATION ${STEWART_INSTALL_PRIVATEDIR} COMPONENT dev)
 install(DIRECTORY ${_lcm_prefix}/include/lcm DESTINATION ${STEWART_INSTALL_INCLUDEDIR} COMPONENT dev)
 install(DIRECTORY ${_lcm_prefix}/lcm/ DESTINATION ${STEWART_INSTALL_PYTHONDIR}/lcm COMPONENT runtime
         PATTERN "__pycache__" EXCLUDE)

@@ -135,14 +135,15 @@ int main(int argc, char** argv) {
     if (o.probe) printProbe(client, o);
   });
 
+  // At the shim's rate on the drive's clock: the newest reading once per period (its own utime kept).
   const auto period_us = static_cast<std::int64_t>(1e6 / o.rate_hz);
-  std::int64_t last_sent = 0;
+  std::int64_t next_due = 0;
   long published = 0;
   while (!g_stop) {
     client.handle(5);
-    if (drive.fresh && drive.last.utime - last_sent >= period_us) {  // at the shim's rate, the drive's own times
+    if (drive.fresh && drive.last.utime >= next_due) {
       client.publishLegs(drive.last.utime, Eigen::Map<const stewart::LegVector>(drive.last.q_mm), drive.last.controller_state);
-      last_sent = drive.last.utime;
+      next_due = next_due + period_us > drive.last.utime ? next_due + period_us : drive.last.utime + period_us;
       ++published;
     }
     drive.fresh = false;

@@ -24,8 +24,9 @@ leaks=$(grep -rlF -e "$build" -e "$src" -e "$venv" -e "site-packages" \
 for exe in stewart-calibd stewart stewart-sim stewart-synth-rig; do
   rp=$(readelf -d "$prefix/bin/$exe" | sed -n 's/.*(RUNPATH).*\[\(.*\)\]/\1/p;s/.*(RPATH).*\[\(.*\)\]/\1/p')
   [[ $rp == '$ORIGIN/../lib/stewart-calib' ]] || fail "$exe: RUNPATH '$rp', expected \$ORIGIN/../lib/stewart-calib"
-  lcm_so=$(ldd "$prefix/bin/$exe" | awk '/liblcm/ {print $3}')
-  [[ $lcm_so == "$prefix/lib/stewart-calib/liblcm.so.1" ]] || fail "$exe loads liblcm from '$lcm_so'"
+  lcm_so=$(ldd "$prefix/bin/$exe" | awk '/liblcm\.so/ {print $3}')
+  [[ $exe == stewart ]] && continue  # the command line does not use LCM
+  [[ $(realpath "${lcm_so:-none}") == "$prefix/lib/stewart-calib/liblcm.so.1" ]] || fail "$exe loads liblcm from '$lcm_so'"
 done
 "$prefix/bin/stewart-calibd" --help > /dev/null
 "$prefix/bin/stewart" --help > /dev/null
@@ -42,8 +43,8 @@ leaks=$(grep -lF -e "$build" -e "$src" -e "$venv" "$tmp/shim-build/build.ninja" 
 [[ -z $leaks ]] || fail "the shim's build uses build-machine paths: $(grep -hoF -e "$build" -e "$src" -e "$venv" $leaks | sort -u)"
 grep -q "stewart_calib_DIR:PATH=$prefix/lib/cmake/stewart_calib" "$tmp/shim-build/CMakeCache.txt" ||
   fail "stewart_calib was not found in $prefix"
-pkg=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs stewart_calib)
-[[ $pkg == *"-I$prefix/include/stewart_calib"* ]] || fail "pkg-config: $pkg"
+inc=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags-only-I stewart_calib | awk '{print substr($1, 3)}')
+[[ $(realpath "$inc") == "$prefix/include/stewart_calib" ]] || fail "pkg-config: include directory '$inc'"
 
 "$src/scripts/netns-run" "$venv/bin/python" "$src/tests/integration/kit_netns.py" --prefix "$prefix" \
   --shim "$tmp/shim-build/controller-shim" --source "$src" --tmp "$tmp"
