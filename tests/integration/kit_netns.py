@@ -91,8 +91,11 @@ def main():
     py = spawn(["/usr/bin/python3", "-c", PY_CLIENT, URL, str(a.timeout_s)] + [str(v) for v in PROBE],
                stdout=subprocess.PIPE, stderr=logs["python"], text=True, env=py_env)
     time.sleep(0.5)
+    # --survey-s 5: the daemon averages bb_T_ee over the first 20 pairs that see {bb} (measurement.coded_targets.
+    # bb_T_ee_frames); at 10 pairs/s a 2 s survey is exactly 20 and one pair dropped while rendering under load
+    # leaves bb_T_ee unknown, so every pose fails "reference cluster not measured".
     sim = spawn([os.path.join(bin_, "stewart-sim"), "--config", sim_cfg, "--truth", truth, "--seed", "2",
-                 "--lcm-url", URL, "--images-hz", "10", "--survey-s", "2", "--quiet"],
+                 "--lcm-url", URL, "--images-hz", "10", "--survey-s", "5", "--quiet"],
                 stdout=logs["stewart-sim"], stderr=subprocess.STDOUT)
     procs = [("stewart-calibd", daemon), ("stewart-sim", sim), ("controller-shim", shim)]
     report = os.path.join(session, "report.json")
