@@ -1,14 +1,19 @@
-add_subdirectory(schedule)
-add_subdirectory(calibration)
 # daemon/: stewart-calibd — config, LCM I/O, the real-time measurement path (threads,
 # queues, status heartbeat), and the measurement stages. Depends on kinematics, vision, lcmtypes.
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+add_subdirectory(schedule)
+add_subdirectory(calibration)
+
+# The calibration side (loop, feed, its thread): without LCM — the wire (wire.cpp) converts at the edge.
+add_library(stewart_calibration_loop STATIC calibration_feed.cpp calibration_loop.cpp calibration_thread.cpp)
+target_include_directories(stewart_calibration_loop PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stewart_calibration_loop PUBLIC stewart_calibration stewart_schedule stewart_kinematics
+                      spdlog::spdlog Threads::Threads)
+stewart_target_defaults(stewart_calibration_loop)
 
 add_library(stewart_daemon STATIC
   synth_publisher.cpp
-  calibration_feed.cpp
-  calibration_loop.cpp
   coded_target_stage.cpp
   config.cpp
   daemon.cpp
@@ -26,9 +31,10 @@ add_library(stewart_daemon STATIC
   log_reader.cpp
   rigid_fit.cpp
   stage_factory.cpp
+  wire.cpp
 )
 target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stewart_daemon PUBLIC stewart_calibration stewart_schedule stewart_vision stewart_kinematics
+target_link_libraries(stewart_daemon PUBLIC stewart_calibration_loop stewart_calibration stewart_schedule stewart_vision stewart_kinematics
                       stewart_lcmtypes spdlog::spdlog Threads::Threads)
 stewart_target_defaults(stewart_daemon)
 add_dependencies(stewart_daemon stewart_lcmtypes_gen)  # generated headers before the first compile

@@ -12,14 +12,14 @@ CalibrationFeed::CalibrationFeed(int capacity) : ring_(static_cast<std::size_t>(
   }
 }
 
-FeedEvent* CalibrationFeed::claimSlotLocked(bool is_command) {
+FeedEvent* CalibrationFeed::claimSlotLocked(FeedEvent::Kind kind) {
   const int cap = static_cast<int>(ring_.size());
   if (size_ == cap) {
-    // Overwrite the oldest frame event; keep commands.
+    // Overwrite the oldest frame event; keep commands and wake-ups.
     int victim = -1;
     for (int i = 0; i < size_ && victim < 0; ++i)
       if (ring_[static_cast<std::size_t>((head_ + i) % cap)].kind == FeedEvent::Kind::Frame) victim = i;
-    if (victim < 0) return nullptr;  // a ring full of commands: drop the new event
+    if (victim < 0) return nullptr;  // a ring without frames: drop the new event
     for (int i = victim; i > 0; --i)
       std::swap(ring_[static_cast<std::size_t>((head_ + i) % cap)], ring_[static_cast<std::size_t>((head_ + i - 1) % cap)]);
     head_ = (head_ + 1) % cap;
@@ -27,7 +27,7 @@ FeedEvent* CalibrationFeed::claimSlotLocked(bool is_command) {
     ++overwritten_;
   }
   FeedEvent* slot = &ring_[static_cast<std::size_t>((head_ + size_) % cap)];
-  slot->kind = is_command ? FeedEvent::Kind::Command : FeedEvent::Kind::Frame;
+  slot->kind = kind;
   ++size_;
   return slot;
 }
@@ -37,7 +37,7 @@ void CalibrationFeed::pushFrame(const FrameRecord& r) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopped_) return;
     // Copy-assigned into the slot: its strings keep their reserved capacity (no allocation).
-    if (FeedEvent* slot = claimSlotLocked(false)) slot->frame = r;
+    if (FeedEvent* slot = claimSlotLocked(FeedEvent::Kind::Frame)) slot->frame = r;
   }
   cv_.notify_one();
 }
@@ -46,11 +46,20 @@ void CalibrationFeed::pushCommand(std::int8_t command, const std::string& argume
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopped_) return;
-    if (FeedEvent* slot = claimSlotLocked(true)) {
+    if (FeedEvent* slot = claimSlotLocked(FeedEvent::Kind::Command)) {
       slot->command = command;
       slot->argument = argument;
       slot->sender = sender;
     }
+  }
+  cv_.notify_one();
+}
+
+void CalibrationFeed::pushWake() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopped_) return;
+    claimSlotLocked(FeedEvent::Kind::Wake);
   }
   cv_.notify_one();
 }

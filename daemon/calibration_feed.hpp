@@ -1,5 +1,6 @@
 // The hand-over from the vision workers (and the LCM receive thread, for
-// commands) to the calibration thread of stewart-calibd: a bounded ring of
+// commands; the identification job, for its wake-up) to the calibration thread
+// of stewart-calibd: a bounded ring of
 // events allocated at start-up, and a re-ordering stage that gives the
 // calibration loop the stereo pairs in seq order whatever worker finished
 // first (every seq arrives once: measured, or `dropped` by the stereo queue).
@@ -15,12 +16,9 @@
 
 namespace stewart::daemon {
 
-/// FeedEvent::command of an internal event: another daemon's pose request was seen
-/// (argument: its calibration id). Never a stewart.command_t code (those are >= 0).
-inline constexpr std::int8_t kForeignPoseRequestEvent = -128;
-
 struct FeedEvent {
-  enum class Kind : std::int8_t { Frame, Command } kind = Kind::Frame;
+  /// Wake: an event of the loop waits (CalibrationLoop::deliverEvents).
+  enum class Kind : std::int8_t { Frame, Command, Wake } kind = Kind::Frame;
   FrameRecord frame;
   std::int8_t command = 0;
   std::string argument, sender;
@@ -32,9 +30,10 @@ class CalibrationFeed {
 
   /// Producers (any thread). When the ring is full the oldest frame event is
   /// overwritten and counted (the calibration thread is stalled: a full disk?);
-  /// commands are never overwritten by frames.
+  /// commands and wake-ups are never overwritten by frames.
   void pushFrame(const FrameRecord& r);
   void pushCommand(std::int8_t command, const std::string& argument, const std::string& sender);
+  void pushWake();
   void stop();
 
   /// Consumer: waits up to `timeout_us` for an event; false on timeout or stop.
@@ -44,7 +43,7 @@ class CalibrationFeed {
 
  private:
   /// The slot the next event goes into (making room by dropping the oldest frame event), or null.
-  FeedEvent* claimSlotLocked(bool is_command);
+  FeedEvent* claimSlotLocked(FeedEvent::Kind kind);
   std::vector<FeedEvent> ring_;
   int head_ = 0, size_ = 0;
   std::int64_t overwritten_ = 0;

@@ -1,35 +1,34 @@
-// The calibration loop of stewart-calibd ([D2]): the schedule state machine
-// (daemon/schedule/) fed with one record per stereo pair, the sample journal
-// and session files (daemon/calibration/), identification on a background
-// thread, and the messages of the loop: pose requests, schedule status,
-// kinematic parameters (latched: again on every status tick).
+// The calibration loop of stewart-calibd ([D2]): one capture mode
+// (daemon/schedule/: the active schedule or passive capture) fed with one
+// record per stereo pair, the sample journal and session files
+// (daemon/calibration/), the identification job, and what the loop tells the
+// world: pose requests, schedule status, kinematic parameters (latched: again
+// on every status tick), as domain values to a CalibrationOutput.
 //
-// One thread drives it (the daemon's calibration thread live, the reading
-// thread in replay); its clock is the records' utime, so a replay of a log
-// goes through exactly the same transitions as the live run that made it.
-// Messages leave through a MessageOut (LCM live, an LCM log or nothing in
-// replay): LCM appears at this edge only.
+// One thread drives it (the calibration thread live, daemon/calibration_thread;
+// the reading thread in replay); its clock is the records' utime, so a replay
+// of a log goes through exactly the same transitions as the live run that made
+// it. The identification result is an event: the job queues it and wakes the
+// loop's owner (setEventWake), which applies it on the loop's thread
+// (deliverEvents); with synchronous identification (replay) it is applied with
+// the record being handled. Nothing polls for it. No LCM here: the wire
+// (daemon/wire.hpp) converts at the edge.
 #pragma once
 
-#include "daemon/calibration/calibration_job.hpp"
+#include "daemon/calibration/identification_job.hpp"
 #include "daemon/calibration/journal.hpp"
 #include "daemon/calibration/session_lock.hpp"
+#include "daemon/calibration_output.hpp"
 #include "daemon/config.hpp"
 #include "daemon/leg_buffer.hpp"
-#include "daemon/schedule/passive_capture.hpp"
-#include "daemon/schedule/schedule_runner.hpp"
+#include "daemon/schedule/capture_mode.hpp"
 
-#include <stewart/kinematic_params_t.hpp>
-#include <stewart/schedule_status_t.hpp>
-
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 namespace stewart::daemon {
@@ -47,20 +46,6 @@ struct FrameRecord {
   std::string reason;        ///< why not valid
 };
 
-/// Where the loop's messages go: encoded LCM bytes on a channel at a utime.
-class MessageOut {
- public:
-  virtual ~MessageOut() = default;
-  virtual void publish(const std::string& channel, const std::vector<std::uint8_t>& bytes, std::int64_t utime) = 0;
-
-  template <class Msg>
-  void send(const std::string& channel, const Msg& m, std::int64_t utime) {
-    std::vector<std::uint8_t> b(static_cast<std::size_t>(m.getEncodedSize()));
-    m.encode(b.data(), 0, static_cast<int>(b.size()));
-    publish(channel, b, utime);
-  }
-};
-
 struct CalibrationSetup {
   Channels channels;
   Geometry nominal;            ///< the platform of the configuration (δζ of the messages is relative to it)
@@ -74,7 +59,7 @@ struct CalibrationSetup {
   std::string session_dir;     ///< journal and results; its last component is the calibration id
   bool resume = false;         ///< continue the journal in session_dir
   std::int64_t status_period_us = 1'000'000;
-  /// Block until identification finished before returning from tick()
+  /// Identify on the loop's thread, inside the input that completed the schedule
   /// (replay: makes the DONE transition's time deterministic too).
   bool synchronous_identification = false;
   /// Test seam (unset in the product): called in the identification job before it runs; may throw.
@@ -87,8 +72,19 @@ struct LoopCounters {
                foreign_pose_requests = 0;
 };
 
-class CalibrationLoop : public ScheduleSink {
+/// The operator's commands: stewart.command_t's COMMAND_* codes (the wire checks that they agree).
+namespace command {
+inline constexpr std::int8_t kStart = 0, kAbort = 1, kReset = 2, kIdentifyNow = 3, kSkipPose = 4;
+}
+/// Internal command code of another daemon's pose request or driving schedule status (argument:
+/// its calibration id). Never a stewart.command_t code (those are >= 0).
+inline constexpr std::int8_t kForeignPoseRequestEvent = -128;
+
+class CalibrationLoop : private ScheduleSink {
  public:
+  CalibrationLoop(CalibrationSetup setup, CalibrationOutput& out);
+  /// The loop's messages as LCM messages on setup.channels into `out`: through the wire, which is
+  /// where this constructor is defined (daemon/wire.cpp).
   CalibrationLoop(CalibrationSetup setup, MessageOut& out);
   ~CalibrationLoop() override;
   CalibrationLoop(const CalibrationLoop&) = delete;
@@ -101,7 +97,7 @@ class CalibrationLoop : public ScheduleSink {
   void requestStart() { start_pending_ = true; }
 
   /// One stereo pair, in seq order (FrameRecord::dropped for a pair the queue
-  /// dropped). Feeds legs, then — when the schedule wants it — the pose.
+  /// dropped). Feeds legs, then — when the capture mode wants it — the pose.
   void onFrame(const FrameRecord& r);
   /// Split form of onFrame for replay, which measures only the pairs whose pose
   /// matters: onFrameLegs returns whether the pose is wanted; then onFramePose.
@@ -114,29 +110,37 @@ class CalibrationLoop : public ScheduleSink {
   void onForeignPoseRequest(const std::string& other_id, std::int64_t now);
   static constexpr std::int64_t kForeignDriverHold_us = 10'000'000;
   /// `now` < 0: no stereo pair has given the loop a clock yet (a START then waits for the first pair).
+  /// kForeignPoseRequestEvent goes to onForeignPoseRequest.
   void onCommand(std::int8_t command, const std::string& argument, const std::string& sender, std::int64_t now);
   /// Before the first pair (no clock yet): the status and the latched parameters every status period of
   /// the wall clock `wall_now`, so a controller sees them even while the cameras are silent.
   void heartbeat(std::int64_t wall_now);
-  /// Timeouts, the result of a finished identification, and the 1 Hz status +
-  /// latched parameters. `now` never goes back (older values are ignored).
+  /// Timeouts and the 1 Hz status + latched parameters. `now` never goes back (older values are ignored).
   void tick(std::int64_t now);
 
-  ScheduleState state() const;
-  bool finished() const;  ///< DONE, FAULT or ABORTED and no identification running
+  /// Called (on the job's thread) when an event waits: the owner then calls deliverEvents() on the
+  /// loop's thread. Set before the first input.
+  void setEventWake(std::function<void()> wake) { wake_ = std::move(wake); }
+  /// Applies the events that wait (a finished identification).
+  void deliverEvents();
   /// Waits for a running identification and applies its result (replay, shutdown).
   void finishIdentification();
+
+  ScheduleState state() const { return mode_->state(); }
+  bool finished() const;  ///< DONE, FAULT or ABORTED and no identification running
   const std::optional<CalibrationResult>& result() const { return result_; }
   const std::string& calibrationId() const { return calibration_id_; }
   const std::string& sessionDir() const { return setup_.session_dir; }
   const LoopCounters& counters() const { return counters_; }
-  const std::vector<CapturedSample>& samples() const;
+  const std::vector<CapturedSample>& samples() const { return mode_->samples(); }
   /// The parameters currently held (nominal/--params, or the accepted identified ones).
-  const stewart::kinematic_params_t& params() const { return params_; }
+  const ParameterSet& params() const { return params_; }
   std::string lastMessage() const { return last_message_; }
 
  private:
-  // ScheduleSink
+  CalibrationLoop(CalibrationSetup&& setup, CalibrationOutput* out, std::unique_ptr<CalibrationOutput> owned);
+
+  // ScheduleSink: what the capture mode reports.
   void requestPose(const PoseTarget& target) override;
   void stateChanged(ScheduleState state, const PoseTarget* current, const std::string& message) override;
   void sampleCaptured(const CapturedSample& sample) override;
@@ -148,16 +152,18 @@ class CalibrationLoop : public ScheduleSink {
   void retryJournal();                         ///< every status period while entries wait
   void advanceClock(std::int64_t t);
   void maybeStart();
-  void collectIdentification(bool wait);
+  bool startRefused();  ///< another daemon drove the platform lately: START refused, said why
+  void afterRecord();
+  void onIdentified(IdentificationOutcome&& o);
   void publishStatus(const std::string& message);
   void publishParams();
   void setParams(const Geometry& g, bool identified, const CalibrationResult* r);
   std::string reportExtra() const;
 
   CalibrationSetup setup_;
-  MessageOut& out_;
-  std::unique_ptr<ScheduleRunner> runner_;
-  std::unique_ptr<PassiveCapture> passive_;
+  std::unique_ptr<CalibrationOutput> owned_out_;  ///< the wire, when constructed over a MessageOut
+  CalibrationOutput& out_;
+  std::unique_ptr<CaptureMode> mode_;
   std::string foreign_driver_;            ///< calibration id of another daemon requesting poses
   std::int64_t foreign_seen_ = -1;        ///< when (loop clock), -1 never
   std::string journal_error_;  ///< the last write error while entries wait
@@ -176,25 +182,21 @@ class CalibrationLoop : public ScheduleSink {
   std::int64_t heartbeat_utime_ = 0;  ///< wall clock of the last heartbeat
   /// utime of an outgoing message: the loop's clock, or the heartbeat's before the first pair.
   std::int64_t messageUtime() const { return have_clock_ ? now_ : heartbeat_utime_; }
-  ScheduleState passive_state_ = ScheduleState::Idle;
-  int current_index_ = -1;
-  int skipped_ = 0;
   std::string last_message_;
   LoopCounters counters_;
-  stewart::kinematic_params_t params_;
+  ParameterSet params_;
   std::optional<CalibrationResult> result_;
 
-  // Phase timing (utime of the records): schedule start → identification start → result.
-  std::int64_t schedule_start_ = -1, identification_start_ = -1, identification_end_ = -1;
+  // Phase timing (utime of the records): schedule start → identification start; its computing time.
+  std::int64_t schedule_start_ = -1, identification_start_ = -1;
   double identification_wall_s_ = 0;
 
-  // Background identification: one at a time; the result is picked up by tick().
-  std::thread worker_;
-  std::mutex result_mutex_;
-  std::optional<CalibrationResult> pending_result_;
-  double pending_wall_s_ = 0;
-  std::atomic<bool> identifying_{false};
-  std::vector<CapturedSample> identification_samples_;
+  // Identification: one at a time; its outcome waits in the inbox until the loop's thread applies it.
+  IdentificationJob job_;
+  bool identifying_ = false;
+  std::mutex inbox_mutex_;
+  std::optional<IdentificationOutcome> inbox_;
+  std::function<void()> wake_;
 };
 
 /// "cal-YYYYMMDDTHHMMSSZ" of a utime (µs since the epoch).

@@ -2,6 +2,7 @@
 
 #include "daemon/net_check.hpp"
 #include "daemon/message_decode.hpp"
+#include "daemon/thread_guard.hpp"
 
 #include <spdlog/spdlog.h>
 #include <stewart/command_t.hpp>
@@ -27,15 +28,6 @@ const char* stageName(Stage s) {
     case Stage::kCount: break;
   }
   return "?";
-}
-
-std::int64_t steadyMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-std::int64_t wallMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 namespace {
@@ -79,32 +71,9 @@ void setRealtime(int priority, const char* what) {
 
 }  // namespace
 
-void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t utime, std::int64_t seq,
-                      stewart::measured_pose_t& pose) {
-  pose.utime = utime;
-  pose.seq = seq;
-  pose.status = static_cast<std::int8_t>(m.status);
-  pose.reason = m.reason;
-  for (int i = 0; i < 3; ++i) {
-    pose.t_mm[i] = m.pose.t(i);
-    pose.angles_rad[i] = m.pose.angles(i);
-  }
-  pose.quaternion[0] = m.quaternion.w();
-  pose.quaternion[1] = m.quaternion.x();
-  pose.quaternion[2] = m.quaternion.y();
-  pose.quaternion[3] = m.quaternion.z();
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c) pose.covariance[r][c] = m.covariance(r, c);
-  pose.rms_residual_mm = m.rms_residual_mm;
-  pose.n_targets = m.n_targets;
-  pose.target_ids.assign(m.target_ids.begin(), m.target_ids.begin() + m.n_targets);
-  pose.legs_status = static_cast<std::int8_t>(legs.status);
-  for (int i = 0; i < kLegs; ++i) pose.q_mm[i] = legs.q(i);
-}
-
 Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm,
                CalibrationLoop* calibration)
-    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)), calibration_(calibration) {}
+    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)), loop_(calibration) {}
 
 Daemon::~Daemon() { shutdown(); }
 
@@ -116,13 +85,7 @@ void Daemon::count(Reason r, const std::string& detail) {
 
 template <class F>
 void Daemon::guarded(const char* thread, F&& body) {
-  try {
-    body();
-  } catch (const std::exception& e) {
-    fail(std::string(thread) + " thread failed: " + e.what());
-  } catch (...) {
-    fail(std::string(thread) + " thread failed: unknown exception");
-  }
+  runGuarded(thread, std::forward<F>(body), [this](const std::string& why) { fail(why); });
 }
 
 void Daemon::fail(const std::string& why) {
@@ -174,12 +137,12 @@ void Daemon::start() {
       cfg_.channels.legs, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onLegs(b, c); }, this);
   if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
 
-  if (calibration_) {
-    feed_ = std::make_unique<CalibrationFeed>(cfg_.calibration_feed_capacity);
+  if (loop_) {
+    calibration_ = std::make_unique<CalibrationThread>(*loop_, cfg_.calibration_feed_capacity, counters_.reasons);
     lcm_.subscribeFunction(cfg_.channels.command, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onCommand(b, c); }, this);
     lcm_.subscribeFunction(cfg_.channels.pose_request, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onPoseRequest(b, c); }, this);
     lcm_.subscribeFunction(cfg_.channels.schedule_status, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onScheduleStatus(b, c); }, this);
-    calibration_thread_ = std::thread([this] { guarded("calibration", [this] { calibrationLoop(); }); });
+    calibration_->start({[this](const char* t) { inject(t); }, [this](const std::string& why) { fail(why); }});
   }
   for (int i = 0; i < cfg_.workers; ++i)
     workers_.emplace_back([this, i] { guarded("vision worker", [this, i] { workerLoop(i); }); });
@@ -231,8 +194,7 @@ void Daemon::shutdown() {
   status_cv_.notify_all();
   for (auto& t : workers_) t.join();
   if (status_thread_.joinable()) status_thread_.join();
-  if (feed_) feed_->stop();  // the calibration thread drains what is queued, then stops
-  if (calibration_thread_.joinable()) calibration_thread_.join();
+  if (calibration_) calibration_->stop();  // drains what is queued, then stops
   stewart::daemon_status_t st = makeStatus();
   st.state = stewart::daemon_status_t::STATE_STOPPING;
   st.message = faulted_.load() ? "stopping after a fault: " + fault() : "stopping";
@@ -249,12 +211,12 @@ void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_u
   std::int64_t dropped_seq = 0;
   if (queue_->push(f, &dropped_seq)) {
     count(Reason::FrameDroppedQueueFull, "stereo queue full: the vision is slower than the cameras");
-    if (feed_) {
+    if (calibration_) {
       FrameRecord r;
       r.seq = dropped_seq;
       r.utime = utime;
       r.dropped = true;
-      feed_->pushFrame(r);
+      calibration_->feed().pushFrame(r);
     }
   }
 }
@@ -320,7 +282,7 @@ void Daemon::onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channe
                                       " bytes is not a valid stewart.command_t");
     return;
   }
-  if (feed_) feed_->pushCommand(cmd.command, cmd.argument, cmd.sender);
+  if (calibration_) calibration_->feed().pushCommand(cmd.command, cmd.argument, cmd.sender);
 }
 
 // Another daemon's schedule status (at 1 Hz) in a driving state: the same as its pose requests, and
@@ -332,15 +294,11 @@ void Daemon::onScheduleStatus(const lcm::ReceiveBuffer* rbuf, const std::string&
                                                  " bytes is not a valid stewart.schedule_status_t");
     return;
   }
-  using S = stewart::schedule_status_t;
-  const std::int8_t st = schedule_status_msg_.state;
-  const bool driving = st == S::STATE_REQUEST || st == S::STATE_MOVING || st == S::STATE_SETTLING ||
-                       st == S::STATE_CAPTURING;
-  if (!driving || schedule_status_msg_.passive || schedule_status_msg_.calibration_id == calibration_->calibrationId())
+  if (!drivesPlatform(schedule_status_msg_) || schedule_status_msg_.calibration_id == calibration_->calibrationId())
     return;
   count(Reason::ForeignPoseRequest, channel + ": session " + schedule_status_msg_.calibration_id + " is " +
                                         schedule_status_msg_.state_name + " (ours is " + calibration_->calibrationId() + ")");
-  feed_->pushCommand(kForeignPoseRequestEvent, schedule_status_msg_.calibration_id, "");
+  calibration_->feed().pushCommand(kForeignPoseRequestEvent, schedule_status_msg_.calibration_id, "");
 }
 
 // Pose requests on our channel: ours come back (multicast loops back; memq too); one with another
@@ -355,140 +313,109 @@ void Daemon::onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& ch
   if (pose_request_msg_.calibration_id == calibration_->calibrationId()) return;
   count(Reason::ForeignPoseRequest, channel + ": pose request of session " + pose_request_msg_.calibration_id +
                                         " (ours is " + calibration_->calibrationId() + ")");
-  feed_->pushCommand(kForeignPoseRequestEvent, pose_request_msg_.calibration_id, "");
+  calibration_->feed().pushCommand(kForeignPoseRequestEvent, pose_request_msg_.calibration_id, "");
 }
 
-// The calibration thread: records in seq order into the loop; its clock is the
-// records' utime (as in replay, and whatever clock the cameras keep: a log played
-// back by lcm-logplayer carries the past's utimes). Without pairs for a second that
-// clock is carried on by the steady clock (minus the second) so timeouts and the
-// status keep ticking; before the first pair only the heartbeat runs.
-void Daemon::calibrationLoop() {
-  FrameReorder reorder(64);
-  FeedEvent ev;
-  ev.frame.reason.reserve(256);
-  std::int64_t last_utime = -1, last_frame_wall = steadyMicros();
-  for (;;) {
-    inject("calibration");
-    const bool got = feed_->pop(ev, 100000);
-    if (!got || last_utime < 0) calibration_->heartbeat(wallMicros());
-    if (!got) {
-      if (feed_->stopped()) break;
-      const std::int64_t silent = steadyMicros() - last_frame_wall;
-      if (last_utime >= 0 && silent > 1'000'000) calibration_->tick(last_utime + silent - 1'000'000);
-      continue;
+/// A vision worker's stage and its buffers, allocated once.
+struct Daemon::Worker {
+  std::unique_ptr<MeasurementStage> stage;
+  Measurement m;
+  stewart::measured_pose_t pose;
+  std::array<stewart::target_detections_t, 2> det;
+  std::vector<std::uint8_t> buf = std::vector<std::uint8_t>(16384);
+  FrameRecord record;
+
+  explicit Worker(std::unique_ptr<MeasurementStage> s) : stage(std::move(s)) {
+    m.reason.reserve(256);
+    for (auto& d : m.detections) d.reserve(kMaxTargets);
+    pose.reason.reserve(256);
+    pose.target_ids.reserve(kMaxTargets);
+    pose.stage = stage->name();
+    for (auto& d : det) {
+      d.id.reserve(kMaxTargets);
+      d.x_px.reserve(kMaxTargets);
+      d.y_px.reserve(kMaxTargets);
+      d.quality.reserve(kMaxTargets);
     }
-    if (ev.kind == FeedEvent::Kind::Command) {
-      if (ev.command == kForeignPoseRequestEvent) calibration_->onForeignPoseRequest(ev.argument, last_utime);
-      else calibration_->onCommand(ev.command, ev.argument, ev.sender, last_utime);
-      continue;
-    }
-    reorder.put(ev.frame, [&](const FrameRecord& r) {
-      calibration_->onFrame(r);
-      last_utime = std::max(last_utime, r.utime);
-    });
-    // Losses between the workers and the loop, in the heartbeat (DESIGN: counted, reported).
-    counters_.reasons.set(Reason::CalibrationFrameLost, reorder.lost());
-    counters_.reasons.set(Reason::CalibrationFrameLate, reorder.late());
-    last_frame_wall = steadyMicros();
+    record.reason.reserve(256);
   }
-  calibration_->finishIdentification();
-}
+  /// Encodes `msg` into the reused buffer and publishes it.
+  template <class Msg>
+  void publish(lcm::LCM& lcm, const std::string& channel, const Msg& msg) {
+    const int len = msg.getEncodedSize();
+    if (static_cast<std::size_t>(len) > buf.size()) buf.resize(static_cast<std::size_t>(len));
+    msg.encode(buf.data(), 0, len);
+    lcm.publish(channel, buf.data(), static_cast<unsigned>(len));
+  }
+};
 
 void Daemon::workerLoop(int index) {
   setRealtime(cfg_.worker_priority, "vision worker");
-  std::unique_ptr<MeasurementStage> stage = factory_();
-  Measurement m;
-  m.reason.reserve(256);
-  for (auto& d : m.detections) d.reserve(kMaxTargets);
-  stewart::measured_pose_t pose;
-  pose.reason.reserve(256);
-  pose.target_ids.reserve(kMaxTargets);
-  pose.stage = stage->name();
-  std::array<stewart::target_detections_t, 2> det;
-  for (auto& d : det) {
-    d.id.reserve(kMaxTargets);
-    d.x_px.reserve(kMaxTargets);
-    d.y_px.reserve(kMaxTargets);
-    d.quality.reserve(kMaxTargets);
-  }
-  std::vector<std::uint8_t> buf(16384);
-  FrameRecord record;
-  record.reason.reserve(256);
-  spdlog::debug("worker {} running stage '{}'", index, stage->name());
+  Worker w(factory_());
+  spdlog::debug("worker {} running stage '{}'", index, w.stage->name());
 
   while (StereoFrame* f = queue_->pop()) {
     const std::int64_t t_pop = steadyMicros();
     latency_[static_cast<std::size_t>(Stage::Queue)].add(t_pop - f->queued_us);
-    try {
-      inject("vision worker");
-      stage->measure(StereoInput{&f->left, &f->right, f->utime}, m);
-    } catch (const std::exception& e) {
-      // The pair gets a failed pose with the reason; the stage starts afresh (its state may be
-      // broken), and the pipeline goes on.
-      m.status = MeasureStatus::PoseFailed;
-      m.n_targets = 0;
-      m.reason.assign("measurement stage threw: ");
-      m.reason.append(e.what(), std::min<std::size_t>(std::strlen(e.what()), 200));
-      count(Reason::StageRestarted, "worker " + std::to_string(index) + ", pair " + std::to_string(f->seq) + ": " +
-                                        e.what() + " — stage '" + stage->name() + "' restarted");
-      stage = factory_();
-    }
+    measure(w, *f, index);
     const std::int64_t t_measured = steadyMicros();
     latency_[static_cast<std::size_t>(Stage::Measure)].add(t_measured - t_pop);
     const LegLookup legs = legs_->at(f->utime, cfg_.leg_hold_us);
     const std::int64_t utime = f->utime, seq = f->seq, received = f->received_us;
     queue_->release(f);  // the images are no longer needed
 
-    fillMeasuredPose(m, legs, utime, seq, pose);
-    if (m.status == MeasureStatus::Ok) {
-      counters_.frames_measured.fetch_add(1);
-    } else {
-      counters_.frames_invalid.fetch_add(1);
-      count(m.status == MeasureStatus::TooFewTargets   ? Reason::PoseTooFewTargets
-            : m.status == MeasureStatus::Triangulation ? Reason::PoseTriangulation
-                                                       : Reason::PoseFailed,
-            "pair " + std::to_string(seq) + ": " + m.reason);
+    fillMeasuredPose(w.m, legs, utime, seq, w.pose);
+    countMeasurement(w.m, legs, seq);
+    if (calibration_) {
+      fillFrameRecord(w.m, legs, utime, seq, w.record);
+      calibration_->feed().pushFrame(w.record);
     }
-    if (legs.status == LegLookupStatus::Unavailable) counters_.reasons.add(Reason::PoseLegsUnavailable);
-    countDetections(counters_.reasons, m.counts);
-    if (feed_) {
-      fillFrameRecord(m, legs, utime, seq, record);
-      feed_->pushFrame(record);
-    }
-
-    if (cfg_.publish_detections) {
-      for (int c = 0; c < 2; ++c) {
-        auto& d = det[static_cast<std::size_t>(c)];
-        const auto& src = m.detections[static_cast<std::size_t>(c)];
-        d.utime = utime;
-        d.seq = seq;
-        d.camera = static_cast<std::int8_t>(c);
-        d.width = cfg_.width;
-        d.height = cfg_.height;
-        d.n = static_cast<std::int32_t>(src.size());
-        d.id.clear(); d.x_px.clear(); d.y_px.clear(); d.quality.clear();
-        for (const auto& t : src) {
-          d.id.push_back(t.id);
-          d.x_px.push_back(t.centre.x());
-          d.y_px.push_back(t.centre.y());
-          d.quality.push_back(t.quality);
-        }
-        const int len = d.getEncodedSize();
-        if (static_cast<std::size_t>(len) > buf.size()) buf.resize(static_cast<std::size_t>(len));
-        d.encode(buf.data(), 0, len);
-        lcm_.publish(cfg_.channels.detections, buf.data(), static_cast<unsigned>(len));
-      }
-    }
+    if (cfg_.publish_detections) publishDetections(w, utime, seq);
     const std::int64_t t_pub0 = steadyMicros();
-    pose.latency_us = t_pub0 - received;
-    const int len = pose.getEncodedSize();
-    if (static_cast<std::size_t>(len) > buf.size()) buf.resize(static_cast<std::size_t>(len));
-    pose.encode(buf.data(), 0, len);
-    lcm_.publish(cfg_.channels.pose, buf.data(), static_cast<unsigned>(len));
+    w.pose.latency_us = t_pub0 - received;
+    w.publish(lcm_, cfg_.channels.pose, w.pose);
     const std::int64_t t_done = steadyMicros();
     latency_[static_cast<std::size_t>(Stage::Publish)].add(t_done - t_measured);
     latency_[static_cast<std::size_t>(Stage::Total)].add(t_done - received);
+  }
+}
+
+void Daemon::measure(Worker& w, const StereoFrame& f, int index) {
+  try {
+    inject("vision worker");
+    w.stage->measure(StereoInput{&f.left, &f.right, f.utime}, w.m);
+  } catch (const std::exception& e) {
+    // The pair gets a failed pose with the reason; the stage starts afresh (its state may be
+    // broken), and the pipeline goes on.
+    w.m.status = MeasureStatus::PoseFailed;
+    w.m.n_targets = 0;
+    w.m.reason.assign("measurement stage threw: ");
+    w.m.reason.append(e.what(), std::min<std::size_t>(std::strlen(e.what()), 200));
+    count(Reason::StageRestarted, "worker " + std::to_string(index) + ", pair " + std::to_string(f.seq) + ": " +
+                                      e.what() + " — stage '" + w.stage->name() + "' restarted");
+    w.stage = factory_();
+  }
+}
+
+void Daemon::countMeasurement(const Measurement& m, const LegLookup& legs, std::int64_t seq) {
+  if (m.status == MeasureStatus::Ok) {
+    counters_.frames_measured.fetch_add(1);
+  } else {
+    counters_.frames_invalid.fetch_add(1);
+    count(m.status == MeasureStatus::TooFewTargets   ? Reason::PoseTooFewTargets
+          : m.status == MeasureStatus::Triangulation ? Reason::PoseTriangulation
+                                                     : Reason::PoseFailed,
+          "pair " + std::to_string(seq) + ": " + m.reason);
+  }
+  if (legs.status == LegLookupStatus::Unavailable) counters_.reasons.add(Reason::PoseLegsUnavailable);
+  countDetections(counters_.reasons, m.counts);
+}
+
+void Daemon::publishDetections(Worker& w, std::int64_t utime, std::int64_t seq) {
+  for (int c = 0; c < 2; ++c) {
+    auto& d = w.det[static_cast<std::size_t>(c)];
+    fillDetections(w.m, c, utime, seq, cfg_.width, cfg_.height, d);
+    w.publish(lcm_, cfg_.channels.detections, d);
   }
 }
 
@@ -518,7 +445,7 @@ stewart::daemon_status_t Daemon::makeStatus() {
   link("legs", st.legs, st.legs_age_us, cfg_.legs_silent_us, cfg_.channels.legs);
   st.message = msg.empty() ? "ok" : msg.substr(0, msg.size() - 2);
   if (faulted_.load()) st.message = "FAULT: " + fault() + (msg.empty() ? "" : "; " + st.message);
-  if (feed_) counters_.reasons.set(Reason::CalibrationFeedOverwritten, feed_->overwritten());
+  if (calibration_) counters_.reasons.set(Reason::CalibrationFeedOverwritten, calibration_->feed().overwritten());
 
   st.frames_in = counters_.frames_in.load();
   st.frames_dropped = queue_ ? queue_->dropped() : 0;

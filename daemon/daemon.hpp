@@ -4,6 +4,7 @@
 //        │                                               │
 //        └─ leg readings ──> LegBuffer (ring, kept)      └─> vision worker(s): MeasurementStage,
 //                                   └──── interpolated to each pair's utime ──┘  publish measured pose
+//                                                            └─> CalibrationThread (with a schedule)
 //   status thread: 1 Hz heartbeat (counters, link states, queue depths, latency p50/p99)
 //
 // The LCM object is the caller's (a udpm:// instance in stewart-calibd, a
@@ -11,8 +12,9 @@
 // is allocated in start().
 #pragma once
 
-#include "daemon/calibration_feed.hpp"
 #include "daemon/calibration_loop.hpp"
+#include "daemon/calibration_thread.hpp"
+#include "daemon/clock.hpp"
 #include "daemon/config.hpp"
 #include "daemon/frame_assembler.hpp"
 #include "daemon/frame_queue.hpp"
@@ -21,6 +23,7 @@
 #include "daemon/leg_buffer.hpp"
 #include "daemon/measurement_stage.hpp"
 #include "daemon/reasons.hpp"
+#include "daemon/wire.hpp"
 
 #include <bot_core/image_t.hpp>
 #include <bot_core/images_t.hpp>
@@ -53,21 +56,12 @@ struct Counters {
   ReasonCounters reasons;
 };
 
-/// Steady-clock microseconds (latencies, link ages).
-std::int64_t steadyMicros();
-/// Wall-clock microseconds since the epoch (message utimes).
-std::int64_t wallMicros();
-
-/// The measured_pose_t of one pair (all fields but stage, latency_us).
-void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t utime, std::int64_t seq,
-                      stewart::measured_pose_t& pose);
-
 class Daemon {
  public:
   /// `legs_lcm`: the LCM of the leg readings when they come on their own URL
   /// (DaemonConfig::legs_lcm_url); null: on `lcm` with everything else.
-  /// `calibration`: the [D2] calibration loop (schedule, identification), fed
-  /// on its own thread; null: measurement only.
+  /// `calibration`: the [D2] calibration loop (schedule, identification), driven
+  /// by its own CalibrationThread; null: measurement only.
   Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm = nullptr,
          CalibrationLoop* calibration = nullptr);
   ~Daemon();
@@ -106,7 +100,6 @@ class Daemon {
   void onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onScheduleStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
-  void calibrationLoop();
   void enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us);
   void count(Reason r, const std::string& detail);
   /// Runs a thread's body; an exception stops the daemon with the reason (never std::terminate).
@@ -116,7 +109,11 @@ class Daemon {
   void inject(const char* thread) {
     if (fault_injector_) fault_injector_(thread);
   }
+  struct Worker;  ///< a vision worker's stage and reused buffers
   void workerLoop(int index);
+  void measure(Worker& w, const StereoFrame& f, int index);
+  void countMeasurement(const Measurement& m, const LegLookup& legs, std::int64_t seq);
+  void publishDetections(Worker& w, std::int64_t utime, std::int64_t seq);
   void statusLoop();
 
   DaemonConfig cfg_;
@@ -138,9 +135,8 @@ class Daemon {
   std::int64_t started_us_ = 0;
   std::vector<std::thread> workers_;
   std::thread status_thread_;
-  CalibrationLoop* calibration_ = nullptr;
-  std::unique_ptr<CalibrationFeed> feed_;
-  std::thread calibration_thread_;
+  CalibrationLoop* loop_ = nullptr;
+  std::unique_ptr<CalibrationThread> calibration_;
   std::mutex status_mutex_;
   std::condition_variable status_cv_;
   bool stopping_ = false;

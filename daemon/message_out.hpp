@@ -1,8 +1,8 @@
-// Destinations of the calibration loop's messages (CalibrationLoop::MessageOut):
+// Destinations of encoded messages (MessageOut, daemon/calibration_output.hpp):
 // a live LCM, an LCM log file (replay --out-log), or nowhere.
 #pragma once
 
-#include "daemon/calibration_loop.hpp"
+#include "daemon/calibration_output.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 

@@ -1,8 +1,7 @@
 #include "daemon/schedule/passive_capture.hpp"
 
-#include "kinematics/inverse_kinematics.hpp"
-
-#include <sstream>
+#include <limits>
+#include <string>
 
 namespace stewart::daemon {
 
@@ -22,8 +21,49 @@ bool PassiveCapture::complete() const {
   return !targets_.empty();
 }
 
+void PassiveCapture::resume(std::int64_t, const std::vector<CapturedSample>& samples,
+                            const std::vector<std::pair<int, std::string>>&) {
+  if (state_ == ScheduleState::Identifying) return;  // the job owns the samples until it reports
+  for (const CapturedSample& s : samples) {
+    if (s.index < 0 || s.index >= static_cast<int>(targets_.size()) || have_[static_cast<std::size_t>(s.index)]) continue;
+    have_[static_cast<std::size_t>(s.index)] = 1;
+    samples_.push_back(s);
+  }
+  state_ = ScheduleState::Capturing;
+  sink_.stateChanged(state_, nullptr, "passive mode: watching for dwells of the platform");
+}
+
+void PassiveCapture::abort(std::int64_t, const std::string& why) {
+  if (state_ != ScheduleState::Capturing) return;
+  state_ = ScheduleState::Aborted;
+  sink_.stateChanged(state_, nullptr, why);
+}
+
+void PassiveCapture::reset(std::int64_t) {
+  if (state_ == ScheduleState::Identifying) return;
+  state_ = ScheduleState::Idle;
+  sink_.stateChanged(state_, nullptr, "reset");
+}
+
+void PassiveCapture::identifyNow(std::int64_t) {
+  if (state_ == ScheduleState::Identifying) return;
+  identify("passive: identification requested with " + std::to_string(samples_.size()) + " poses");
+}
+
+void PassiveCapture::identify(const std::string& why) {
+  state_ = ScheduleState::Identifying;
+  sink_.stateChanged(state_, nullptr, why);
+  sink_.startIdentification(samples_);
+}
+
+void PassiveCapture::identificationFinished(std::int64_t, bool ok, const std::string& message) {
+  if (state_ != ScheduleState::Identifying) return;
+  state_ = ok ? ScheduleState::Done : ScheduleState::Fault;
+  sink_.stateChanged(state_, nullptr, message);
+}
+
 void PassiveCapture::onLegs(std::int64_t t, const LegVector& q) {
-  if (!q.allFinite()) return;
+  if (state_ != ScheduleState::Capturing || !q.allFinite()) return;
   legs_.push(t, q);
   switch (phase_) {
     case Phase::Watching: {
@@ -59,16 +99,8 @@ void PassiveCapture::onLegs(std::int64_t t, const LegVector& q) {
   }
 }
 
-void PassiveCapture::preload(const std::vector<CapturedSample>& samples) {
-  for (const CapturedSample& s : samples) {
-    if (s.index < 0 || s.index >= static_cast<int>(targets_.size()) || have_[static_cast<std::size_t>(s.index)]) continue;
-    have_[static_cast<std::size_t>(s.index)] = 1;
-    samples_.push_back(s);
-  }
-}
-
-void PassiveCapture::onPose(std::int64_t t, const Pose& pose, const Mat6& cov, bool valid) {
-  if (phase_ != Phase::Capturing || !valid || !pose.allFinite()) return;
+void PassiveCapture::onPose(std::int64_t t, const Pose& pose, const Mat6& cov, bool valid, const std::string&) {
+  if (state_ != ScheduleState::Capturing || phase_ != Phase::Capturing || !valid || !pose.allFinite()) return;
   poses_.push_back(pose);
   covs_.push_back(cov);
   if (static_cast<int>(poses_.size()) >= opt_.capture_frames) finish(t);
@@ -115,11 +147,7 @@ void PassiveCapture::finish(std::int64_t now) {
   s.validation = targets_[best].validation;
   samples_.push_back(s);
   sink_.sampleCaptured(samples_.back());
-  if (complete() && !identification_started_) {
-    identification_started_ = true;
-    sink_.stateChanged(ScheduleState::Identifying, nullptr, "passive: every pose of the schedule captured");
-    sink_.startIdentification(samples_);
-  }
+  if (complete()) identify("passive: every pose of the schedule captured");
 }
 
 }  // namespace stewart::daemon

@@ -3,9 +3,13 @@
 // matches each dwell to the nearest pose of the schedule (FK of the mean legs
 // with the current parameters). When every pose of the schedule (validation
 // poses included) has a sample, identification is started. Pure logic, like ScheduleRunner.
+//   IDLE --start--> CAPTURING (watching for dwells) --(every pose, or identify now)--> IDENTIFYING
+//   --(result)--> DONE | FAULT;  CAPTURING --abort--> ABORTED;  any but IDENTIFYING --reset--> IDLE
+// The dwell detector's own phases (dwell found, moved away) are messages, not states.
 #pragma once
 
-#include "daemon/schedule/schedule_runner.hpp"
+#include "daemon/schedule/capture_mode.hpp"
+#include "daemon/schedule/steady_window.hpp"
 #include "kinematics/forward_kinematics.hpp"
 
 namespace stewart::daemon {
@@ -20,25 +24,41 @@ struct PassiveOptions {
   PoseAverageOptions averaging;
 };
 
-class PassiveCapture {
+class PassiveCapture final : public CaptureMode {
  public:
   PassiveCapture(const Geometry& current, const Schedule& schedule, ScheduleSink& sink, PassiveOptions opt = {});
 
-  void onLegs(std::int64_t utime, const LegVector& q);
-  void onPose(std::int64_t utime, const Pose& pose, const Mat6& covariance, bool valid);
+  void start(std::int64_t now) override { resume(now, {}, {}); }
+  /// The samples taken before a restart count as done (a passive journal has no skipped poses).
+  void resume(std::int64_t now, const std::vector<CapturedSample>& samples,
+              const std::vector<std::pair<int, std::string>>& skipped) override;
+  void abort(std::int64_t now, const std::string& why) override;
+  void reset(std::int64_t now) override;
+  void skip(std::int64_t) override {}  ///< no pose is requested, none can be skipped
+  void identifyNow(std::int64_t now) override;
+  void identificationFinished(std::int64_t now, bool ok, const std::string& message) override;
 
-  const std::vector<CapturedSample>& samples() const { return samples_; }
+  void onLegs(std::int64_t utime, const LegVector& q) override;
+  void onPose(std::int64_t utime, const Pose& pose, const Mat6& covariance, bool valid,
+              const std::string& reason = {}) override;
+  void tick(std::int64_t) override {}
+
+  ScheduleState state() const override { return state_; }
+  /// A dwell is being captured.
+  bool wantsPoses() const override { return state_ == ScheduleState::Capturing && phase_ == Phase::Capturing; }
+  int index() const override { return -1; }
+  const std::vector<CapturedSample>& samples() const override { return samples_; }
+  const std::vector<std::string>& skipped() const override { return no_skips_; }
+  bool drivesPlatform() const override { return false; }
+  const char* name() const override { return "passive"; }
   int unmatchedDwells() const { return unmatched_; }
   int duplicateDwells() const { return duplicates_; }
   bool complete() const;
-  /// Whether measured poses matter now (a dwell is being captured).
-  bool wantsPoses() const { return phase_ == Phase::Capturing; }
-  /// Samples taken before a restart (their schedule poses count as done).
-  void preload(const std::vector<CapturedSample>& samples);
 
  private:
   enum class Phase { Watching, Capturing, Waiting };
   void finish(std::int64_t now);
+  void identify(const std::string& why);
 
   const Geometry& geometry_;
   ScheduleSink& sink_;
@@ -53,7 +73,8 @@ class PassiveCapture {
   std::vector<Mat6> covs_;
   std::vector<CapturedSample> samples_;
   int unmatched_ = 0, duplicates_ = 0;
-  bool identification_started_ = false;
+  ScheduleState state_ = ScheduleState::Idle;
+  const std::vector<std::string> no_skips_;
   FkWorkspace fk_;
 };
 

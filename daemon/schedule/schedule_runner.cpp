@@ -1,7 +1,5 @@
 #include "daemon/schedule/schedule_runner.hpp"
 
-#include "kinematics/inverse_kinematics.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -15,40 +13,6 @@ std::string secs(std::int64_t us) {
   return os.str();
 }
 }  // namespace
-
-const char* toString(ScheduleState s) {
-  switch (s) {
-    case ScheduleState::Idle: return "IDLE";
-    case ScheduleState::Request: return "REQUEST";
-    case ScheduleState::Moving: return "MOVING";
-    case ScheduleState::Settling: return "SETTLING";
-    case ScheduleState::Capturing: return "CAPTURING";
-    case ScheduleState::Identifying: return "IDENTIFYING";
-    case ScheduleState::Done: return "DONE";
-    case ScheduleState::Fault: return "FAULT";
-    case ScheduleState::Aborted: return "ABORTED";
-  }
-  return "?";
-}
-
-// --- Runner --------------------------------------------------------------------
-
-std::vector<PoseTarget> scheduleTargets(const Geometry& current, const Schedule& schedule) {
-  std::vector<PoseTarget> targets;
-  const int total = static_cast<int>(schedule.calibration.size() + schedule.validation.size());
-  auto add = [&](const Pose& p, bool validation) {
-    PoseTarget t;
-    t.index = static_cast<int>(targets.size());
-    t.total = total;
-    t.validation = validation;
-    t.pose = p;
-    t.q_expected = inverseKinematics(current, p).q;
-    targets.push_back(t);
-  };
-  for (const Pose& p : schedule.calibration) add(p, false);
-  for (const Pose& p : schedule.validation) add(p, true);
-  return targets;
-}
 
 ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
                                ScheduleOptions opt)
@@ -66,8 +30,7 @@ int ScheduleRunner::capturedCalibration() const {
 void ScheduleRunner::enter(ScheduleState s, std::int64_t now, const std::string& msg) {
   state_ = s;
   entered_ = now;
-  const bool has_pose = index_ < total() && s != ScheduleState::Idle && s != ScheduleState::Identifying &&
-                        s != ScheduleState::Done && s != ScheduleState::Fault && s != ScheduleState::Aborted;
+  const bool has_pose = index_ < total() && inProgress(s);
   sink_.stateChanged(s, has_pose ? &targets_[index_] : nullptr, msg);
 }
 

@@ -12,19 +12,14 @@
 // min_poses calibration poses were captured.
 #pragma once
 
-#include "kinematics/geometry.hpp"
-#include "kinematics/pose_average.hpp"
+#include "daemon/schedule/capture_mode.hpp"
 #include "daemon/schedule/steady_window.hpp"
-#include "kinematics/schedule_io.hpp"
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace stewart::daemon {
-
-enum class ScheduleState { Idle, Request, Moving, Settling, Capturing, Identifying, Done, Fault, Aborted };
-const char* toString(ScheduleState s);
 
 struct ScheduleOptions {
   double leg_tolerance_mm = 1.0;     ///< arrived: every |q_i − q_expected,i| ≤ this
@@ -40,73 +35,41 @@ struct ScheduleOptions {
   PoseAverageOptions averaging;
 };
 
-/// One pose of the schedule as requested.
-struct PoseTarget {
-  int index = 0;           ///< 0-based over calibration then validation poses
-  int total = 0;
-  bool validation = false;
-  Pose pose;
-  LegVector q_expected = LegVector::Zero();  ///< IK with the current parameters
-};
-
-/// One captured sample: the legs and the averaged measured pose at a dwell.
-struct CapturedSample {
-  int index = 0;
-  bool validation = false;
-  std::int64_t utime = 0;   ///< end of the capture
-  LegVector q = LegVector::Zero();  ///< mean leg readings during the capture
-  PoseAverage pose;
-};
-
-/// The schedule's poses as targets (calibration then validation), with the
-/// leg readings expected from `current` (IK, Eq. 1).
-std::vector<PoseTarget> scheduleTargets(const Geometry& current, const Schedule& schedule);
-
-class ScheduleSink {
- public:
-  virtual ~ScheduleSink() = default;
-  virtual void requestPose(const PoseTarget& target) = 0;
-  virtual void stateChanged(ScheduleState state, const PoseTarget* current, const std::string& message) = 0;
-  virtual void sampleCaptured(const CapturedSample& sample) = 0;
-  virtual void poseSkipped(const PoseTarget& target, const std::string& reason) = 0;
-  /// Start identification (on a background thread); report back with identificationFinished().
-  virtual void startIdentification(const std::vector<CapturedSample>& samples) = 0;
-};
-
-class ScheduleRunner {
+class ScheduleRunner final : public CaptureMode {
  public:
   ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink, ScheduleOptions opt = {});
 
   // Commands.
-  void start(std::int64_t now);
-  void abort(std::int64_t now, const std::string& why = "abort command");
-  void reset(std::int64_t now);
-  void skip(std::int64_t now);
-  void identifyNow(std::int64_t now);
-  void identificationFinished(std::int64_t now, bool ok, const std::string& message);
+  void start(std::int64_t now) override;
+  void abort(std::int64_t now, const std::string& why = "abort command") override;
+  void reset(std::int64_t now) override;
+  void skip(std::int64_t now) override;
+  void identifyNow(std::int64_t now) override;
+  void identificationFinished(std::int64_t now, bool ok, const std::string& message) override;
   /// Continues a schedule after a restart (`stewart-calibd --resume`): the
   /// journaled samples and skipped poses are taken as they were, and the run
   /// goes on exactly as it did after the last of them (at `now`, that entry's
   /// utime): with the next pose, or identification when none is left.
   void resume(std::int64_t now, const std::vector<CapturedSample>& samples,
-              const std::vector<std::pair<int, std::string>>& skipped);
+              const std::vector<std::pair<int, std::string>>& skipped) override;
 
   // Data.
-  void onLegs(std::int64_t utime, const LegVector& q);
-  void onPose(std::int64_t utime, const Pose& pose, const Mat6& covariance, bool valid, const std::string& reason = {});
-  /// Timeouts; call at least a few times per second.
-  void tick(std::int64_t now);
+  void onLegs(std::int64_t utime, const LegVector& q) override;
+  void onPose(std::int64_t utime, const Pose& pose, const Mat6& covariance, bool valid,
+              const std::string& reason = {}) override;
+  void tick(std::int64_t now) override;
 
-  ScheduleState state() const { return state_; }
-  /// Whether measured poses matter now (SETTLING, CAPTURING). Poses given in any
-  /// other state change nothing, so replay measures only these frames.
-  bool wantsPoses() const { return state_ == ScheduleState::Settling || state_ == ScheduleState::Capturing; }
+  ScheduleState state() const override { return state_; }
+  /// SETTLING and CAPTURING.
+  bool wantsPoses() const override { return state_ == ScheduleState::Settling || state_ == ScheduleState::Capturing; }
   const std::vector<PoseTarget>& targets() const { return targets_; }
-  int index() const { return index_; }
+  int index() const override { return inProgress(state_) ? index_ : -1; }
   int total() const { return static_cast<int>(targets_.size()); }
-  const std::vector<CapturedSample>& samples() const { return samples_; }
+  const std::vector<CapturedSample>& samples() const override { return samples_; }
   int capturedCalibration() const;
-  const std::vector<std::string>& skipped() const { return skipped_; }
+  const std::vector<std::string>& skipped() const override { return skipped_; }
+  bool drivesPlatform() const override { return true; }
+  const char* name() const override { return "active"; }
 
  private:
   void enter(ScheduleState s, std::int64_t now, const std::string& msg);

@@ -16,9 +16,13 @@
 #include <stewart/command_t.hpp>
 #include <stewart/pose_request_t.hpp>
 
+#include <chrono>
+#include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <random>
 
 using namespace stewart;
@@ -81,9 +85,10 @@ CalibrationSetup setupFor(const Geometry& g, const std::string& dir) {
   return s;
 }
 
-/// Runs the reactive simulated rig against `loop` until it finishes (plus
-/// `after_us`), returning every record it gave the loop.
-std::vector<FrameRecord> runRig(CalibrationLoop& loop, sim::SimulatedController& ctrl, std::int64_t after_us = 0) {
+/// Runs the reactive simulated rig against `loop` until it finishes (or `done` says so), plus
+/// `after_us`, returning every record it gave the loop.
+std::vector<FrameRecord> runRig(CalibrationLoop& loop, sim::SimulatedController& ctrl, std::int64_t after_us = 0,
+                                const std::function<bool()>& done = {}) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> n(0, 1);
   std::vector<FrameRecord> frames;
@@ -107,7 +112,7 @@ std::vector<FrameRecord> runRig(CalibrationLoop& loop, sim::SimulatedController&
     r.covariance = v.asDiagonal();
     frames.push_back(r);
     loop.onFrame(r);
-    if (done_at < 0 && loop.finished()) done_at = t;
+    if (done_at < 0 && (done ? done() : loop.finished())) done_at = t;
     if (done_at >= 0 && t - done_at >= after_us) break;
   }
   return frames;
@@ -186,6 +191,42 @@ TEST_CASE("calibration loop: a whole schedule through journal, identification, g
   }
   CHECK(saw_capturing);
   CHECK(saw_done);
+}
+
+TEST_CASE("calibration loop: the identification result is an event — the job wakes the owner, nothing polls for it", "[D3]") {
+  SimRig rig;
+  CalibrationSetup s = setupFor(rig.g, freshDir("event"));
+  s.synchronous_identification = false;  // as live: the job on its own thread
+  CalibrationLoop loop(s, rig.out);
+  std::mutex m;
+  std::condition_variable cv;
+  int wakes = 0;
+  loop.setEventWake([&] {
+    std::lock_guard<std::mutex> l(m);
+    ++wakes;
+    cv.notify_all();
+  });
+  REQUIRE(loop.open().empty());
+  const auto frames = runRig(loop, rig.ctrl, 0, [&] { return loop.state() == ScheduleState::Identifying; });
+  REQUIRE(loop.state() == ScheduleState::Identifying);
+  {
+    std::unique_lock<std::mutex> l(m);
+    REQUIRE(cv.wait_for(l, std::chrono::seconds(60), [&] { return wakes > 0; }));
+  }
+  // The result waits for the loop's thread: the clock's ticks do not apply it.
+  CHECK(wakes == 1);
+  loop.tick(frames.back().utime);
+  CHECK(loop.state() == ScheduleState::Identifying);
+  CHECK_FALSE(loop.result());
+  const std::size_t statuses = rig.out.status.size();
+  loop.deliverEvents();
+  REQUIRE(loop.result());
+  CHECK(loop.result()->accepted);
+  CHECK(loop.state() == ScheduleState::Done);
+  REQUIRE(rig.out.status.size() > statuses);
+  CHECK(rig.out.status.back().state == stewart::schedule_status_t::STATE_DONE);
+  CHECK(rig.out.status.back().utime == frames.back().utime);  // at the loop's clock when it was applied
+  CHECK(rig.out.params.back().source == stewart::kinematic_params_t::SOURCE_IDENTIFIED);
 }
 
 TEST_CASE("calibration loop: the paper+scale model publishes its k_i and its name in kinematic_params_t", "[K2]") {

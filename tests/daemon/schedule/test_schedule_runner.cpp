@@ -195,6 +195,7 @@ TEST_CASE("passive mode: dwells of a controller moving on its own are captured a
   s.calibration = gridPoseSet(g, PoseSetSpec{}).poses;
   s.calibration.resize(10);
   PassiveCapture passive(g, s, rec);
+  passive.start(0);
   std::mt19937_64 rng(9);
   std::normal_distribution<double> n(0, 1);
   std::int64_t t = 0;
