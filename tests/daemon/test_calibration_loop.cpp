@@ -14,7 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <stewart/command_t.hpp>
+#include <stewart/kinematic_params_t.hpp>
 #include <stewart/pose_request_t.hpp>
+#include <stewart/schedule_status_t.hpp>
 
 #include <chrono>
 #include <condition_variable>

@@ -199,10 +199,13 @@ TEST_CASE("passive mode: dwells of a controller moving on its own are captured a
   std::mt19937_64 rng(9);
   std::normal_distribution<double> n(0, 1);
   std::int64_t t = 0;
-  // The controller visits: an off-schedule pose, then every schedule pose (one twice), dwelling 3 s each.
+  // The controller visits: an off-schedule pose, then every schedule pose (pose 5 twice, before the last one:
+  // once all are in, identification runs and dwells are no longer watched), dwelling 3 s each.
   std::vector<Pose> visits{Pose{g.home.t + Vec3(21, -13, 7), Vec3(0.02, 0, 0)}};
-  for (const Pose& p : s.calibration) visits.push_back(p);
-  visits.push_back(s.calibration[4]);
+  for (std::size_t k = 0; k < s.calibration.size(); ++k) {
+    visits.push_back(s.calibration[k]);
+    if (k == 5) visits.push_back(s.calibration[4]);
+  }
   for (const Pose& p : visits) {
     REQUIRE(ctrl.requestPose(p));
     for (std::int64_t end = t + 8'000'000; t < end; t += 2000) {
@@ -221,6 +224,7 @@ TEST_CASE("passive mode: dwells of a controller moving on its own are captured a
   CHECK(passive.unmatchedDwells() == 1);
   CHECK(passive.duplicateDwells() == 1);
   CHECK(passive.complete());
+  CHECK(passive.state() == ScheduleState::Identifying);
   CHECK(rec.identify_calls == 1);
   for (const auto& c : passive.samples()) CHECK((c.q - inverseKinematics(g, s.calibration[c.index]).q).cwiseAbs().maxCoeff() < 0.01);
 }
