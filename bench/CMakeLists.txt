@@ -14,10 +14,11 @@ target_include_directories(bench_stereo_pose PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_compile_definitions(bench_stereo_pose PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_stereo_pose PRIVATE stewart_sim)
 stewart_target_defaults(bench_stereo_pose)
-# bench_daemon: stewart-calibd latency / drops / sustained rate / RSS over udpm (run inside scripts/netns-run).
-if(TARGET stewart_daemon)
+# bench_daemon: stewart-calibd latency / drops / sustained rate / RSS over udpm (run inside scripts/netns-run),
+# with the stand-in dots rig of the tests (tests/fixtures/dots_rig: built with the tests).
+if(TARGET stewart_dots_rig)
   add_executable(bench_daemon bench_daemon.cpp)
-  target_link_libraries(bench_daemon PRIVATE stewart_daemon CLI11::CLI11)
+  target_link_libraries(bench_daemon PRIVATE stewart_dots_rig CLI11::CLI11)
   stewart_target_defaults(bench_daemon)
 endif()
 # [E1] stewart-sim: rendering time of one stereo pair (goal <= 20 ms).

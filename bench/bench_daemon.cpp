@@ -2,8 +2,11 @@
 // of the real stewart-calibd over udpm (acceptance 4 of issue [D1]). Run inside
 // scripts/netns-run:
 //
-//   scripts/netns-run build/bin/bench_daemon --daemon build/bin/stewart-calibd --config config/rig.yaml
+//   scripts/netns-run build/bin/bench_daemon --daemon build/bin/stewart-calibd-testrig
+//       --config build/tests/fixtures/dots_rig/rig.yaml             (one command line)
 //
+// The stand-in dots rig (tests/fixtures/dots_rig): stewart-calibd-testrig is stewart-calibd with its fast
+// `dots` stage registered, so that the figures are those of the daemon's path, not of a detector.
 // The daemon runs as its own process. This process publishes pre-rendered
 // 2 × 2048×1536 GRAY stereo pairs of 16 dots (bot_core.images_t, encoded once,
 // utime stamped just before each publish) and leg readings at 200 Hz, and
@@ -14,11 +17,11 @@
 // Daemon) runs inside this process without UDP: the capacity of the daemon itself.
 #include "daemon/config.hpp"
 #include "daemon/daemon.hpp"
-#include "daemon/dot_rig.hpp"
 #include "daemon/stage_factory.hpp"
-#include "daemon/synth_publisher.hpp"
 #include "kinematics/config_error.hpp"
 #include "kinematics/inverse_kinematics.hpp"
+#include "tests/fixtures/dots_rig/dot_rig.hpp"
+#include "tests/fixtures/dots_rig/synth_publisher.hpp"
 
 #include <CLI/CLI.hpp>
 #include <bot_core/images_t.hpp>
@@ -47,6 +50,7 @@ extern char** environ;
 
 using namespace stewart;
 using namespace stewart::daemon;
+using namespace stewart::dots_rig;
 
 namespace {
 
@@ -129,8 +133,8 @@ int main(int argc, char** argv) {
   std::vector<double> sweep = {30, 40, 50, 60};
   int prerender = 24;
   int rt = 0;
-  app.add_option("--daemon", daemon_path, "stewart-calibd binary")->required();
-  app.add_option("--config", config_path, "its configuration")->required();
+  app.add_option("--daemon", daemon_path, "stewart-calibd-testrig binary")->required();
+  app.add_option("--config", config_path, "its configuration, with the dots stage")->required();
   app.add_option("--lcm-url", url, "udpm URL (inside the netns)");
   app.add_option("--hz", base_hz, "rate of the first phase");
   app.add_option("--seconds", base_s, "length of the first phase (RSS flatness is judged over it)");
@@ -146,16 +150,17 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_daemon: run inside scripts/netns-run (udpm must stay on a private loopback)\n");
     return 2;
   }
-  DaemonConfig cfg;
+  DotsRigConfig dots_rig;
   try {
-    cfg = loadDaemonConfig(config_path);
+    dots_rig = loadDotsRigConfig(config_path);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "bench_daemon: %s\n", e.what());
     return 2;
   }
+  DaemonConfig& cfg = dots_rig.daemon;
 
   // Pre-render and pre-encode the pairs (seeded trajectory of the synthetic rig).
-  const DotRig rig = makeDotRig(cfg.measurement.dots);
+  const DotRig rig = makeDotRig(dots_rig.dots);
   const cv::Mat bg = makeBackground(cfg.width, cfg.height, 1);
   SynthOptions so;
   std::vector<std::vector<std::uint8_t>> encoded;

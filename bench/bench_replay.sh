@@ -12,7 +12,7 @@ keep=0; [[ "${1:-}" == --keep ]] && keep=1
 trap '[[ $keep == 1 ]] || rm -rf "$tmp"' EXIT
 cfgdir="$root/config"
 sed -e "s|^platform: |platform: $cfgdir/|; s|^stereo_calibration: |stereo_calibration: $cfgdir/|; s|^target_layout: |target_layout: $cfgdir/|" \
-    -e "s|^  stage: dots|  stage: coded_targets|; s|^  schedule: .*|  schedule: $tmp/schedule.yaml|" "$cfgdir/rig.yaml" > "$tmp/rig.yaml"
+    -e "s|^  schedule: .*|  schedule: $tmp/schedule.yaml|" "$cfgdir/rig.yaml" > "$tmp/rig.yaml"
 "$bin/stewart" schedule generate --poses 10 --validation 3 --position-range 40 40 25 --orientation-range-deg 8 8 8 \
   --out "$tmp/schedule.yaml" >/dev/null
 "$bin/stewart-sim" --config "$tmp/rig.yaml" --write-truth "$tmp/truth.yaml" --seed 1 >/dev/null

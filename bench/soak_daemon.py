@@ -65,7 +65,6 @@ def main():
     rig = open(os.path.join(cfgdir, "rig.yaml")).read()
     rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
-    rig = re.sub(r"^(  stage: )dots", r"\1coded_targets", rig, flags=re.M)
     rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, m.group(2)), rig, flags=re.M)
     if not a.legs_on_image_url:
         rig = rig.replace('# lcm_url_legs: "udpm://239.255.76.67:7668?ttl=0"', f'lcm_url_legs: "{LEGS_URL}"')

@@ -3,8 +3,7 @@
 
 # Platform geometry (kinematics/geometry_yaml.hpp): IK of the leg readings, home pose.
 platform: platforms/reference.yaml
-# Stereo calibration and target layout of the vision measurement ([V2]). Optional until they exist:
-# the stand-in "dots" stage below does not read them; the daemon says so at start-up.
+# Stereo calibration and target layout of the vision measurement ([V2]), read by the coded_targets stage.
 stereo_calibration: cameras/reference_stereo.yaml
 target_layout: targets/reference_layout.yaml
 
@@ -54,9 +53,8 @@ realtime:                           # SCHED_FIFO priorities (0 = normal scheduli
   worker_priority: 0                # the vision workers
 
 measurement:
-  stage: dots                       # dots: the stand-in rig of stewart-synth-rig; coded_targets: the real
-                                    # measurement ([V1] ring targets + [V2] stereo chain, needs the two files above)
-  coded_targets:                    # used when stage: coded_targets
+  stage: coded_targets              # [V1] ring targets + [V2] stereo chain (needs the two files above)
+  coded_targets:
     polarity: light                 # light (retro-reflective) | dark (printed) | auto
     bb_T_ee_frames: 20              # without a bb_T_ee file: averaged from the first frames seeing {bb} and {ee}
     reference_window: 1             # > 1 averages the static {ee} over that many frames (beyond the paper)
@@ -70,33 +68,6 @@ measurement:
     # bb_T_ee: bb_T_ee.yaml         # from `stewart survey`
   min_targets: 4
   min_sigma_mm: 0.005               # floor of the per-coordinate σ of the pose covariance
-  dots:                             # stand-in rig: two pinhole cameras 1.3 m above the platform, 16 dots on it
-    left:  {fx_px: 4000, fy_px: 4000, cx_px: 1023.5, cy_px: 767.5,
-            position_mm: [-200, -300, 1820], look_at_mm: [0, 0, 520], up: [0, 1, 0]}
-    right: {fx_px: 4000, fy_px: 4000, cx_px: 1023.5, cy_px: 767.5,
-            position_mm: [200, -300, 1820], look_at_mm: [0, 0, 520], up: [0, 1, 0]}
-    dot_radius_mm: 6
-    threshold: 128                  # grey level between background (≈ 40) and dots (≈ 230)
-    coarse_factor: 4
-    match_gate_px: 120
-    max_blobs: 64
-    targets_mm:                     # dot centres in {aa} (on the platform's top surface); id = index + 1
-      - [170.000, 0.000, 0]
-      - [147.224, 85.000, 0]
-      - [85.000, 147.224, 0]
-      - [0.000, 170.000, 0]
-      - [-85.000, 147.224, 0]
-      - [-147.224, 85.000, 0]
-      - [-170.000, 0.000, 0]
-      - [-147.224, -85.000, 0]
-      - [-85.000, -147.224, 0]
-      - [-0.000, -170.000, 0]
-      - [85.000, -147.224, 0]
-      - [147.224, -85.000, 0]
-      - [75.175, 27.362, 0]
-      - [-27.362, 75.175, 0]
-      - [-75.175, -27.362, 0]
-      - [27.362, -75.175, 0]
 
 # The calibration loop ([D2], daemon/README.md "Calibration"): without `schedule` the daemon only measures.
 calibration:

@@ -1,19 +1,17 @@
 add_subdirectory(schedule)
 add_subdirectory(calibration)
 # daemon/: stewart-calibd — config, LCM I/O, the real-time measurement path (threads,
-# queues, status heartbeat), and the measurement stages. Depends on kinematics, vision, lcmtypes.
+# queues, status heartbeat), and the measurement stage. Depends on kinematics, vision, lcmtypes.
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
 add_library(stewart_daemon STATIC
-  synth_publisher.cpp
+  calibd.cpp
   calibration_feed.cpp
   calibration_loop.cpp
   coded_target_stage.cpp
   config.cpp
   daemon.cpp
-  dot_rig.cpp
-  dot_stage.cpp
   frame_assembler.cpp
   frame_queue.cpp
   image_decode.cpp
@@ -24,21 +22,16 @@ add_library(stewart_daemon STATIC
   reasons.cpp
   replay.cpp
   log_reader.cpp
-  rigid_fit.cpp
   stage_factory.cpp
 )
 target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stewart_daemon PUBLIC stewart_calibration stewart_schedule stewart_vision stewart_kinematics
-                      stewart_lcmtypes spdlog::spdlog Threads::Threads)
+                      stewart_lcmtypes spdlog::spdlog Threads::Threads PRIVATE CLI11::CLI11)
 stewart_target_defaults(stewart_daemon)
 add_dependencies(stewart_daemon stewart_lcmtypes_gen)  # generated headers before the first compile
 
+# The body of stewart-calibd is runCalibd() (calibd.hpp), so that a test rig's daemon can register its own
+# measurement stages (tests/fixtures/dots_rig: stewart-calibd-testrig).
 add_executable(stewart-calibd main.cpp)
-target_link_libraries(stewart-calibd PRIVATE stewart_daemon CLI11::CLI11)
+target_link_libraries(stewart-calibd PRIVATE stewart_daemon)
 stewart_target_defaults(stewart-calibd)
-
-# Publisher of synthetic rig data (legs + rendered stereo pairs + truth) for the integration
-# test, the benchmark and demos; see daemon/README.md.
-add_executable(stewart-synth-rig synth_rig_main.cpp)
-target_link_libraries(stewart-synth-rig PRIVATE stewart_daemon CLI11::CLI11)
-stewart_target_defaults(stewart-synth-rig)

@@ -44,52 +44,17 @@ std::string stringOr(const yaml::Ctx& c, const std::string& k, const std::string
 std::optional<std::string> optionalFile(const yaml::Ctx& c, const std::string& k, const std::string& base,
                                         std::vector<std::string>& notes) {
   if (!c.has(k)) {
-    notes.push_back(c.file + ": " + k + ": not set — the stand-in measurement stage does not need it; set it "
-                    "when the vision measurement is used");
+    notes.push_back(c.file + ": " + k + ": not set — the coded_targets measurement stage will need it");
     return std::nullopt;
   }
   const std::string p = resolve(base, c.child(k).string());
   if (!fs::exists(p)) {
     const yaml::Ctx f = c.child(k);
     notes.push_back(f.file + ":" + std::to_string(f.line()) + ": " + f.key + ": " + p +
-                    " does not exist (yet) — ignored by the stand-in measurement stage; the vision measurement "
-                    "will need it");
+                    " does not exist (yet) — ignored; the coded_targets measurement stage will need it");
     return std::nullopt;
   }
   return p;
-}
-
-DotCamera parseCamera(const yaml::Ctx& c) {
-  DotCamera cam;
-  cam.fx = c.child("fx_px").number();
-  cam.fy = c.child("fy_px").number();
-  cam.cx = c.child("cx_px").number();
-  cam.cy = c.child("cy_px").number();
-  if (!(cam.fx > 0) || !(cam.fy > 0)) c.fail("fx_px and fy_px must be positive");
-  cam.position_mm = c.child("position_mm").vec3();
-  cam.look_at_mm = c.child("look_at_mm").vec3();
-  if (c.has("up")) cam.up = c.child("up").vec3();
-  const Vec3 z = cam.look_at_mm - cam.position_mm;
-  if (z.norm() < 1e-6) c.fail("look_at_mm must differ from position_mm");
-  if (z.normalized().cross(cam.up.normalized()).norm() < 1e-3) c.fail("up must not be parallel to the viewing direction");
-  return cam;
-}
-
-DotStageConfig parseDots(const yaml::Ctx& c) {
-  DotStageConfig d;
-  d.camera[0] = parseCamera(c.child("left"));
-  d.camera[1] = parseCamera(c.child("right"));
-  const yaml::Ctx t = c.child("targets_mm");
-  if (!t.node.IsSequence() || t.node.size() < 3) t.fail("expected a list of at least 3 [x, y, z] dot centres in {aa}");
-  for (std::size_t i = 0; i < t.node.size(); ++i) d.targets_mm.push_back(t.at(i).vec3());
-  d.dot_radius_mm = c.numberOr("dot_radius_mm", d.dot_radius_mm);
-  if (!(d.dot_radius_mm > 0)) c.child("dot_radius_mm").fail("must be positive");
-  d.threshold = static_cast<int>(intOr(c, "threshold", d.threshold, 1, 254));
-  d.coarse_factor = static_cast<int>(intOr(c, "coarse_factor", d.coarse_factor, 1, 16));
-  d.match_gate_px = c.numberOr("match_gate_px", d.match_gate_px);
-  if (!(d.match_gate_px > 0)) c.child("match_gate_px").fail("must be positive");
-  d.max_blobs = static_cast<int>(intOr(c, "max_blobs", d.max_blobs, 3, 4096));
-  return d;
 }
 
 double positiveNumber(const yaml::Ctx& c, const std::string& k, double fallback) {
@@ -164,7 +129,7 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
   }
 }
 
-DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
+DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base, const StageRegistry& stages) {
   DaemonConfig cfg;
   cfg.source = root.file;
   if (!root.has("platform")) root.fail("platform: missing — name the platform geometry file (e.g. platforms/reference.yaml)");
@@ -241,10 +206,14 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
 
   if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");
   const yaml::Ctx m = root.child("measurement");
-  cfg.measurement.stage = stringOr(m, "stage", "dots");
-  if (cfg.measurement.stage != "dots" && cfg.measurement.stage != "coded_targets")
-    m.child("stage").fail("unknown measurement stage '" + cfg.measurement.stage +
-                          "' — use dots (the stand-in) or coded_targets ([V1] targets + [V2] stereo)");
+  cfg.measurement.stage = stringOr(m, "stage", cfg.measurement.stage);
+  const std::string& stage = cfg.measurement.stage;
+  if (stage != "coded_targets" && stages.count(stage) == 0) {
+    std::string others;
+    for (const auto& s : stages) others += (others.empty() ? " (or this program's " : ", ") + s.first;
+    m.child("stage").fail("unknown measurement stage '" + stage + "' — use coded_targets ([V1] targets + [V2] stereo)" +
+                          (others.empty() ? "" : others + ")"));
+  }
   cfg.measurement.min_targets = static_cast<int>(intOr(m, "min_targets", cfg.measurement.min_targets, 3, 1000));
   cfg.measurement.min_sigma_mm = m.numberOr("min_sigma_mm", cfg.measurement.min_sigma_mm);
   if (cfg.measurement.stage == "coded_targets") {
@@ -277,33 +246,34 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
     }
     return cfg;
   }
-  if (!m.has("dots")) m.fail("dots: missing — the dots stage needs its cameras and targets");
-  cfg.measurement.dots = parseDots(m.child("dots"));
-  if (static_cast<int>(cfg.measurement.dots.targets_mm.size()) < cfg.measurement.min_targets)
-    m.child("min_targets").fail("is larger than the number of targets in dots.targets_mm");
+  if (!m.has(stage)) m.fail(stage + ": missing — the " + stage + " stage reads its settings there");
+  cfg.measurement.registered = stages.at(stage)(m.child(stage), cfg);
   return cfg;
 }
 
 }  // namespace
 
 /// Keys given twice, and keys this loader does not know (a typo would otherwise be silently
-/// ignored), as start-up remarks: the `sim:` section is stewart-sim's, the other stage's section unused.
+/// ignored), as start-up remarks: the `sim:` section is stewart-sim's; measurement.coded_targets is unused
+/// while a registered stage measures.
 DaemonConfig withKeyRemarks(const yaml::Ctx& root, DaemonConfig cfg) {
-  const std::string other = cfg.measurement.stage == "dots" ? "measurement.coded_targets" : "measurement.dots";
+  std::vector<std::string> ignore{"sim"};
+  if (cfg.measurement.stage != "coded_targets") ignore.push_back("measurement.coded_targets");
   for (const std::string& w : yaml::duplicateKeys(root)) cfg.notes.push_back(w);
-  for (const std::string& w : yaml::unusedKeys(root, {"sim", other})) cfg.notes.push_back(w);
+  for (const std::string& w : yaml::unusedKeys(root, ignore)) cfg.notes.push_back(w);
   return cfg;
 }
 
-DaemonConfig loadDaemonConfig(const std::string& path) {
+DaemonConfig loadDaemonConfig(const std::string& path, const StageRegistry& stages) {
   const std::string base = fs::path(path).parent_path().string();
   const yaml::Ctx root = yaml::loadFile(path);
-  return withKeyRemarks(root, fromCtx(root, base.empty() ? "." : base));
+  return withKeyRemarks(root, fromCtx(root, base.empty() ? "." : base, stages));
 }
 
-DaemonConfig parseDaemonConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
+DaemonConfig parseDaemonConfig(const std::string& text, const std::string& name, const std::string& base_dir,
+                               const StageRegistry& stages) {
   const yaml::Ctx root = yaml::loadString(text, name);
-  return withKeyRemarks(root, fromCtx(root, base_dir));
+  return withKeyRemarks(root, fromCtx(root, base_dir, stages));
 }
 
 }  // namespace stewart::daemon

@@ -5,6 +5,7 @@
 #include "daemon/calibration/calibration_job.hpp"
 #include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
+#include "daemon/stage_registry.hpp"
 #include "kinematics/geometry.hpp"
 
 #include <array>
@@ -34,28 +35,6 @@ struct Channels {
   std::string command = "STEWART_COMMAND";                  ///< in:  stewart.command_t
 };
 
-/// A pinhole camera of the stand-in rig: intrinsics (px) and its pose in {bb}
-/// given as a position and a point it looks at (OpenCV camera frame: x right,
-/// y down, z forward; `up` picks the roll).
-struct DotCamera {
-  double fx = 4000, fy = 4000, cx = 1023.5, cy = 767.5;
-  Vec3 position_mm = Vec3::Zero();
-  Vec3 look_at_mm = Vec3::Zero();
-  Vec3 up = Vec3(0, 1, 0);
-};
-
-/// Stand-in measurement ("dots"): round dots of known positions in {aa} seen by a
-/// calibrated pinhole pair (the stand-in rig of stewart-synth-rig; daemon/README.md).
-struct DotStageConfig {
-  std::array<DotCamera, 2> camera;     ///< LEFT, RIGHT
-  std::vector<Vec3> targets_mm;        ///< dot centres in {aa} (target i has id i+1)
-  double dot_radius_mm = 6;
-  int threshold = 128;                 ///< grey level separating dots from background
-  int coarse_factor = 4;               ///< full-frame search on a 1/f downsampled copy
-  double match_gate_px = 80;           ///< largest distance to the predicted projection
-  int max_blobs = 64;                  ///< per image; more are ignored (and reported)
-};
-
 /// The coded-target stage ([V1] detector + [V2] pose chain), daemon/coded_target_stage.hpp.
 struct CodedTargetsConfig {
   std::optional<std::string> bb_T_ee_path;  ///< resolved; unset: measured online
@@ -69,12 +48,12 @@ struct CodedTargetsConfig {
 };
 
 struct MeasurementConfig {
-  std::string stage = "dots";                ///< dots | coded_targets
+  std::string stage = "coded_targets";       ///< coded_targets, or a registered stage (stage_registry.hpp)
   CodedTargetsConfig coded_targets;
   int min_targets = 4;
   /// Lower bound of the per-coordinate σ used for the pose covariance (mm).
   double min_sigma_mm = 0.005;
-  DotStageConfig dots;
+  StageFactory registered;                   ///< a registered stage's, made by its reader; else empty
 };
 
 /// The calibration loop of [D2] (`calibration:` in config/rig.yaml; daemon/README.md).
@@ -92,8 +71,8 @@ struct DaemonConfig {
   std::string source;                  ///< the config file (for messages)
   std::string platform_path;           ///< resolved path of the platform geometry
   Geometry platform;
-  std::optional<std::string> stereo_calibration_path;  ///< [V2]; not read by the stand-in stage
-  std::optional<std::string> target_layout_path;       ///< [V2]; not read by the stand-in stage
+  std::optional<std::string> stereo_calibration_path;  ///< [V2]; needed by the coded_targets stage
+  std::optional<std::string> target_layout_path;       ///< [V2]; needed by the coded_targets stage
   std::vector<std::string> notes;      ///< start-up remarks (missing optional files, …)
 
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
@@ -127,9 +106,9 @@ struct DaemonConfig {
 };
 
 /// Loads and validates a configuration. Relative paths inside it are relative
-/// to the file's directory.
-DaemonConfig loadDaemonConfig(const std::string& path);
+/// to the file's directory. `stages`: the stages measurement.stage may name besides coded_targets.
+DaemonConfig loadDaemonConfig(const std::string& path, const StageRegistry& stages = {});
 DaemonConfig parseDaemonConfig(const std::string& yaml_text, const std::string& name,
-                               const std::string& base_dir);
+                               const std::string& base_dir, const StageRegistry& stages = {});
 
 }  // namespace stewart::daemon

@@ -4,8 +4,8 @@
 // (its buffers are its own: no locking, no allocation per frame after warm-up).
 //
 // Implementations: CodedTargetStage (daemon/coded_target_stage.hpp: the ring-coded
-// targets of vision/targets and the pose chain of vision/stereo) and DotStage
-// (daemon/dot_stage.hpp, the stand-in rig's dots, for tests and benchmarks).
+// targets of vision/targets and the pose chain of vision/stereo); stages of test rigs
+// register by name (daemon/stage_registry.hpp).
 #pragma once
 
 #include "kinematics/pose.hpp"

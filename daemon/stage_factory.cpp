@@ -1,7 +1,6 @@
 #include "daemon/stage_factory.hpp"
 
 #include "daemon/coded_target_stage.hpp"
-#include "daemon/dot_stage.hpp"
 #include "vision/stereo/camera_model.hpp"
 #include "vision/stereo/target_layout.hpp"
 
@@ -15,11 +14,7 @@ namespace stewart::daemon {
 std::string sessionBbTeePath(const std::string& session_dir) { return session_dir + "/bb_T_ee.yaml"; }
 
 StageFactory makeStageFactory(const DaemonConfig& cfg, const StageSession& session) {
-  if (cfg.measurement.stage == "dots") {
-    return [cfg] {
-      return std::make_unique<DotStage>(cfg.measurement.dots, cfg.measurement, cfg.platform.home, cfg.width, cfg.height);
-    };
-  }
+  if (cfg.measurement.registered) return cfg.measurement.registered;  // made by its reader (stage_registry.hpp)
   if (cfg.measurement.stage == "coded_targets") {
     // Read once at start-up (ConfigError with file:line:key on malformed files).
     const vision::StereoRig rig = vision::readStereoRig(*cfg.stereo_calibration_path);
@@ -41,7 +36,7 @@ StageFactory makeStageFactory(const DaemonConfig& cfg, const StageSession& sessi
     if (c.bb_T_ee_path) (void)vision::loadBbTee(*c.bb_T_ee_path);  // fail at start-up, not in a worker
     return [rig, layout, c] { return std::make_unique<CodedTargetStage>(rig, layout, c); };
   }
-  // loadDaemonConfig() refuses other names, so this is a programming error.
+  // loadDaemonConfig() refuses other names and sets `registered` for the registered ones: a programming error.
   throw std::logic_error("makeStageFactory: unknown measurement stage '" + cfg.measurement.stage + "'");
 }
 

@@ -1,4 +1,5 @@
-// Picks the measurement stage named by measurement.stage in the config.
+// Picks the measurement stage named by measurement.stage in the config: coded_targets, or a registered
+// stage (daemon/stage_registry.hpp) whose reader made the factory when the config was loaded.
 #pragma once
 
 #include "daemon/config.hpp"

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Takes docs/lcm-spy.png: lcm-spy (scripts/lcm-spy, with our jar) under Xvfb, listing the channels of
-stewart-calibd fed by stewart-synth-rig, with one measured pose opened and decoded field by field.
+stewart-calibd-testrig fed by stewart-synth-rig (the tests' stand-in rig, tests/fixtures/dots_rig), with one
+measured pose opened and decoded field by field.
 Run inside the private network namespace (it uses udpm):
 
   scripts/netns-run .venv/bin/python docs/lcm_spy_screenshot.py --build build --out docs/lcm-spy.png
@@ -11,7 +12,6 @@ check the picture after a change of channels.
 import argparse
 import ctypes
 import os
-import re
 import subprocess
 import sys
 import tempfile
@@ -54,9 +54,7 @@ def main():
     build = os.path.abspath(a.build)
     display = ":77"
     tmp = tempfile.mkdtemp(prefix="stewart-spy-")
-    rig = open(os.path.join(src, "config", "rig.yaml")).read()
-    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
-                 lambda m: f"{m.group(1)}: {os.path.join(src, 'config', m.group(2))}", rig, flags=re.M)
+    rig = open(os.path.join(build, "tests", "fixtures", "dots_rig", "rig.yaml")).read()  # absolute paths
     rig = rig.replace("publish_detections: false", "publish_detections: true")
     cfg = os.path.join(tmp, "rig.yaml")
     open(cfg, "w").write(rig)
@@ -66,7 +64,8 @@ def main():
                                       stderr=subprocess.DEVNULL))
         time.sleep(1.0)
         env = dict(os.environ, DISPLAY=display, STEWART_BUILD_DIR=build)
-        procs.append(subprocess.Popen([os.path.join(build, "bin", "stewart-calibd"), "--config", cfg, "--lcm-url", URL],
+        procs.append(subprocess.Popen([os.path.join(build, "bin", "stewart-calibd-testrig"), "--config", cfg,
+                                       "--lcm-url", URL],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         procs.append(subprocess.Popen([os.path.join(build, "bin", "stewart-synth-rig"), "--config", cfg, "--lcm-url",
                                        URL, "--duration", "120", "--images-hz", "5"],

@@ -74,7 +74,6 @@ def write_config(src, out, quick, prior_mm):
                   lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", text, flags=re.M)
     sched = "schedules/quick.yaml" if quick else "schedules/reference.yaml"
     text = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, sched), text, flags=re.M)
-    text = re.sub(r"^(  stage: )dots", r"\1coded_targets", text, flags=re.M)
     text, n = re.subn(r"^(  prior_mm: )\S+", lambda m: f"{m.group(1)}{prior_mm:g}", text, flags=re.M)
     if n != 1:
         fail("config/rig.yaml: no calibration.prior_mm line to set")

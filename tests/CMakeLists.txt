@@ -53,7 +53,7 @@ function(stewart_add_test name)
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endfunction()
 
-foreach(dir kinematics vision lcmtypes daemon sim tools integration)
+foreach(dir fixtures kinematics vision lcmtypes daemon sim tools integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

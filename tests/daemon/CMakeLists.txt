@@ -5,13 +5,10 @@ stewart_add_test(test_daemon_units LABELS unit
   SOURCES test_image_decode.cpp test_leg_buffer.cpp test_frame_queue.cpp test_config.cpp
           test_net_check.cpp test_latency.cpp test_image_view.cpp
   LIBS stewart_daemon INCLUDES ${PROJECT_SOURCE_DIR}/tests/vision)
-stewart_add_test(test_daemon_measurement LABELS unit
-  SOURCES test_dot_stage.cpp test_rigid_fit.cpp
-  LIBS stewart_daemon)
 # SANITIZE: also run under ASan + UBSan by scripts/test-sanitize (the daemon's LCM dispatch over memq).
 stewart_add_test(test_daemon_pipeline SANITIZE LABELS integration
   SOURCES test_pipeline_memq.cpp
-  LIBS stewart_daemon)
+  LIBS stewart_dots_rig stewart_daemon)
 stewart_add_test(test_daemon_coded_targets LABELS integration
   SOURCES test_coded_target_stage.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
           ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
@@ -22,7 +19,7 @@ stewart_add_test(test_daemon_calibration_loop LABELS unit
   LIBS stewart_daemon stewart_sim)
 stewart_add_test(test_daemon_calibration_live SERIAL LABELS integration
   SOURCES test_calibration_live_memq.cpp
-  LIBS stewart_daemon stewart_sim)
+  LIBS stewart_dots_rig stewart_daemon stewart_sim)
 # [R1] defect 1: malformed messages on every decoded channel, live and in replay.
 stewart_add_test(test_daemon_malformed_messages LABELS unit
   SOURCES test_malformed_messages.cpp
@@ -30,8 +27,8 @@ stewart_add_test(test_daemon_malformed_messages LABELS unit
 # [D3] item 5: each thread entry point catches; losses to the calibration loop in the heartbeat.
 stewart_add_test(test_daemon_thread_faults LABELS integration
   SOURCES test_thread_faults.cpp
-  LIBS stewart_daemon)
+  LIBS stewart_dots_rig stewart_daemon)
 # [D3] item 1: replay reads every input layout live reads (one frame assembler).
 stewart_add_test(test_daemon_replay_inputs LABELS integration
   SOURCES test_replay_inputs.cpp
-  LIBS stewart_daemon)
+  LIBS stewart_dots_rig stewart_daemon)

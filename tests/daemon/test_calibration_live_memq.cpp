@@ -5,13 +5,13 @@
 // daemon's calibration thread runs the schedule, identifies, writes the session
 // and publishes the identified parameters, latched.
 #include "daemon/daemon.hpp"
-#include "daemon/dot_rig.hpp"
 #include "daemon/message_out.hpp"
 #include "daemon/replay.hpp"
 #include "daemon/stage_factory.hpp"
 
 #include "kinematics/pose_set.hpp"
 #include "sim/controller.hpp"
+#include "tests/fixtures/dots_rig/dot_rig.hpp"
 
 #include <bot_core/images_t.hpp>
 #include <catch2/catch.hpp>
@@ -89,7 +89,7 @@ bot_core::image_t grayImage(const cv::Mat& g, std::int64_t utime) {
 
 TEST_CASE("memq live: pose requests obeyed, schedule captured, parameters identified and latched", "[daemon][calibration]") {
   spdlog::set_level(spdlog::level::warn);
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
+  DaemonConfig cfg = dots_rig::dotsRig().daemon;
   cfg.lcm_url = "memq://";
   cfg.status_period_us = 200'000;
   const Geometry& g = cfg.platform;
@@ -152,8 +152,8 @@ TEST_CASE("memq live: pose requests obeyed, schedule captured, parameters identi
   std::thread rx([&] { daemon.receiveLoop(stop); });
 
   // The rig, in real time: legs every 2 ms, a pair every 50 ms.
-  const DotRig rig = makeDotRig(cfg.measurement.dots);
-  const cv::Mat background = makeBackground(cfg.width, cfg.height, 3);
+  const dots_rig::DotRig rig = dots_rig::makeDotRig(dots_rig::dotsRig().dots);
+  const cv::Mat background = dots_rig::makeBackground(cfg.width, cfg.height, 3);
   std::array<cv::Mat, 2> grey;
   for (auto& m : grey) m.create(cfg.height, cfg.width, CV_8UC1);
   const auto t_start = std::chrono::steady_clock::now();
@@ -177,7 +177,7 @@ TEST_CASE("memq live: pose requests obeyed, schedule captured, parameters identi
     for (int i = 0; i < 6; ++i) legs.q_mm[i] = q(i);
     lcm.publish(cfg.channels.legs, &legs);
     if (step % 25 == 0) {
-      for (int k = 0; k < 2; ++k) renderDots(rig, k, real, background, grey[static_cast<std::size_t>(k)]);
+      for (int k = 0; k < 2; ++k) dots_rig::renderDots(rig, k, real, background, grey[static_cast<std::size_t>(k)]);
       bot_core::images_t pair;
       pair.utime = utime;
       pair.n_images = 2;

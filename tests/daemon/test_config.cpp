@@ -37,16 +37,8 @@ TEST_CASE("config/rig.yaml loads with the documented defaults", "[daemon][config
   CHECK(c.width == 2048);
   CHECK(c.height == 1536);
   CHECK(c.channels.pose == "STEWART_MEASURED_POSE");
-  CHECK(c.measurement.dots.targets_mm.size() == 16);
+  CHECK(c.measurement.stage == "coded_targets");
   CHECK(c.camera_silent_us == 1'000'000);
-}
-
-TEST_CASE("missing optional V2 files become start-up notes and not errors", "[daemon][config]") {
-  const DaemonConfig c = parseDaemonConfig(replaced("cameras/reference_stereo.yaml", "cameras/none.yaml"), "test.yaml", kDir);
-  CHECK_FALSE(c.stereo_calibration_path.has_value());
-  bool noted = false;
-  for (const auto& n : c.notes) noted = noted || n.find("stereo_calibration") != std::string::npos;
-  CHECK(noted);
 }
 
 TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
@@ -56,10 +48,8 @@ TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
   CHECK(std::regex_search(e2, std::regex(R"(^test\.yaml:\d+: queues\.stereo_capacity: must be an integer in \[1, 64\])")));
   const std::string e3 = errorOf(replaced("platform: platforms/reference.yaml", "platform: platforms/nope.yaml"));
   CHECK(std::regex_search(e3, std::regex(R"(^test\.yaml:\d+: platform: .*nope\.yaml does not exist)")));
-  const std::string e4 = errorOf(replaced("stage: dots", "stage: magic"));
+  const std::string e4 = errorOf(replaced("stage: coded_targets", "stage: magic"));
   CHECK(e4.find("measurement.stage: unknown measurement stage 'magic'") != std::string::npos);
-  const std::string e5 = errorOf(replaced("fx_px: 4000, fy_px: 4000, cx_px: 1023.5", "fx_px: -1, fy_px: 4000, cx_px: 1023.5"));
-  CHECK(e5.find("measurement.dots.left") != std::string::npos);
   const std::string e7 = errorOf(replaced("\nchannels:", "\nlcm_url_legs: \"udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304\"\nchannels:"));
   CHECK(std::regex_search(e7, std::regex(R"(^test\.yaml:\d+: lcm_url_legs: must differ from lcm_url)")));
   const std::string e6 = errorOf(replaced("width_px: 2048", "width_px: wide"));
@@ -67,7 +57,7 @@ TEST_CASE("configuration errors say file:line: key: what", "[daemon][config]") {
 }
 
 TEST_CASE("the coded_targets stage: its options, and the V2 files it requires", "[daemon][config]") {
-  const std::string coded = replaced("  stage: dots ", "  stage: coded_targets ");
+  const std::string coded = rigText();
   const DaemonConfig c = parseDaemonConfig(coded, "test.yaml", kDir);
   CHECK(c.measurement.stage == "coded_targets");
   CHECK(c.measurement.coded_targets.polarity == "light");

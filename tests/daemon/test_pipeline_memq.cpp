@@ -3,7 +3,7 @@
 // input of the issue in one run, the daemon surviving all of them (acceptance 5).
 #include "daemon/daemon.hpp"
 #include "daemon/stage_factory.hpp"
-#include "daemon/synth_publisher.hpp"
+#include "tests/fixtures/dots_rig/synth_publisher.hpp"
 
 #include <catch2/catch.hpp>
 #include <spdlog/spdlog.h>
@@ -15,6 +15,7 @@
 
 using namespace stewart;
 using namespace stewart::daemon;
+using namespace stewart::dots_rig;
 
 namespace {
 
@@ -38,7 +39,7 @@ struct Recorder {
 };
 
 DaemonConfig testConfig() {
-  DaemonConfig cfg = loadDaemonConfig(std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml");
+  DaemonConfig cfg = dotsRig().daemon;  // the stand-in rig's fast stage: the subject is the path
   cfg.lcm_url = "memq://";
   cfg.status_period_us = 100'000;
   cfg.camera_silent_us = 300'000;
@@ -77,7 +78,7 @@ void runSession(const DaemonConfig& cfg, const SynthOptions& o, Recorder& rec, S
   std::atomic<bool> stop{false};
   std::thread rx([&] { daemon->receiveLoop(stop); });
   std::atomic<bool> never{false};
-  stats = runSynthPublisher(cfg, o, lcm, never, legs_lcm);
+  stats = runSynthPublisher(cfg, dotsRig().dots, o, lcm, never, legs_lcm);
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // let the workers and one status tick finish
   stop = true;
   rx.join();

@@ -5,7 +5,7 @@
 #include "daemon/replay.hpp"
 #include "daemon_test_support.hpp"
 #include "daemon/stage_factory.hpp"
-#include "daemon/synth_publisher.hpp"
+#include "tests/fixtures/dots_rig/synth_publisher.hpp"
 
 #include <catch2/catch.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -18,6 +18,7 @@
 
 using namespace stewart;
 using namespace stewart::daemon;
+using namespace stewart::dots_rig;
 namespace fs = std::filesystem;
 
 namespace {
@@ -37,8 +38,8 @@ struct Logger {
 };
 
 DaemonConfig configFor(InputMode mode) {
-  DaemonConfig cfg = test::memqConfig();
-  cfg.measurement.stage = "dots";  // the fast stand-in stage: the subject is the input path
+  DaemonConfig cfg = dotsRig().daemon;  // the stand-in rig's fast stage: the subject is the input path
+  cfg.lcm_url = "memq://";
   cfg.input_mode = mode;
   return cfg;
 }
@@ -63,7 +64,7 @@ std::int64_t recordLog(const DaemonConfig& cfg, const std::string& path) {
   std::thread rx([&] {
     while (!stop.load()) lcm.handleTimeout(20);
   });
-  const SynthStats st = runSynthPublisher(cfg, o, lcm, never);
+  const SynthStats st = runSynthPublisher(cfg, dotsRig().dots, o, lcm, never);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   stop = true;
   rx.join();

@@ -8,7 +8,7 @@
 #include "daemon_test_support.hpp"
 #include "daemon/message_out.hpp"
 #include "daemon/stage_factory.hpp"
-#include "daemon/synth_publisher.hpp"
+#include "tests/fixtures/dots_rig/synth_publisher.hpp"
 #include "kinematics/schedule_io.hpp"
 
 #include <catch2/catch.hpp>
@@ -21,13 +21,14 @@
 
 using namespace stewart;
 using namespace stewart::daemon;
+using namespace stewart::dots_rig;
 namespace fs = std::filesystem;
 
 namespace {
 
 DaemonConfig testConfig() {
-  DaemonConfig cfg = test::memqConfig();
-  cfg.measurement.stage = "dots";  // the fast stand-in stage: the subject here is the threads
+  DaemonConfig cfg = dotsRig().daemon;  // the stand-in rig's fast stage: the subject here is the threads
+  cfg.lcm_url = "memq://";
   cfg.status_period_us = 100'000;
   return cfg;
 }
@@ -70,7 +71,7 @@ Run run(DaemonConfig cfg, const std::string& name, Daemon::FaultInjector inject,
   o.duration_s = seconds;
   o.prerender = prerender;
   o.quiet = true;
-  const SynthStats st = runSynthPublisher(cfg, o, lcm, rx_done, nullptr);  // stops early when the daemon does
+  const SynthStats st = runSynthPublisher(cfg, dotsRig().dots, o, lcm, rx_done, nullptr);  // stops early when the daemon does
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   r.status = d.makeStatus();
   stop = true;

@@ -169,7 +169,6 @@ def main():
     rig = open(os.path.join(cfgdir, "rig.yaml")).read()
     rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
-    rig = re.sub(r"^(  stage: )dots", r"\1coded_targets", rig, flags=re.M)
     rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + sched, rig, flags=re.M)
     rig = rig.replace("status_period_ms: 1000", "status_period_ms: 500")
     cfg = os.path.join(tmp, "rig.yaml")

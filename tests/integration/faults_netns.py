@@ -4,7 +4,7 @@
   scripts/netns-run .venv/bin/python tests/integration/faults_netns.py --build build
 
 The test itself is the rig (Python LCM): leg readings at 200 Hz and blank 2048x1536 stereo pairs at 5 Hz
-(the stand-in dots stage finds nothing in them: every pose fails with its reason, which is all these faults
+(the coded-target stage finds nothing in them: every pose fails with its reason, which is all these faults
 need — the subject is the link and clock handling), on the host clock plus an offset that can jump.
 
 1. legs:    malformed leg messages (a string length of 0) are counted and the daemon goes on; the controller restarts (seq from 1 again, clock going on), its readings pause for longer than the
@@ -144,7 +144,6 @@ def config(src, tmp, mode, name):
                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
     rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, "schedules", "quick.yaml"),
                  rig, flags=re.M)
-    rig = re.sub(r"^(  stage: )coded_targets", r"\1dots", rig, flags=re.M)
     rig = rig.replace("mode: images_t ", f"mode: {mode} ")
     rig = rig.replace("session_root: sessions", f"session_root: {os.path.join(tmp, 'sessions')}")
     path = os.path.join(tmp, name)

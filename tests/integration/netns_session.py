@@ -4,12 +4,15 @@
 
   scripts/netns-run .venv/bin/python tests/integration/netns_session.py --mode session|bad-inputs --build build
 
-session:     lcm-logger + stewart-calibd (detections on) + checker + stewart-synth-rig; SIGINT stop;
+session:     lcm-logger + stewart-calibd-testrig (detections on) + checker + stewart-synth-rig; SIGINT stop;
              then check_log.py decodes every event of the log with the generated Python types.
-bad-inputs:  stewart-calibd + checker + stewart-synth-rig --bad-inputs (every bad input of the issue,
+bad-inputs:  stewart-calibd-testrig + checker + stewart-synth-rig --bad-inputs (every bad input of the issue,
              a camera pause and a flood); the daemon must survive, count every reason, recover, and
              stop on SIGTERM within 1 s with exit code 0.
-Also checks `--help` (exit 0) and a configuration error (exit 2 naming file:line:key).
+stewart-calibd-testrig is stewart-calibd with the stand-in rig's dots stage (tests/fixtures/dots_rig), the
+stage stewart-synth-rig renders for; its configuration build/tests/fixtures/dots_rig/rig.yaml.
+Also checks stewart-calibd itself: `--help` (exit 0), a configuration error (exit 2 naming file:line:key) and
+an unusable LCM URL (exit 3).
 """
 import argparse
 import json
@@ -54,31 +57,38 @@ def main():
     venv_bin = os.path.join(src, ".venv", "bin")
     env = dict(os.environ, PYTHONPATH=os.path.join(build, "lcmtypes", "python"))
     py = os.path.join(venv_bin, "python")
-    daemon_bin = os.path.join(build, "bin", "stewart-calibd")
+    product_bin = os.path.join(build, "bin", "stewart-calibd")
+    daemon_bin = os.path.join(build, "bin", "stewart-calibd-testrig")
     tmp = tempfile.mkdtemp(prefix=f"stewart-{a.mode}-")
 
-    # The configuration: config/rig.yaml with absolute paths, detections on, short silence timeout.
-    rig = open(os.path.join(src, "config", "rig.yaml")).read()
+    # stewart-calibd's configuration: config/rig.yaml with absolute paths.
+    product = open(os.path.join(src, "config", "rig.yaml")).read()
     cfgdir = os.path.join(src, "config")
-    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
-                 lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
-    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, m.group(2)), rig, flags=re.M)
+    product = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
+                     lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", product, flags=re.M)
+    product = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, m.group(2)), product,
+                     flags=re.M)
+    product_cfg = os.path.join(tmp, "product.yaml")
+    open(product_cfg, "w").write(product)
+    # The session's: the dots rig's (absolute paths already), detections on, short silence timeout.
+    rig = open(os.path.join(build, "tests", "fixtures", "dots_rig", "rig.yaml")).read()
     rig = rig.replace("publish_detections: false", "publish_detections: true")
     rig = rig.replace("camera_silent_ms: 1000", "camera_silent_ms: 500")
     cfg = os.path.join(tmp, "rig.yaml")
     open(cfg, "w").write(rig)
 
-    # --help and a configuration error.
-    h = subprocess.run([daemon_bin, "--help"], capture_output=True, text=True)
+    # stewart-calibd: --help, a configuration error, an unusable LCM URL.
+    h = subprocess.run([product_bin, "--help"], capture_output=True, text=True)
     if h.returncode != 0 or "--config" not in h.stdout:
         fail(f"--help: exit {h.returncode}")
     bad_cfg = os.path.join(tmp, "bad.yaml")
-    open(bad_cfg, "w").write(rig.replace("stereo_capacity: 4", "stereo_capacity: many"))
-    b = subprocess.run([daemon_bin, "--config", bad_cfg], capture_output=True, text=True, timeout=10)
+    open(bad_cfg, "w").write(product.replace("stereo_capacity: 4", "stereo_capacity: many"))
+    b = subprocess.run([product_bin, "--config", bad_cfg], capture_output=True, text=True, timeout=10)
     if b.returncode != 2 or not re.search(r"bad\.yaml:\d+: queues\.stereo_capacity", b.stderr + b.stdout):
         fail(f"configuration error: exit {b.returncode}, output {b.stderr + b.stdout!r}")
     print("--help exit 0; configuration error exit 2:", (b.stderr + b.stdout).strip().splitlines()[-1][-110:])
-    u = subprocess.run([daemon_bin, "--config", cfg, "--lcm-url", "nosuch://"], capture_output=True, text=True, timeout=10)
+    u = subprocess.run([product_bin, "--config", product_cfg, "--lcm-url", "nosuch://"], capture_output=True, text=True,
+                       timeout=30)
     if u.returncode != 3 or "cannot open LCM" not in u.stderr + u.stdout:
         fail(f"unusable LCM URL: exit {u.returncode}, expected 3")
     print("unusable LCM URL exit 3")
@@ -107,12 +117,12 @@ def main():
         fail(f"stewart-synth-rig exit {pub.returncode}: {pub.stderr}")
     time.sleep(1.5)  # one more status tick
     if daemon.poll() is not None:
-        fail(f"stewart-calibd exited early with {daemon.returncode}; see {dlog.name}")
+        fail(f"stewart-calibd-testrig exited early with {daemon.returncode}; see {dlog.name}")
     rc_checker = checker.wait(timeout=30)
     sig = signal.SIGINT if a.mode == "session" else signal.SIGTERM
-    rc, dt = stop(daemon, sig, "stewart-calibd")
+    rc, dt = stop(daemon, sig, "stewart-calibd-testrig")
     if rc != 0:
-        fail(f"stewart-calibd exit code {rc} after {sig}, expected 0")
+        fail(f"stewart-calibd-testrig exit code {rc} after {sig}, expected 0")
     summary = json.load(open(out))
     print(json.dumps(summary["last_status"], indent=None)[:1500])
     if rc_checker != 0:

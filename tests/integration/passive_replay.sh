@@ -14,7 +14,7 @@ cfg="$src/config"
 # The simulator's copy starts at home: its first seconds are the survey (platform out of view, bb_T_ee measured).
 sed 's|^calibration_poses:|calibration_poses:\n  - [0, 0, 520, 0, 0, 0]|' "$tmp/schedule.yaml" > "$tmp/schedule-sim.yaml"
 sed -e "s|^platform: |platform: $cfg/|; s|^stereo_calibration: |stereo_calibration: $cfg/|; s|^target_layout: |target_layout: $cfg/|" \
-    -e "s|^  stage: dots|  stage: coded_targets|; s|^  schedule: .*|  schedule: $tmp/schedule.yaml|; s|^  mode: active |  mode: passive |" \
+    -e "s|^  schedule: .*|  schedule: $tmp/schedule.yaml|; s|^  mode: active |  mode: passive |" \
     "$cfg/rig.yaml" > "$tmp/rig.yaml"
 grep -q "^  mode: passive " "$tmp/rig.yaml"
 "$bin/stewart-sim" --config "$tmp/rig.yaml" --write-truth "$tmp/truth.yaml" --seed 2 >/dev/null
