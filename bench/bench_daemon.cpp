@@ -3,10 +3,11 @@
 // scripts/netns-run:
 //
 //   scripts/netns-run build/bin/bench_daemon --daemon build/bin/stewart-calibd-testrig
-//       --config build/tests/fixtures/dots_rig/rig.yaml             (one command line)
+//       --config build/tests/fixtures/dots_rig/rig.yaml
 //
 // The stand-in dots rig (tests/fixtures/dots_rig): stewart-calibd-testrig is stewart-calibd with its fast
 // `dots` stage registered, so that the figures are those of the daemon's path, not of a detector.
+//
 // The daemon runs as its own process. This process publishes pre-rendered
 // 2 × 2048×1536 GRAY stereo pairs of 16 dots (bot_core.images_t, encoded once,
 // utime stamped just before each publish) and leg readings at 200 Hz, and
