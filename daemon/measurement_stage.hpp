@@ -4,10 +4,11 @@
 // (its buffers are its own: no locking, no allocation per frame after warm-up).
 //
 // Implementations: CodedTargetStage (daemon/coded_target_stage.hpp: the ring-coded
-// targets of vision/targets and the pose chain of vision/stereo) and DotStage
-// (daemon/dot_stage.hpp, the stand-in rig's dots, for tests and benchmarks).
+// targets of vision/targets and the pose chain of vision/stereo); stages of test rigs
+// register by name (daemon/stage_registry.hpp).
 #pragma once
 
+#include "daemon/stage_registry.hpp"
 #include "kinematics/pose.hpp"
 #include "kinematics/types.hpp"
 #include "vision/target_detection.hpp"
@@ -83,7 +84,5 @@ class MeasurementStage {
   virtual bool stateful() const { return true; }
 };
 
-/// Makes one stage per worker.
-using StageFactory = std::function<std::unique_ptr<MeasurementStage>()>;
 
 }  // namespace stewart::daemon
