@@ -4,7 +4,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
 #include <exception>
 #include <utility>
 
@@ -12,49 +11,24 @@ namespace stewart::daemon {
 
 namespace {
 
-vision::targets::DetectorOptions detectorOptions(const vision::TargetLayout& layout,
-                                                 const CodedTargetStageConfig& cfg) {
-  vision::targets::DetectorOptions o;
-  o.bits = layout.bits;
-  o.scheme = layout.family == vision::TargetFamily::RingCodeCctDecode ? vision::targets::RingScheme::CctDecode
-                                                                       : vision::targets::RingScheme::Schneider;
-  o.polarity = cfg.polarity;
-  if (cfg.threshold_offset > 0) o.threshold_offset = cfg.threshold_offset;
-  if (cfg.min_dot_diameter_px > 0) o.min_dot_diameter_px = cfg.min_dot_diameter_px;
-  return o;
-}
-
-template <typename... A>
-void setReason(std::string& r, const char* fmt, A... a) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, fmt, a...);
-  r.assign(buf);
+MeasureStatus measureStatusOf(vision::PoseStatus s) {
+  switch (s) {
+    case vision::PoseStatus::Ok: return MeasureStatus::Ok;
+    case vision::PoseStatus::NoPlatform:
+    case vision::PoseStatus::NoReference: return MeasureStatus::TooFewTargets;
+    case vision::PoseStatus::InvalidImages: return MeasureStatus::InvalidInput;
+    case vision::PoseStatus::NoBbTee:
+    case vision::PoseStatus::GimbalLock: return MeasureStatus::PoseFailed;
+  }
+  return MeasureStatus::PoseFailed;
 }
 
 }  // namespace
 
-CodedTargetStage::CodedTargetStage(const vision::StereoRig& rig, const vision::TargetLayout& layout,
-                                   const CodedTargetStageConfig& cfg)
-    : left_(detectorOptions(layout, cfg)), right_(detectorOptions(layout, cfg)), cfg_(cfg) {
-  model_.rig = rig;
-  model_.layout = layout;
-  model_.bb = vision::nominalSurvey(layout.bb);
-  model_.aa = vision::nominalSurvey(layout.aa);
-  model_.ee = vision::nominalSurvey(layout.ee);
-  model_.reference_window = cfg.reference_window;
-  if (cfg.bb_T_ee_path) model_.bb_T_ee = vision::loadBbTee(*cfg.bb_T_ee_path);  // ConfigError at start-up
-  model_.chain = model_.bb_T_ee.ok ? vision::PoseMeasurementModel::Chain::ViaEe
-                                   : vision::PoseMeasurementModel::Chain::Direct;
-  if (cfg.tracking_redetect_every > 0) {
-    vision::targets::TrackerOptions t;
-    t.detector = detectorOptions(layout, cfg);
-    t.redetect_every = cfg.tracking_redetect_every;
-    t.redetect_on_loss = true;
-    left_track_ = std::make_unique<vision::targets::TargetTracker>(t);
-    right_track_ = std::make_unique<vision::targets::TargetTracker>(t);
-  }
-  warmup_.reserve(static_cast<std::size_t>(cfg.bb_T_ee_frames));
-  if (cfg.parallel_cameras) right_thread_ = std::thread([this] { rightLoop(); });
+CodedTargetStage::CodedTargetStage(std::shared_ptr<const vision::StereoPoseModel> model, bool parallel_cameras,
+                                   std::optional<std::string> bb_T_ee_save_path)
+    : model_(std::move(model)), data_(*model_), bb_T_ee_save_path_(std::move(bb_T_ee_save_path)) {
+  if (parallel_cameras) right_thread_ = std::thread([this] { rightLoop(); });
 }
 
 CodedTargetStage::~CodedTargetStage() {
@@ -75,8 +49,7 @@ void CodedTargetStage::rightLoop() {
     lock.unlock();
     std::exception_ptr error;
     try {  // never std::terminate on this thread: the failure goes to the worker (measure rethrows it)
-      right_counts_ = DetectionCounts{};
-      detect(1, *right_image_, *right_out_, right_counts_);
+      vision::detectCamera(*model_, data_, 1, *right_image_);
     } catch (...) {
       error = std::current_exception();
     }
@@ -88,23 +61,29 @@ void CodedTargetStage::rightLoop() {
   }
 }
 
-void CodedTargetStage::detect(int camera, const cv::Mat& image, vision::Detections& out, DetectionCounts& counts) {
-  if (vision::targets::TargetTracker* t = (camera == 0 ? left_track_ : right_track_).get()) {
-    const vision::targets::TrackerCounters before = t->counters();
-    out = t->update(image);
-    const vision::targets::TrackerCounters& after = t->counters();
-    counts.full_detections += static_cast<int>(after.full_detections - before.full_detections);
-    counts.tracked += static_cast<int>(after.tracked - before.tracked);
-    counts.track_lost += static_cast<int>((after.lost - after.recovered) - (before.lost - before.recovered));
-    return;
+// Both cameras at once: the pair takes as long as the slower image (each camera has its own
+// detector and result slot in the unit's workspace).
+void CodedTargetStage::detectBoth(const cv::Mat& left, const cv::Mat& right) {
+  {
+    std::lock_guard<std::mutex> lock(right_mutex_);
+    right_image_ = &right;
+    right_done_ = false;
+    right_job_ = true;
   }
-  vision::targets::RingTargetDetector& d = camera == 0 ? left_ : right_;
-  out = d.detect(image);
-  const vision::targets::RejectCounts& r = d.rejects();
-  counts.full_detections += 1;
-  counts.geometry += r.geometry;
-  counts.overlap += r.overlap;
-  counts.duplicate_id += r.duplicate_id;
+  right_cv_.notify_all();
+  vision::detectCamera(*model_, data_, 0, left);
+  std::unique_lock<std::mutex> lock(right_mutex_);
+  right_cv_.wait(lock, [&] { return right_done_; });
+  if (right_error_) std::rethrow_exception(std::exchange(right_error_, nullptr));
+}
+
+// Once per stage, when the unit completed the online bb_T_ee (Eq. 15).
+void CodedTargetStage::keepBbTee() const {
+  if (!bb_T_ee_save_path_) return;
+  const std::string err = writeFileAtomically(*bb_T_ee_save_path_, vision::bbTeeToYaml(data_.bb_T_ee));
+  if (!err.empty())
+    spdlog::error("bb_T_ee measured but not kept for --resume: {} — a restarted daemon would have to see "
+                  "{{bb}} and {{ee}} together again", err);
 }
 
 void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
@@ -113,68 +92,33 @@ void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
   out.reason.clear();
   out.counts = DetectionCounts{};
   for (auto& d : out.detections) d.clear();
-  if (!in.left || !in.right || in.left->type() != CV_8UC1 || in.right->type() != CV_8UC1 ||
-      in.left->cols != model_.rig.left.width || in.left->rows != model_.rig.left.height ||
-      in.right->cols != model_.rig.right.width || in.right->rows != model_.rig.right.height) {
+  if (!in.left || !in.right) {
     out.status = MeasureStatus::InvalidInput;
-    out.reason.assign("images are not two 8-bit grey images of the calibrated size");
+    out.reason.assign(vision::toString(vision::PoseStatus::InvalidImages));
     return;
   }
-  if (right_thread_.joinable()) {  // both cameras at once: the pair takes as long as the slower image
-    {
-      std::lock_guard<std::mutex> lock(right_mutex_);
-      right_image_ = in.right;
-      right_out_ = &out.detections[1];
-      right_done_ = false;
-      right_job_ = true;
-    }
-    right_cv_.notify_all();
-    detect(0, *in.left, out.detections[0], out.counts);
-    std::unique_lock<std::mutex> lock(right_mutex_);
-    right_cv_.wait(lock, [&] { return right_done_; });
-    if (right_error_) std::rethrow_exception(std::exchange(right_error_, nullptr));
-    out.counts += right_counts_;
-  } else {
-    detect(0, *in.left, out.detections[0], out.counts);
-    detect(1, *in.right, out.detections[1], out.counts);
+  const vision::StereoPoseResult* r = &data_.result;
+  if (!right_thread_.joinable()) {
+    r = &vision::measureStereoPose(*model_, data_, *in.left, *in.right);
+  } else if (vision::checkImages(*model_, data_, *in.left, *in.right)) {
+    detectBoth(*in.left, *in.right);
+    r = &vision::measureDetected(*model_, data_);
   }
-  const vision::PoseMeasurement m = vision::measurePose(model_, data_, out.detections[0], out.detections[1]);
-  for (const auto& p : data_.points)
-    if (p.ok() && out.n_targets < kMaxTargets) out.target_ids[static_cast<std::size_t>(out.n_targets++)] = p.id;
+  if (r->bb_T_ee_measured) keepBbTee();
 
-  // bb_T_ee once (Eq. 15): from the first frames that see both {bb} and {ee}.
-  if (!model_.bb_T_ee.ok) {
-    const vision::ClusterPose bb = vision::registerCluster(model_.bb, data_.points, model_.registration);
-    const vision::ClusterPose ee = vision::registerCluster(model_.ee, data_.points, model_.registration);
-    if (bb.ok() && ee.ok()) warmup_.push_back(data_.points);
-    if (static_cast<int>(warmup_.size()) >= cfg_.bb_T_ee_frames) {
-      model_.bb_T_ee = vision::measureBbTee(model_.bb, model_.ee, warmup_, model_.registration);
-      if (model_.bb_T_ee.ok) {
-        model_.chain = vision::PoseMeasurementModel::Chain::ViaEe;
-        if (cfg_.bb_T_ee_save_path) {  // once per stage, at warm-up
-          const std::string err = writeFileAtomically(*cfg_.bb_T_ee_save_path, vision::bbTeeToYaml(model_.bb_T_ee));
-          if (!err.empty())
-            spdlog::error("bb_T_ee measured but not kept for --resume: {} — a restarted daemon would have to see "
-                          "{{bb}} and {{ee}} together again", err);
-        }
-      }
-      warmup_.clear();
-    }
+  out.status = measureStatusOf(r->measurement.status);
+  out.reason.assign(r->reason);
+  for (std::size_t k = 0; k < 2; ++k) {
+    out.detections[k] = r->detections[k];
+    out.counts += r->counts[k];
   }
-
-  if (!m.ok()) {
-    out.status = m.status == vision::PoseStatus::NoPlatform || m.status == vision::PoseStatus::NoReference
-                     ? MeasureStatus::TooFewTargets
-                     : MeasureStatus::PoseFailed;
-    setReason(out.reason, "%s (%d/%d left/right detections, %d triangulated)", vision::toString(m.status),
-              static_cast<int>(out.detections[0].size()), static_cast<int>(out.detections[1].size()), out.n_targets);
-    return;
-  }
-  out.status = MeasureStatus::Ok;
-  out.pose = m.pose;
-  out.quaternion = Eigen::Quaterniond(m.B_T_A.linear());
-  out.covariance = m.covariance;
-  out.rms_residual_mm = m.aa.rms_mm;
+  for (const int id : r->target_ids)
+    if (out.n_targets < kMaxTargets) out.target_ids[static_cast<std::size_t>(out.n_targets++)] = id;
+  if (!r->ok()) return;
+  out.pose = r->measurement.pose;
+  out.quaternion = Eigen::Quaterniond(r->measurement.B_T_A.linear());
+  out.covariance = r->measurement.covariance;
+  out.rms_residual_mm = r->measurement.aa.rms_mm;
 }
 
 }  // namespace stewart::daemon

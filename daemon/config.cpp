@@ -254,20 +254,24 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base) {
       m.child("stage").fail("coded_targets needs target_layout: an existing layout file (config/targets/)");
     if (m.has("coded_targets")) {
       const yaml::Ctx c = m.child("coded_targets");
-      CodedTargetsConfig& ct = cfg.measurement.coded_targets;
+      vision::StereoPoseOptions& ct = cfg.measurement.coded_targets.pose;
       if (c.has("bb_T_ee")) {
         const std::string p = resolve(base, c.child("bb_T_ee").string());
         if (!fs::exists(p)) c.child("bb_T_ee").fail(p + " does not exist — measure it with `stewart survey` or remove the key");
         ct.bb_T_ee_path = p;
       }
       ct.bb_T_ee_frames = static_cast<int>(intOr(c, "bb_T_ee_frames", ct.bb_T_ee_frames, 3, 10000));
-      ct.polarity = stringOr(c, "polarity", ct.polarity);
-      if (!vision::targets::parsePolarity(ct.polarity)) c.child("polarity").fail("must be light, dark or auto");
+      if (c.has("polarity")) {
+        const auto polarity = vision::targets::parsePolarity(stringOr(c, "polarity", ""));
+        if (!polarity) c.child("polarity").fail("must be light, dark or auto");
+        ct.polarity = *polarity;
+      }
       ct.reference_window = static_cast<int>(intOr(c, "reference_window", ct.reference_window, 1, 256));
       ct.threshold_offset = c.numberOr("threshold_offset", ct.threshold_offset);
       if (!(ct.threshold_offset >= 0 && ct.threshold_offset < 255)) c.child("threshold_offset").fail("must be in [0, 255)");
       ct.min_dot_diameter_px = c.numberOr("min_dot_diameter_px", ct.min_dot_diameter_px);
-      ct.parallel_cameras = boolOr(c, "parallel_cameras", ct.parallel_cameras);
+      cfg.measurement.coded_targets.parallel_cameras =
+          boolOr(c, "parallel_cameras", cfg.measurement.coded_targets.parallel_cameras);
       if (c.has("tracking")) {
         const yaml::Ctx t = c.child("tracking");
         ct.tracking_redetect_every =

@@ -6,6 +6,7 @@
 #include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
 #include "kinematics/geometry.hpp"
+#include "vision/stereo/stereo_pose_options.hpp"
 
 #include <array>
 #include <cstdint>
@@ -56,16 +57,11 @@ struct DotStageConfig {
   int max_blobs = 64;                  ///< per image; more are ignored (and reported)
 };
 
-/// The coded-target stage ([V1] detector + [V2] pose chain), daemon/coded_target_stage.hpp.
+/// The coded-target stage (daemon/coded_target_stage.hpp), `measurement.coded_targets`: the options
+/// of vision's "stereo pair → pose" unit, filled by the parser as they are, and the stage's thread.
 struct CodedTargetsConfig {
-  std::optional<std::string> bb_T_ee_path;  ///< resolved; unset: measured online
-  int bb_T_ee_frames = 20;
-  std::string polarity = "light";           ///< light | dark | auto
-  int reference_window = 1;
-  double threshold_offset = 0;              ///< detector: grey levels above the local mean (0: automatic)
-  double min_dot_diameter_px = 0;           ///< detector: smallest centre dot (0: the detector's default)
-  bool parallel_cameras = true;             ///< the two images of a pair detected on two threads
-  int tracking_redetect_every = 0;          ///< tracking.redetect_every: 0 off; K: full detection every K-th pair
+  vision::StereoPoseOptions pose;  ///< bb_T_ee (resolved path; unset: measured online), detector, tracking
+  bool parallel_cameras = true;    ///< the two images of a pair detected on two threads
 };
 
 struct MeasurementConfig {

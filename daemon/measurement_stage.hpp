@@ -1,10 +1,11 @@
 // The measurement stage of the pipeline: one stereo pair of 8-bit grey images
-// in, the measured pose bb_T_aa (Eq. 16–19) with its covariance, the targets
+// in, the measured platform pose B_T_A (B_T_bb · bb_T_aa · (A_T_aa)⁻¹, bb_T_aa by
+// Eq. 16; t_m and (α_m, β_m, γ_m) by Eq. 17–19) with its covariance, the targets
 // used and a status with its reason out. Each vision worker owns one stage
 // (its buffers are its own: no locking, no allocation per frame after warm-up).
 //
-// Implementations: CodedTargetStage (daemon/coded_target_stage.hpp: the ring-coded
-// targets of vision/targets and the pose chain of vision/stereo) and DotStage
+// Implementations: CodedTargetStage (daemon/coded_target_stage.hpp: vision's
+// "stereo pair → pose" unit, vision/stereo/stereo_pose.hpp) and DotStage
 // (daemon/dot_stage.hpp, the stand-in rig's dots, for tests and benchmarks).
 #pragma once
 
@@ -39,29 +40,13 @@ struct StereoInput {
 /// Largest number of targets a stage reports (fixed-size result, no allocation).
 inline constexpr int kMaxTargets = 128;
 
-/// What the ring detector withheld and what the tracker did on one pair (both cameras summed),
-/// for the status counters (reasons "targets.*"). Zero for stages without ring targets.
-struct DetectionCounts {
-  int geometry = 0;      ///< ring arcs off the N-segment grid: a target of another N (RejectCounts::geometry)
-  int overlap = 0;       ///< detections withheld because their rings overlap another dot
-  int duplicate_id = 0;  ///< detections withheld because their ID was read at two places of one image
-  int track_lost = 0;    ///< tracked targets lost and not found in their window (then a full detection)
-  int full_detections = 0, tracked = 0;  ///< tracking: images fully detected / targets followed
-  DetectionCounts& operator+=(const DetectionCounts& o) {
-    geometry += o.geometry;
-    overlap += o.overlap;
-    duplicate_id += o.duplicate_id;
-    track_lost += o.track_lost;
-    full_detections += o.full_detections;
-    tracked += o.tracked;
-    return *this;
-  }
-};
+/// What the ring detector withheld and what the tracker did on one pair (both cameras summed).
+using DetectionCounts = vision::DetectionCounts;
 
 struct Measurement {
   MeasureStatus status = MeasureStatus::InvalidInput;
   std::string reason;            ///< capacity reserved by the worker; short texts only
-  Pose pose;                     ///< bb_T_aa: t (mm) and (α, β, γ) (rad), Eq. 18–19
+  Pose pose;                     ///< B_T_A: t_m (mm) and (α_m, β_m, γ_m) (rad), Eq. 17–19
   Eigen::Quaterniond quaternion = Eigen::Quaterniond::Identity();
   Mat6 covariance = Mat6::Zero();///< of (x, y, z, α, β, γ)
   double rms_residual_mm = 0;

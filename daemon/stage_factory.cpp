@@ -6,6 +6,8 @@
 #include "vision/stereo/target_layout.hpp"
 
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace fs = std::filesystem;
@@ -24,22 +26,19 @@ StageFactory makeStageFactory(const DaemonConfig& cfg, const StageSession& sessi
     // Read once at start-up (ConfigError with file:line:key on malformed files).
     const vision::StereoRig rig = vision::readStereoRig(*cfg.stereo_calibration_path);
     const vision::TargetLayout layout = vision::loadTargetLayout(*cfg.target_layout_path);
-    CodedTargetStageConfig c;
-    c.bb_T_ee_path = cfg.measurement.coded_targets.bb_T_ee_path;
-    c.bb_T_ee_frames = cfg.measurement.coded_targets.bb_T_ee_frames;
-    c.polarity = *vision::targets::parsePolarity(cfg.measurement.coded_targets.polarity);
-    c.reference_window = cfg.measurement.coded_targets.reference_window;
-    c.threshold_offset = cfg.measurement.coded_targets.threshold_offset;
-    c.min_dot_diameter_px = cfg.measurement.coded_targets.min_dot_diameter_px;
-    c.parallel_cameras = cfg.measurement.coded_targets.parallel_cameras;
-    c.tracking_redetect_every = cfg.measurement.coded_targets.tracking_redetect_every;
-    if (!c.bb_T_ee_path && !session.dir.empty()) {
+    const CodedTargetsConfig& ct = cfg.measurement.coded_targets;
+    vision::StereoPoseOptions options = ct.pose;
+    std::optional<std::string> save;
+    if (!options.bb_T_ee_path && !session.dir.empty()) {
       const std::string kept = sessionBbTeePath(session.dir);
-      if (session.resume && fs::exists(kept)) c.bb_T_ee_path = kept;  // measured before the restart
-      else c.bb_T_ee_save_path = kept;
+      if (session.resume && fs::exists(kept)) options.bb_T_ee_path = kept;  // measured before the restart
+      else save = kept;
     }
-    if (c.bb_T_ee_path) (void)vision::loadBbTee(*c.bb_T_ee_path);  // fail at start-up, not in a worker
-    return [rig, layout, c] { return std::make_unique<CodedTargetStage>(rig, layout, c); };
+    // One constant model for every worker's stage (reads bb_T_ee at start-up, not in a worker).
+    const auto model = std::make_shared<const vision::StereoPoseModel>(vision::makeStereoPoseModel(rig, layout, options));
+    return [model, parallel = ct.parallel_cameras, save] {
+      return std::make_unique<CodedTargetStage>(model, parallel, save);
+    };
   }
   // loadDaemonConfig() refuses other names, so this is a programming error.
   throw std::logic_error("makeStageFactory: unknown measurement stage '" + cfg.measurement.stage + "'");

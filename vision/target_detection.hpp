@@ -44,4 +44,23 @@ struct TargetDetection {
 
 using Detections = std::vector<TargetDetection>;
 
+/// What the ring detector withheld and what the tracker did on one image (or a pair, summed):
+/// the status counters of a measurement ("targets.*" in the daemon). Zero where no ring targets are read.
+struct DetectionCounts {
+  int geometry = 0;      ///< ring arcs off the N-segment grid: a target of another N (RejectCounts::geometry)
+  int overlap = 0;       ///< detections withheld because their rings overlap another dot
+  int duplicate_id = 0;  ///< detections withheld because their ID was read at two places of one image
+  int track_lost = 0;    ///< tracked targets lost and not found in their window (then a full detection)
+  int full_detections = 0, tracked = 0;  ///< tracking: images fully detected / targets followed
+  DetectionCounts& operator+=(const DetectionCounts& o) {
+    geometry += o.geometry;
+    overlap += o.overlap;
+    duplicate_id += o.duplicate_id;
+    track_lost += o.track_lost;
+    full_detections += o.full_detections;
+    tracked += o.tracked;
+    return *this;
+  }
+};
+
 }  // namespace stewart::vision

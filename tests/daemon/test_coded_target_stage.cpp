@@ -6,18 +6,28 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <set>
 
 using namespace stewart;
 using namespace stewart::daemon;
 using namespace stewart::vision::test;
 
+namespace {
+
+std::shared_ptr<const vision::StereoPoseModel> modelOf(const ReferenceScene& s, const vision::StereoPoseOptions& o) {
+  return std::make_shared<const vision::StereoPoseModel>(vision::makeStereoPoseModel(s.rig, s.layout, o));
+}
+
+}  // namespace
+
 TEST_CASE("coded-target stage: bb_T_ee online, then poses within the rendered-rig accuracy") {
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
-  CodedTargetStageConfig cfg;
+  vision::StereoPoseOptions cfg;
   cfg.bb_T_ee_frames = 5;
-  CodedTargetStage stage(s.rig, s.layout, cfg);
+  CodedTargetStage stage(modelOf(s, cfg));
   Measurement out;
   cv::Mat l, r;
   for (int k = 0; k < 5; ++k) {
@@ -73,9 +83,8 @@ TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a r
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string kept = (dir / "bb_T_ee.yaml").string();
-  CodedTargetStageConfig cfg;
+  vision::StereoPoseOptions cfg;
   cfg.bb_T_ee_frames = 4;
-  cfg.bb_T_ee_save_path = kept;
   cv::Mat l, r;
   Measurement first, again;
   const std::set<int> no_bb = {53, 54, 55, 56};  // the platform in front of the base targets
@@ -83,7 +92,7 @@ TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a r
   p.t[0] += 12;
   p.angles[2] += deg2rad(2);
   {
-    CodedTargetStage stage(s.rig, s.layout, cfg);
+    CodedTargetStage stage(modelOf(s, cfg), true, kept);
     for (int k = 0; k < 4; ++k) {
       renderPair(s, s.home, {}, 400 + k, l, r);
       stage.measure({&l, &r, k}, first);
@@ -95,14 +104,13 @@ TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a r
     REQUIRE(first.status == MeasureStatus::Ok);
   }
   // The daemon restarts: without the session's file, {bb} hidden means no pose at all.
-  CodedTargetStageConfig fresh;
-  CodedTargetStage cold(s.rig, s.layout, fresh);
+  CodedTargetStage cold(modelOf(s, {}));
   cold.measure({&l, &r, 11}, again);
   CHECK(again.status == MeasureStatus::TooFewTargets);
   // With it (what makeStageFactory does on --resume): the very same pose, bit for bit.
-  CodedTargetStageConfig resumed;
+  vision::StereoPoseOptions resumed;
   resumed.bb_T_ee_path = kept;
-  CodedTargetStage warm(s.rig, s.layout, resumed);
+  CodedTargetStage warm(modelOf(s, resumed));
   CHECK(warm.haveBbTee());
   warm.measure({&l, &r, 11}, again);
   INFO(again.reason);
@@ -119,11 +127,11 @@ TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a r
 TEST_CASE("coded-target stage with tracking: poses of full detection within the noise, a loss re-detects at once",
           "[daemon][V3]") {
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
-  CodedTargetStageConfig full_cfg;
+  vision::StereoPoseOptions full_cfg;
   full_cfg.bb_T_ee_frames = 3;
-  CodedTargetStageConfig track_cfg = full_cfg;
+  vision::StereoPoseOptions track_cfg = full_cfg;
   track_cfg.tracking_redetect_every = 8;
-  CodedTargetStage full(s.rig, s.layout, full_cfg), tracked(s.rig, s.layout, track_cfg);
+  CodedTargetStage full(modelOf(s, full_cfg)), tracked(modelOf(s, track_cfg));
   CHECK(tracked.stateful());
   Measurement a, b;
   cv::Mat l, r;
@@ -176,4 +184,46 @@ TEST_CASE("coded-target stage with tracking: poses of full detection within the 
   WARN("tracking over " << n << " pairs: RMS tracked-full " << diff_um << " um, full-truth " << full_um
                         << " um, tracked-truth " << track_um << " um; " << full_detections << " full detections of "
                         << 2 * 25 << " images");
+}
+
+// The stage is vision's "stereo pair → pose" unit behind MeasurementStage: the same pairs through both (the
+// stage detecting the right camera on its own thread) give the very same poses, covariances, targets and reasons,
+// through the online bb_T_ee and after it.
+TEST_CASE("coded-target stage: bit for bit the poses of the stereo-pose unit, through the bb_T_ee warm-up",
+          "[daemon]") {
+  const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
+  vision::StereoPoseOptions o;
+  o.bb_T_ee_frames = 3;
+  const auto model = modelOf(s, o);
+  CodedTargetStage stage(model, true);
+  vision::StereoPoseData unit(*model);
+  const std::set<int> no_bb = {53, 54, 55, 56};
+  Measurement out;
+  cv::Mat l, r;
+  int poses = 0;
+  for (int k = 0; k < 8; ++k) {
+    Pose p = s.home;
+    p.t[0] += 2.5 * k;
+    p.angles[1] += deg2rad(0.3 * k);
+    renderPair(s, p, k == 0 || k > 4 ? no_bb : std::set<int>{}, 900 + static_cast<std::uint64_t>(k), l, r);
+    stage.measure({&l, &r, k}, out);
+    const vision::StereoPoseResult& u = vision::measureStereoPose(*model, unit, l, r);
+    INFO("pair " << k << ": " << out.reason);
+    CHECK((out.status == MeasureStatus::Ok) == u.ok());
+    CHECK(out.reason == u.reason);
+    CHECK(out.n_targets == static_cast<int>(u.target_ids.size()));
+    CHECK(std::equal(u.target_ids.begin(), u.target_ids.end(), out.target_ids.begin()));
+    CHECK(out.detections[0].size() == u.detections[0].size());
+    CHECK(out.detections[1].size() == u.detections[1].size());
+    CHECK(out.counts.full_detections == 2);
+    CHECK(stage.haveBbTee() == vision::haveBbTee(*model, unit));
+    if (!u.ok()) continue;
+    ++poses;
+    CHECK((out.pose.t.array() == u.measurement.pose.t.array()).all());
+    CHECK((out.pose.angles.array() == u.measurement.pose.angles.array()).all());
+    CHECK((out.covariance.array() == u.measurement.covariance.array()).all());
+    CHECK(out.rms_residual_mm == u.measurement.aa.rms_mm);
+  }
+  CHECK(poses == 7);  // all but the first: {bb} hidden before bb_T_ee was known
+  CHECK(stage.haveBbTee());
 }

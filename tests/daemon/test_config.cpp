@@ -70,10 +70,14 @@ TEST_CASE("the coded_targets stage: its options, and the V2 files it requires", 
   const std::string coded = replaced("  stage: dots ", "  stage: coded_targets ");
   const DaemonConfig c = parseDaemonConfig(coded, "test.yaml", kDir);
   CHECK(c.measurement.stage == "coded_targets");
-  CHECK(c.measurement.coded_targets.polarity == "light");
-  CHECK(c.measurement.coded_targets.bb_T_ee_frames == 20);
-  CHECK_FALSE(c.measurement.coded_targets.bb_T_ee_path);
+  CHECK(c.measurement.coded_targets.pose.polarity == stewart::vision::targets::Polarity::Light);
+  CHECK(c.measurement.coded_targets.pose.bb_T_ee_frames == 20);
+  CHECK_FALSE(c.measurement.coded_targets.pose.bb_T_ee_path);
   std::string t = coded;
+  t.replace(t.find("polarity: light"), 15, "polarity: dark");
+  CHECK(parseDaemonConfig(t, "test.yaml", kDir).measurement.coded_targets.pose.polarity ==
+        stewart::vision::targets::Polarity::Dark);
+  t = coded;
   t.replace(t.find("polarity: light"), 15, "polarity: bright");
   std::string e = errorOf(t);
   CHECK(e.find("test.yaml:") != std::string::npos);

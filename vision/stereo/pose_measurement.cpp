@@ -101,6 +101,7 @@ const char* toString(PoseStatus s) {
     case PoseStatus::NoReference: return "reference cluster ({ee}, or {bb} in the direct chain) not measured";
     case PoseStatus::NoBbTee: return "bb_T_ee not measured yet (run the bb_T_ee step first)";
     case PoseStatus::GimbalLock: return "beta within the gimbal-lock limit of Eq. 19";
+    case PoseStatus::InvalidImages: return "images are not two 8-bit grey images of the calibrated size";
   }
   return "unknown";
 }
@@ -170,8 +171,25 @@ BbTee loadBbTee(const std::string& path) {
   return b;
 }
 
+PoseMeasurementModel nominalPoseModel(const StereoRig& rig, const TargetLayout& layout, const BbTee& bb_T_ee) {
+  PoseMeasurementModel m;
+  m.rig = rig;
+  m.layout = layout;
+  m.bb = nominalSurvey(layout.bb);
+  m.aa = nominalSurvey(layout.aa);
+  m.ee = nominalSurvey(layout.ee);
+  m.bb_T_ee = bb_T_ee;
+  m.chain = bb_T_ee.ok ? PoseMeasurementModel::Chain::ViaEe : PoseMeasurementModel::Chain::Direct;
+  return m;
+}
+
 PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& data, const Detections& left,
                             const Detections& right) {
+  return measurePose(m, m.bb_T_ee, m.chain, data, left, right);
+}
+
+PoseMeasurement measurePose(const PoseMeasurementModel& m, const BbTee& bb_T_ee, PoseMeasurementModel::Chain chain,
+                            PoseMeasurementData& data, const Detections& left, const Detections& right) {
   PoseMeasurement r;
   triangulateTargets(m.rig, m.layout, left, right, m.triangulation, data.eccentricity, data.points);
   r.aa = registerCluster(m.aa, data.points, m.registration);
@@ -180,8 +198,8 @@ PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& 
     return r;
   }
   Mat6 cov_bb_aa;
-  if (m.chain == PoseMeasurementModel::Chain::ViaEe) {
-    if (!m.bb_T_ee.ok) {
+  if (chain == PoseMeasurementModel::Chain::ViaEe) {
+    if (!bb_T_ee.ok) {
       r.status = PoseStatus::NoBbTee;
       return r;
     }
@@ -198,9 +216,9 @@ PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& 
     const Mat6 A = adjoint(ee_T_cam);
     const Mat6 cov_ee_aa = A * (r.aa.covariance + cov_ref) * A.transpose();
     // Eq. 16: bb_T_aa = bb_T_ee · ee_T_aa: ξ = ξ_bbee + Ad(bb_T_ee)·ξ_eeaa.
-    r.bb_T_aa = m.bb_T_ee.T * r.ee_T_aa;
-    const Mat6 B = adjoint(m.bb_T_ee.T);
-    cov_bb_aa = m.bb_T_ee.covariance + B * cov_ee_aa * B.transpose();
+    r.bb_T_aa = bb_T_ee.T * r.ee_T_aa;
+    const Mat6 B = adjoint(bb_T_ee.T);
+    cov_bb_aa = bb_T_ee.covariance + B * cov_ee_aa * B.transpose();
   } else {
     r.bb = registerCluster(m.bb, data.points, m.registration);
     if (!r.bb.ok()) {

@@ -44,6 +44,7 @@ enum class PoseStatus : unsigned char {
   NoReference,   ///< {ee} (or {bb} in the direct chain) did not register
   NoBbTee,       ///< the chain via {ee} needs bb_T_ee, which was not measured
   GimbalLock,    ///< Eq. 19 undefined: |cos β| too small
+  InvalidImages, ///< not two 8-bit grey images of the calibrated size (stereo_pose.hpp)
 };
 const char* toString(PoseStatus s);
 
@@ -66,6 +67,10 @@ struct PoseMeasurementModel {
   int reference_window = 1;
   double reference_gate = 27.9;
 };
+
+/// The model with the layout's nominal cluster geometry (before or without a survey) and
+/// `bb_T_ee`: the chain through {ee} when it is known, else {bb} directly.
+PoseMeasurementModel nominalPoseModel(const StereoRig& rig, const TargetLayout& layout, const BbTee& bb_T_ee = {});
 
 inline constexpr int kMaxReferenceWindow = 256;
 
@@ -98,5 +103,9 @@ struct PoseMeasurement {
 /// One stereo pair's detections → pose. `data.points` holds the triangulated targets afterwards.
 PoseMeasurement measurePose(const PoseMeasurementModel& m, PoseMeasurementData& data, const Detections& left,
                             const Detections& right);
+/// The same with the chain and bb_T_ee given instead of the model's (the "stereo pair → pose"
+/// unit keeps a bb_T_ee measured online in its workspace, stereo_pose.hpp).
+PoseMeasurement measurePose(const PoseMeasurementModel& m, const BbTee& bb_T_ee, PoseMeasurementModel::Chain chain,
+                            PoseMeasurementData& data, const Detections& left, const Detections& right);
 
 }  // namespace stewart::vision

@@ -10,6 +10,8 @@ stewart_add_test(test_stereo_triangulation LABELS unit
   SOURCES test_triangulation.cpp reference_scene.cpp LIBS stewart_sim)
 stewart_add_test(test_stereo_pose_chain LABELS unit
   SOURCES test_pose_chain.cpp reference_scene.cpp accuracy_procedure.cpp LIBS stewart_sim)
+stewart_add_test(test_stereo_pose LABELS unit
+  SOURCES test_stereo_pose.cpp reference_scene.cpp rendered_source.cpp allocation_count.cpp LIBS stewart_sim)
 stewart_add_test(test_stereo_cli LABELS integration
   SOURCES test_stereo_cli.cpp reference_scene.cpp rendered_source.cpp LIBS stewart_sim nlohmann_json::nlohmann_json DEPENDS stewart)
 stewart_add_test(test_stereo_charuco LABELS integration SOURCES test_charuco_stereo.cpp LIBS stewart_vision)

@@ -1,0 +1,10 @@
+// Heap allocations (global operator new) of an executable so far, for the real-time rule
+// "nothing allocated per call after warm-up". Link allocation_count.cpp into the executable:
+// it replaces the global operator new / delete.
+#pragma once
+
+namespace stewart::vision::test {
+
+long allocationCount();
+
+}  // namespace stewart::vision::test
