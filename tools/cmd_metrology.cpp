@@ -2,7 +2,6 @@
 // single-point accuracy per ASME B89.4.22 (§4 Step 2), repeatability (§5, Table 2, Eq. 20).
 #include "stereo_common.hpp"
 
-#include "kinematics/config_error.hpp"
 #include "vision/stereo/metrology.hpp"
 
 #include <cstdio>
@@ -103,7 +102,7 @@ void registerMetrology(CLI::App& app) {
   // ---- repeatability -----------------------------------------------------------
   {
     struct Opts {
-      std::string stereo, layout, bb_t_ee, chain = "ee";
+      std::string stereo, layout, bb_t_ee, chain;
       double sigma_px = 0.02;
       std::vector<std::string> files;
       bool json = false;
@@ -114,32 +113,17 @@ void registerMetrology(CLI::App& app) {
                          "from their mean, as the paper's Table 2");
     addStereoOptions(*c, o->stereo, o->sigma_px);
     c->add_option("--layout", o->layout, "Target layout YAML (surveyed)")->required();
-    c->add_option("--bb-t-ee", o->bb_t_ee, "bb_T_ee YAML (for --chain ee)");
-    c->add_option("--chain", o->chain, "ee (Eq. 16) or direct")->check(CLI::IsMember({"ee", "direct"}))->capture_default_str();
+    addChainOptions(*c, o->bb_t_ee, o->chain);
     c->add_option("pairs", o->files, "LEFT RIGHT … (15 pairs: detections JSON or images)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
-      PoseMeasurementModel m;
-      m.rig = loadStereo(o->stereo);
-      m.layout = loadLayout(o->layout);
-      m.bb = nominalSurvey(m.layout.bb);
-      m.aa = nominalSurvey(m.layout.aa);
-      m.ee = nominalSurvey(m.layout.ee);
-      m.chain = o->chain == "ee" ? PoseMeasurementModel::Chain::ViaEe : PoseMeasurementModel::Chain::Direct;
-      if (m.chain == PoseMeasurementModel::Chain::ViaEe) {
-        if (o->bb_t_ee.empty()) throw Exit{2, "--chain ee needs --bb-t-ee FILE (from `stewart survey`)"};
-        try {
-          m.bb_T_ee = loadBbTee(o->bb_t_ee);
-        } catch (const ConfigError& e) {
-          throw Exit{2, e.what()};
-        }
-      }
-      const auto pairs = readPairs(o->files, o->sigma_px, &m.rig, &m.layout);
-      PoseMeasurementData d;
+      const StereoPoseModel m = loadPoseModel(o->stereo, o->layout, o->chain, o->bb_t_ee);
+      const auto pairs = readPairs(o->files, o->sigma_px, &m.pose.rig, &m.pose.layout);
+      StereoPoseData d(m);
       std::vector<Pose> poses;
       int failed = 0;
       for (std::size_t i = 0; i < pairs.size(); ++i) {
-        const PoseMeasurement pm = measurePose(m, d, pairs[i].first, pairs[i].second);
+        const PoseMeasurement& pm = measureStereoPose(m, d, pairs[i].first, pairs[i].second).measurement;
         if (pm.ok())
           poses.push_back(pm.pose);
         else {

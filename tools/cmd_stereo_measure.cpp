@@ -121,7 +121,7 @@ void registerStereoMeasure(CLI::App& app) {
   // ---- measure -----------------------------------------------------------------
   {
     struct Opts {
-      std::string stereo, layout, bb_t_ee, chain = "ee", left, right;
+      std::string stereo, layout, bb_t_ee, chain, left, right;
       double sigma_px = 0.02;
       bool json = false;
     };
@@ -130,35 +130,19 @@ void registerStereoMeasure(CLI::App& app) {
         "measure", "Targets (2D, 3D), frames {bb}/{ee}/{aa} and the platform pose B_T_A of one stereo pair (Eq. 15-19)");
     addStereoOptions(*c, o->stereo, o->sigma_px);
     c->add_option("--layout", o->layout, "Target layout YAML (surveyed, or nominal)")->required();
-    c->add_option("--bb-t-ee", o->bb_t_ee, "bb_T_ee YAML from `stewart survey` (needed by --chain ee)");
-    c->add_option("--chain", o->chain, "ee: bb_T_aa = bb_T_ee · ee_T_aa (Eq. 16); direct: {bb} seen with {aa}")
-        ->check(CLI::IsMember({"ee", "direct"}))
-        ->capture_default_str();
+    addChainOptions(*c, o->bb_t_ee, o->chain);
     c->add_option("LEFT", o->left, "Left image or its detections (JSON of `stewart targets detect --json`)")->required();
     c->add_option("RIGHT", o->right, "Right image or its detections (JSON)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
-      PoseMeasurementModel m;
-      m.rig = loadStereo(o->stereo);
-      m.layout = loadLayout(o->layout);
-      m.bb = nominalSurvey(m.layout.bb);
-      m.aa = nominalSurvey(m.layout.aa);
-      m.ee = nominalSurvey(m.layout.ee);
-      m.chain = o->chain == "ee" ? PoseMeasurementModel::Chain::ViaEe : PoseMeasurementModel::Chain::Direct;
-      if (m.chain == PoseMeasurementModel::Chain::ViaEe) {
-        if (o->bb_t_ee.empty()) throw Exit{2, "--chain ee needs --bb-t-ee FILE (from `stewart survey`), or use --chain direct"};
-        try {
-          m.bb_T_ee = loadBbTee(o->bb_t_ee);
-        } catch (const ConfigError& e) {
-          throw Exit{2, e.what()};
-        }
-      }
-      const auto pairs = readPairs({o->left, o->right}, o->sigma_px, &m.rig, &m.layout);
-      PoseMeasurementData d;
-      const PoseMeasurement pm = measurePose(m, d, pairs[0].first, pairs[0].second);
+      const StereoPoseModel m = loadPoseModel(o->stereo, o->layout, o->chain, o->bb_t_ee);
+      const auto pairs = readPairs({o->left, o->right}, o->sigma_px, &m.pose.rig, &m.pose.layout);
+      StereoPoseData d(m);
+      const PoseMeasurement& pm = measureStereoPose(m, d, pairs[0].first, pairs[0].second).measurement;
+      const std::vector<TriangulatedPoint>& points = d.pose.points;
       if (o->json) {
         nlohmann::json t = nlohmann::json::array();
-        for (const auto& p : d.points) t.push_back(toJson(p));
+        for (const auto& p : points) t.push_back(toJson(p));
         nlohmann::json j{{"targets", t},
                          {"aa", clusterJson(pm.aa)},
                          {"ee", clusterJson(pm.ee)},
@@ -177,7 +161,7 @@ void registerStereoMeasure(CLI::App& app) {
         std::cout << j.dump(2) << "\n";
       } else {
         std::printf("%5s %-40s %12s %12s %12s %9s\n", "id", "status", "x (mm)", "y (mm)", "z (mm)", "res (px)");
-        for (const auto& p : d.points)
+        for (const auto& p : points)
           std::printf("%5d %-40.40s %12.4f %12.4f %12.4f %9.3f\n", p.id, toString(p.status), p.X.x(), p.X.y(), p.X.z(),
                       std::max(p.residual_left.norm(), p.residual_right.norm()));
         for (const auto& [name, cp] : {std::pair<const char*, const ClusterPose*>{"aa", &pm.aa}, {"ee", &pm.ee}, {"bb", &pm.bb}})

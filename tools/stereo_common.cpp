@@ -31,6 +31,31 @@ vision::TargetLayout loadLayout(const std::string& path) {
   }
 }
 
+void addChainOptions(CLI::App& c, std::string& bb_t_ee, std::string& chain) {
+  c.add_option("--bb-t-ee", bb_t_ee, "bb_T_ee YAML from `stewart survey` (needed by --chain ee)");
+  chain = "ee";
+  c.add_option("--chain", chain, "ee: bb_T_aa = bb_T_ee · ee_T_aa (Eq. 16); direct: {bb} seen with {aa}")
+      ->check(CLI::IsMember({"ee", "direct"}))
+      ->capture_default_str();
+}
+
+vision::StereoPoseModel loadPoseModel(const std::string& stereo, const std::string& layout, const std::string& chain,
+                                      const std::string& bb_t_ee) {
+  StereoPoseOptions o;
+  o.bb_T_ee_frames = 0;
+  if (chain == "ee") {
+    if (bb_t_ee.empty()) throw Exit{2, "--chain ee needs --bb-t-ee FILE (from `stewart survey`), or use --chain direct"};
+    o.bb_T_ee_path = bb_t_ee;
+  }
+  const StereoRig rig = loadStereo(stereo);
+  const TargetLayout l = loadLayout(layout);
+  try {
+    return makeStereoPoseModel(rig, l, o);
+  } catch (const ConfigError& e) {
+    throw Exit{2, e.what()};
+  }
+}
+
 void addStereoOptions(CLI::App& c, std::string& stereo, double& sigma_px) {
   stereo = configDir() + "/cameras/reference_stereo.yaml";
   c.add_option("--stereo", stereo,
@@ -112,10 +137,10 @@ std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::
       if (!why.empty()) throw Exit{2, path + ": " + why};
     }
     if (!detector) {
-      vision::targets::DetectorOptions o;
-      o.bits = layout ? layout->bits : 14;
-      o.scheme = layout && layout->family == vision::TargetFamily::RingCodeCctDecode ? vision::targets::RingScheme::CctDecode
-                                                                                      : vision::targets::RingScheme::Schneider;
+      StereoPoseOptions any_polarity;
+      any_polarity.polarity = vision::targets::Polarity::Auto;
+      const vision::targets::DetectorOptions o =
+          layout ? detectorOptionsFor(*layout, any_polarity) : vision::targets::DetectorOptions{};
       if (!vision::targets::isSupportedBits(o.bits))
         throw Exit{2, path + ": the layout's bits (" + std::to_string(o.bits) + ") are not a supported ring code"};
       detector = std::make_unique<vision::targets::RingTargetDetector>(o);

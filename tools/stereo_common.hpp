@@ -1,11 +1,11 @@
 // Shared pieces of the stereo / metrology subcommands ([V2]): loading the
-// rig, layout and bb_T_ee with CLI errors, reading target detections from the
+// rig, layout and the pose model (bb_T_ee) with CLI errors, reading target detections from the
 // JSON that `stewart targets detect --json` prints, and JSON output.
 #pragma once
 
 #include "common.hpp"
 
-#include "vision/stereo/pose_measurement.hpp"
+#include "vision/stereo/stereo_pose.hpp"
 
 #include <string>
 #include <utility>
@@ -16,6 +16,13 @@ namespace stewart::cli {
 /// Stereo file (ours, or OpenCV stereo_calib's "intrinsics.yml,extrinsics.yml").
 vision::StereoRig loadStereo(const std::string& spec);
 vision::TargetLayout loadLayout(const std::string& path);
+
+/// Adds --bb-t-ee FILE and --chain ee|direct (the pose commands: measure, repeatability).
+void addChainOptions(CLI::App& c, std::string& bb_t_ee, std::string& chain);
+/// vision's "stereo pair → pose" model of those commands: --stereo, --layout and, with --chain ee,
+/// the bb_T_ee file (Exit 2 without it or when malformed); bb_T_ee is never measured online here.
+vision::StereoPoseModel loadPoseModel(const std::string& stereo, const std::string& layout, const std::string& chain,
+                                      const std::string& bb_t_ee);
 
 /// Detections of one image from JSON: a list of {id, x, y[, quality][, cov: [xx, xy, yy]]},
 /// or an object holding such a list under "targets" or "detections" (the first
