@@ -9,7 +9,8 @@ add_executable(bench_targets bench_targets.cpp)
 target_link_libraries(bench_targets PRIVATE stewart_vision)
 stewart_target_defaults(bench_targets)
 # [V2] triangulation + clusters + frames + pose for 12 targets (acceptance: <= 0.2 ms).
-add_executable(bench_stereo_pose bench_stereo_pose.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp)
+add_executable(bench_stereo_pose bench_stereo_pose.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
+  ${PROJECT_SOURCE_DIR}/tests/vision/stereo/allocation_count.cpp)
 target_include_directories(bench_stereo_pose PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
 target_compile_definitions(bench_stereo_pose PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_stereo_pose PRIVATE stewart_sim)

@@ -2,28 +2,15 @@
 // (Eq. 15–19) for the 12 targets of the reference layout, one stereo pair per
 // call, on one core. Also counts heap allocations per call after warm-up
 // (the real-time rule: none).
+#include "allocation_count.hpp"
 #include "reference_scene.hpp"
 
 #include "vision/stereo/pose_measurement.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<long> g_allocs{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace stewart;
 using namespace stewart::vision;
@@ -32,14 +19,10 @@ using namespace stewart::vision::test;
 int main(int argc, char** argv) {
   const int iterations = argc > 1 ? std::atoi(argv[1]) : 20000;
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
-  PoseMeasurementModel m;
-  m.rig = s.rig;
-  m.layout = s.layout;
-  m.bb = nominalSurvey(s.layout.bb);
-  m.aa = nominalSurvey(s.layout.aa);
-  m.ee = nominalSurvey(s.layout.ee);
-  m.bb_T_ee.ok = true;
-  m.bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
+  BbTee bb_T_ee;  // as the survey would find it: the true relative pose (Eq. 15)
+  bb_T_ee.ok = true;
+  bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
+  PoseMeasurementModel m = nominalPoseModel(s.rig, s.layout, bb_T_ee);
   // 64 different noisy pairs of the 12 targets, prepared before timing.
   std::mt19937 rng(1);
   std::vector<std::pair<Detections, Detections>> pairs(64);
@@ -66,7 +49,7 @@ int main(int argc, char** argv) {
     std::vector<double> us;
     us.reserve(static_cast<std::size_t>(iterations));
     int failures = 0;
-    const long a0 = g_allocs.load();
+    const long a0 = allocationCount();
     for (int k = 0; k < iterations; ++k) {
       const auto& pr = pairs[static_cast<std::size_t>(k % 64)];
       const auto t0 = std::chrono::steady_clock::now();
@@ -75,7 +58,7 @@ int main(int argc, char** argv) {
       failures += !pm.ok();
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
-    const long allocs = g_allocs.load() - a0 - 0;  // us was reserved: no allocation from the timing itself
+    const long allocs = allocationCount() - a0 - 0;  // us was reserved: no allocation from the timing itself
     std::sort(us.begin(), us.end());
     double mean = 0;
     for (double x : us) mean += x;

@@ -1,13 +1,12 @@
 // The simulated cameras of stewart-sim ([E1]): rendered pairs go through the
-// [V1] detector and the [V2] pose measurement and give back the true pose;
+// [V1] detector and the [V2] pose measurement (vision's "stereo pair → pose" unit) and give back the true pose;
 // the platform body hides base targets where it stands in their line of sight.
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/pose_set.hpp"
 #include "kinematics/schedule_io.hpp"
 #include "sim/render.hpp"
 #include "sim/simulator.hpp"
-#include "vision/stereo/pose_measurement.hpp"
-#include "vision/targets/detector.hpp"
+#include "vision/stereo/stereo_pose.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -28,26 +27,18 @@ struct Rig {
   Scene scene = makeScene(cfg.files, cfg.scene, &nominal);
 };
 
-vision::PoseMeasurementModel modelOf(const Scene& s) {
-  vision::PoseMeasurementModel m;
-  m.rig = s.rig;
-  m.layout = s.layout;
-  m.bb = vision::nominalSurvey(s.layout.bb);
-  m.aa = vision::nominalSurvey(s.layout.aa);
-  m.ee = vision::nominalSurvey(s.layout.ee);
-  // bb_T_ee as the survey would find it: the true relative pose (Eq. 15).
-  m.bb_T_ee.ok = true;
-  m.bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
-  m.chain = vision::PoseMeasurementModel::Chain::ViaEe;
+// vision's "stereo pair → pose" unit with the daemon's detector settings (polarity light) and bb_T_ee as
+// the survey would find it: the true relative pose (Eq. 15).
+vision::StereoPoseModel modelOf(const Scene& s, vision::StereoPoseOptions o = {}) {
+  o.bb_T_ee_frames = 0;
+  vision::StereoPoseModel m = vision::makeStereoPoseModel(s.rig, s.layout, o);
+  m.pose.bb_T_ee.ok = true;
+  m.pose.bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
+  m.pose.chain = vision::PoseMeasurementModel::Chain::ViaEe;
   return m;
 }
 
-vision::targets::DetectorOptions detectorOptions(const Scene& s) {
-  vision::targets::DetectorOptions o;
-  o.bits = s.layout.bits;
-  o.polarity = vision::targets::Polarity::Light;
-  return o;
-}
+vision::targets::DetectorOptions detectorOptions(const Scene& s) { return vision::detectorOptionsFor(s.layout, {}); }
 
 bool has(const vision::Detections& d, int id) {
   return std::any_of(d.begin(), d.end(), [&](const auto& t) { return t.id == id; });
@@ -58,9 +49,8 @@ bool has(const vision::Detections& d, int id) {
 TEST_CASE("sim cameras: detector finds every visible target and the pose measurement recovers the true pose") {
   Rig r;
   StereoRenderer renderer(r.scene, r.cfg.render);
-  vision::targets::RingTargetDetector dl(detectorOptions(r.scene)), dr(detectorOptions(r.scene));
-  const vision::PoseMeasurementModel model = modelOf(r.scene);
-  vision::PoseMeasurementData data;
+  const vision::StereoPoseModel model = modelOf(r.scene);
+  vision::StereoPoseData data(model);
   std::mt19937_64 rng(11);
   std::vector<Pose> poses{r.scene.home};
   PoseSetSpec box;  // the [V2] accuracy range: ±30 mm, ±5°
@@ -72,7 +62,8 @@ TEST_CASE("sim cameras: detector finds every visible target and the pose measure
   for (std::size_t k = 0; k < poses.size(); ++k) {
     ViewInfo li, ri;
     renderer.render(poses[k], k, l, rt, &li, &ri);
-    const vision::Detections L = dl.detect(l), R = dr.detect(rt);
+    const vision::StereoPoseResult& res = vision::measureStereoPose(model, data, l, rt);
+    const vision::Detections &L = res.detections[0], &R = res.detections[1];
     for (int id : li.painted) {
       INFO("left, pose " << k << ", target " << id);
       CHECK(has(L, id));
@@ -82,7 +73,7 @@ TEST_CASE("sim cameras: detector finds every visible target and the pose measure
       CHECK(has(R, id));
     }
     for (const auto& d : L) CHECK(std::find(li.painted.begin(), li.painted.end(), d.id) != li.painted.end());
-    const vision::PoseMeasurement m = vision::measurePose(model, data, L, R);
+    const vision::PoseMeasurement& m = res.measurement;
     INFO("pose " << k << ": " << vision::toString(m.status));
     REQUIRE(m.ok());
     const Vec6 d = poseDifference(m.pose, poses[k]);
@@ -251,12 +242,11 @@ TEST_CASE("sim cameras: the demo's poses over the reference schedule", "[.debug]
   r.scene.B_T_ee.translation() = envVec3("SIM_TOOL", r.scene.B_T_ee.translation());
   const int frames = std::getenv("SIM_FRAMES") ? std::atoi(std::getenv("SIM_FRAMES")) : 1;
   StereoRenderer renderer(r.scene, r.cfg.render);
-  vision::targets::DetectorOptions o = detectorOptions(r.scene);
+  vision::StereoPoseOptions o;
   o.threshold_offset = 20;
   o.min_dot_diameter_px = 14;
-  vision::targets::RingTargetDetector dl(o), dr(o);
-  const vision::PoseMeasurementModel model = modelOf(r.scene);
-  vision::PoseMeasurementData data;
+  const vision::StereoPoseModel model = modelOf(r.scene, o);
+  vision::StereoPoseData data(model);
   const Schedule sched = loadSchedule(std::string(STEWART_SOURCE_DIR) + "/config/schedules/reference.yaml");
   std::vector<Pose> poses;
   Pose rep;
@@ -295,8 +285,9 @@ TEST_CASE("sim cameras: the demo's poses over the reference schedule", "[.debug]
     for (int f = 0; f < frames; ++f) {
       ViewInfo li, ri;
       renderer.render(poses[k], k * 100 + f, l, rt, &li, &ri);
-      const vision::Detections L = dl.detect(l), R = dr.detect(rt);
-      const vision::PoseMeasurement m = vision::measurePose(model, data, L, R);
+      const vision::StereoPoseResult& res = vision::measureStereoPose(model, data, l, rt);
+      const vision::Detections &L = res.detections[0], &R = res.detections[1];
+      const vision::PoseMeasurement& m = res.measurement;
       ++total;
       int naa = 0;
       for (int id : r.scene.layout.aa.ids) naa += has(L, id) + has(R, id);

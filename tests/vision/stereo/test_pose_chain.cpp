@@ -30,15 +30,10 @@ Eigen::Isometry3d paperBbTee() {
 }
 
 PoseMeasurementModel exactModel(const ReferenceScene& s) {
-  PoseMeasurementModel m;
-  m.rig = s.rig;
-  m.layout = s.layout;
-  m.bb = nominalSurvey(s.layout.bb);
-  m.aa = nominalSurvey(s.layout.aa);
-  m.ee = nominalSurvey(s.layout.ee);
-  m.bb_T_ee.ok = true;
-  m.bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
-  return m;
+  BbTee bb_T_ee;
+  bb_T_ee.ok = true;
+  bb_T_ee.T = s.cam_T_bb().inverse() * s.cam_T_ee();
+  return nominalPoseModel(s.rig, s.layout, bb_T_ee);
 }
 
 }  // namespace
