@@ -28,6 +28,13 @@ Pose moved(const ReferenceScene& s, double dx_mm, double dgamma_deg) {
   return p;
 }
 
+// The model without a surveyed bb_T_ee: measured online from `frames` pairs.
+StereoPoseModel onlineModel(const ReferenceScene& s, int frames) {
+  StereoPoseOptions o;
+  o.bb_T_ee_frames = frames;
+  return makeStereoPoseModel(s.rig, s.layout, o);
+}
+
 bool same(const Pose& a, const Pose& b) {
   return (a.t.array() == b.t.array()).all() && (a.angles.array() == b.angles.array()).all();
 }
@@ -37,9 +44,7 @@ bool same(const Pose& a, const Pose& b) {
 TEST_CASE("stereo pose: the online bb_T_ee after N pairs that see bb and ee, then the chain through ee",
           "[stereo][stereo_pose]") {
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
-  StereoPoseOptions o;
-  o.bb_T_ee_frames = 4;
-  const StereoPoseModel m = makeStereoPoseModel(s.rig, s.layout, o);
+  const StereoPoseModel m = onlineModel(s, 4);
   StereoPoseData d(m);
   cv::Mat l, r;
 
@@ -129,12 +134,10 @@ TEST_CASE("stereo pose: images, detections and measurePose on the same detection
   fs::remove(file);
 }
 
-TEST_CASE("stereo pose: images of another size are refused with the reason; no allocation per pair after warm-up",
+TEST_CASE("stereo pose: images of another size are refused with the reason, and no allocation per pair after warm-up",
           "[stereo][stereo_pose]") {
   const ReferenceScene s = makeReferenceScene("reference_layout.yaml");
-  StereoPoseOptions o;
-  o.bb_T_ee_frames = 2;
-  const StereoPoseModel m = makeStereoPoseModel(s.rig, s.layout, o);
+  const StereoPoseModel m = onlineModel(s, 2);
   StereoPoseData d(m);
   const cv::Mat small(100, 100, CV_8UC1, cv::Scalar(0));
   const StereoPoseResult& bad = measureStereoPose(m, d, small, small);
