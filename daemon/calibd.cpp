@@ -7,6 +7,7 @@
 #include "daemon/replay.hpp"
 #include "daemon/stage_factory.hpp"
 #include "common/config_error.hpp"
+#include "common/exit_codes.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/schedule_io.hpp"
 #include "common/yaml_util.hpp"
@@ -35,7 +36,10 @@ extern "C" void onSignal(int sig) {
   g_stop.store(true);
 }
 
-enum Exit : int { kStopped = 0, kLcmFailed = 1, kConfig = 2, kLcmOpen = 3, kInternal = 4, kReplayFailed = 5 };
+// The project's exit-code table (common/exit_codes.hpp, README "Exit codes"), in the daemon's words.
+constexpr int kStopped = exit_code::kOk, kLcmFailed = exit_code::kFailed, kConfig = exit_code::kBadInput,
+              kLcmOpen = exit_code::kLcmUnavailable, kInternal = exit_code::kInternal,
+              kReplayFailed = exit_code::kReplayFailed;
 
 /// The command line.
 struct Options {
@@ -79,7 +83,7 @@ std::optional<int> parseCommandLine(int argc, char** argv, Options& o) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? 0 : kConfig;
+    return rc == 0 ? kStopped : kConfig;
   }
   if (o.replay() && !o.resume_dir.empty()) {
     if (o.out_dir.empty()) o.out_dir = o.resume_dir;

@@ -97,51 +97,19 @@ class LogReplay {
     }
     struct stat st {};
     const double size = ::stat(log_path_.c_str(), &st) == 0 ? static_cast<double>(st.st_size) : 0.0;
-    const bool tty = opt_.progress && ::isatty(STDERR_FILENO);
     const double t0 = wallSeconds();
-    double next_progress = t0 + 0.5;
-    int next_decile = 1;
+    Progress progress{*this, opt_.progress && ::isatty(STDERR_FILENO), t0};
     std::int64_t first_utime = -1, last_utime = -1;
     while (const lcm::LogEvent* ev = in.next()) {
       ++res_.events;
       if (first_utime < 0) first_utime = ev->timestamp;
       last_utime = std::max(last_utime, ev->timestamp);
       handle(*ev);
-      if (opt_.progress) {
-        const double done = size > 0 ? static_cast<double>(in.position()) / size : 0.0;
-        const double now = wallSeconds();
-        if (tty && now >= next_progress) {
-          next_progress = now + 0.5;
-          const double rate = static_cast<double>(res_.events) / std::max(now - t0, 1e-6);
-          const double eta = done > 0 ? (now - t0) * (1 - done) / done : 0.0;
-          std::fprintf(stderr, "\r%s: %5.1f%%  %8.0f events/s  ETA %5.0f s  %-12s", log_path_.c_str(), 100 * done, rate,
-                       eta, toString(loop_->state()));
-        } else if (!tty && done * 10 >= next_decile) {
-          std::fprintf(stderr, "%s: %d%% (%s)\n", log_path_.c_str(), next_decile * 10, toString(loop_->state()));
-          ++next_decile;
-        }
-      }
+      if (opt_.progress) progress.show(size > 0 ? static_cast<double>(in.position()) / size : 0.0);
     }
-    if (tty) std::fprintf(stderr, "\n");
+    if (progress.tty) std::fprintf(stderr, "\n");
     const LogDamage dmg = in.damage();
-    if (dmg.resyncs > 0) {
-      res_.damaged = true;
-      res_.message = "damaged: " + std::to_string(dmg.skipped_bytes) + " bytes skipped in " + std::to_string(dmg.resyncs) +
-                     " place(s) from byte " + std::to_string(dmg.first_gap_at) + " on; the events after were processed";
-    }
-    if (size > 0 && static_cast<double>(dmg.good_end) < size) {
-      // No further event after good_end: the log ends mid-event (truncated, or its writer was
-      // stopped mid-write). Reported; not a failure by itself.
-      res_.damaged = true;
-      res_.message += std::string(res_.message.empty() ? "" : "; ") + "truncated or damaged at byte " +
-                      std::to_string(dmg.good_end) + " of " + std::to_string(static_cast<long long>(size)) +
-                      ": processed up to there (" + std::to_string(static_cast<long long>(size) - dmg.good_end) +
-                      " bytes of a torn last event ignored)";
-    }
-    if (dmg.lost_events > 0) {
-      res_.damaged = true;
-      res_.message += std::string(res_.message.empty() ? "" : "; ") + std::to_string(dmg.lost_events) + " events lost";
-    }
+    reportDamage(dmg, size);
     while (!pending_.empty()) emitOldest();
     loop_->finishIdentification();
     if (last_utime >= 0) loop_->tick(last_utime);
@@ -171,6 +139,50 @@ class LogReplay {
     if (res_.bad_messages > 0) res_.message += "; " + refusedSummary();
     if (out_file_) out_file_.reset();  // flush and close
     return res_;
+  }
+
+  /// Progress on stderr: a line rewritten twice a second on a terminal, else one line per tenth of the log.
+  struct Progress {
+    const LogReplay& replay;
+    bool tty;
+    double t0, next = t0 + 0.5;
+    int next_decile = 1;
+    void show(double done) {
+      const double now = wallSeconds();
+      const char* state = toString(replay.loop_->state());
+      if (tty && now >= next) {
+        next = now + 0.5;
+        const double rate = static_cast<double>(replay.res_.events) / std::max(now - t0, 1e-6);
+        const double eta = done > 0 ? (now - t0) * (1 - done) / done : 0.0;
+        std::fprintf(stderr, "\r%s: %5.1f%%  %8.0f events/s  ETA %5.0f s  %-12s", replay.log_path_.c_str(), 100 * done,
+                     rate, eta, state);
+      } else if (!tty && done * 10 >= next_decile) {
+        std::fprintf(stderr, "%s: %d%% (%s)\n", replay.log_path_.c_str(), next_decile * 10, state);
+        ++next_decile;
+      }
+    }
+  };
+
+  /// What the reader skipped or lost, and a torn last event, into the result's message.
+  void reportDamage(const LogDamage& dmg, double size) {
+    if (dmg.resyncs > 0) {
+      res_.damaged = true;
+      res_.message = "damaged: " + std::to_string(dmg.skipped_bytes) + " bytes skipped in " + std::to_string(dmg.resyncs) +
+                     " place(s) from byte " + std::to_string(dmg.first_gap_at) + " on; the events after were processed";
+    }
+    if (size > 0 && static_cast<double>(dmg.good_end) < size) {
+      // No further event after good_end: the log ends mid-event (truncated, or its writer was
+      // stopped mid-write). Reported; not a failure by itself.
+      res_.damaged = true;
+      res_.message += std::string(res_.message.empty() ? "" : "; ") + "truncated or damaged at byte " +
+                      std::to_string(dmg.good_end) + " of " + std::to_string(static_cast<long long>(size)) +
+                      ": processed up to there (" + std::to_string(static_cast<long long>(size) - dmg.good_end) +
+                      " bytes of a torn last event ignored)";
+    }
+    if (dmg.lost_events > 0) {
+      res_.damaged = true;
+      res_.message += std::string(res_.message.empty() ? "" : "; ") + std::to_string(dmg.lost_events) + " events lost";
+    }
   }
 
  private:

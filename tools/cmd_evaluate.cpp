@@ -41,7 +41,7 @@ void registerEvaluate(CLI::App& app) {
   c->add_option("--out", o->out, "JSON file (default: stdout)");
   c->callback([o] {
     if (!o->truth.empty()) {
-      if (o->grid_min < 1) throw Exit{2, "--grid-min must be >= 1"};
+      if (o->grid_min < 1) throw Exit{exit_code::kBadInput, "--grid-min must be >= 1"};
       const Geometry truth = loadPlatform(o->truth);
       PoseSetSpec spec;
       spec.position_half_range = Vec3(o->prange[0], o->prange[1], o->prange[2]);
@@ -66,16 +66,16 @@ void registerEvaluate(CLI::App& app) {
       else writeOutput(o->out, out.dump(2) + "\n");
       return;
     }
-    if (o->data.empty()) throw Exit{2, "give --data DATASET.csv (per-sample errors) or --truth TRUE.yaml (true accuracy)"};
+    if (o->data.empty()) throw Exit{exit_code::kBadInput, "give --data DATASET.csv (per-sample errors) or --truth TRUE.yaml (true accuracy)"};
     Dataset d;
     try {
       d = loadDataset(o->data);
     } catch (const ConfigError& e) {
-      throw Exit{2, e.what()};
+      throw Exit{exit_code::kBadInput, e.what()};
     }
     std::vector<Sample> samples = d.validation;
     if (o->all || samples.empty()) samples.insert(samples.end(), d.calibration.begin(), d.calibration.end());
-    if (samples.empty()) throw Exit{2, o->data + ": no samples"};
+    if (samples.empty()) throw Exit{exit_code::kBadInput, o->data + ": no samples"};
     nlohmann::json out;
     out["data"] = o->data;
     out["samples"] = samples.size();

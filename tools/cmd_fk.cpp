@@ -48,7 +48,7 @@ void registerFk(CLI::App& app) {
     const Geometry g = loadPlatform(o->platform);
     LegVector q;
     for (int i = 0; i < kLegs; ++i) q[i] = o->q[i];
-    if (!q.allFinite()) throw Exit{2, "--q: values must be finite numbers"};
+    if (!q.allFinite()) throw Exit{exit_code::kBadInput, "--q: values must be finite numbers"};
     // Stroke: q outside [q_min, q_max] is no pose the platform can reach; said, not refused (a reading
     // may be slightly beyond a conservative limit).
     for (int i = 0; i < kLegs; ++i)
@@ -77,7 +77,7 @@ void registerFk(CLI::App& app) {
       std::printf("converged in %d iterations, leg residual %.2e mm, rcond(J_Sr) %.3g\n", r.iterations, r.residual,
                   r.rcond);
     }
-    if (!r.ok()) throw Exit{1, std::string("forward kinematics ") + toString(r.status) + ": " + r.reason};
+    if (!r.ok()) throw Exit{exit_code::kFailed, std::string("forward kinematics ") + toString(r.status) + ": " + r.reason};
   });
 }
 

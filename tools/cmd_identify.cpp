@@ -61,16 +61,16 @@ void registerIdentify(CLI::App& app) {
       limits.option = "--max-rows";
       d = loadDataset(o->data, limits);
     } catch (const ConfigError& e) {
-      throw Exit{2, e.what()};
+      throw Exit{exit_code::kBadInput, e.what()};
     }
-    if (o->sigma_mm < 0 || o->sigma_deg < 0) throw Exit{2, "--sigma-mm and --sigma-deg must be >= 0"};
-    if (!(o->prior_mm >= 0)) throw Exit{2, "--prior-mm must be >= 0"};
+    if (o->sigma_mm < 0 || o->sigma_deg < 0) throw Exit{exit_code::kBadInput, "--sigma-mm and --sigma-deg must be >= 0"};
+    if (!(o->prior_mm >= 0)) throw Exit{exit_code::kBadInput, "--prior-mm must be >= 0"};
     IdentificationOptions opt;
     if (!parseRobustLoss(o->robust, opt.robust))
-      throw Exit{2, "--robust '" + o->robust + "': use huber, cauchy or none"};
+      throw Exit{exit_code::kBadInput, "--robust '" + o->robust + "': use huber, cauchy or none"};
     ErrorModel em;
     std::string why;
-    if (!makeErrorModel(o->model, em, &why)) throw Exit{2, "--model: " + why};
+    if (!makeErrorModel(o->model, em, &why)) throw Exit{exit_code::kBadInput, "--model: " + why};
     opt.model = o->model;
     opt.prior_sigma_mm = o->prior_mm;
     opt.max_iterations = o->max_iterations;
@@ -126,9 +126,9 @@ void registerIdentify(CLI::App& app) {
     if (!o->text.empty()) writeOutput(o->text, text);
     if (o->json) std::cout << j.dump(2) << "\n";
     else std::cout << text;
-    if (!s.converged) throw Exit{1, "identification did not converge (" + s.termination + "); " + o->out + " not written"};
+    if (!s.converged) throw Exit{exit_code::kFailed, "identification did not converge (" + s.termination + "); " + o->out + " not written"};
     if (worse)
-      throw Exit{1, "the identified geometry is worse than the nominal on the held-out samples (mean dP " +
+      throw Exit{exit_code::kFailed, "the identified geometry is worse than the nominal on the held-out samples (mean dP " +
                         std::to_string(after_mean_mm) + " mm against " + std::to_string(before_mean_mm) +
                         " mm): check the rejected samples and the model check; " + o->out + " not written"};
     Geometry out = s.identified;
@@ -142,7 +142,7 @@ void registerIdentify(CLI::App& app) {
                                           {"model", s.model},
                                           {"robust", toString(s.robust)},
                                           {"rejected_samples", std::to_string(s.rejected.size())}});
-    if (!err.empty()) throw Exit{1, err};
+    if (!err.empty()) throw Exit{exit_code::kFailed, err};
     if (!o->json) std::printf("wrote %s\n", o->out.c_str());
   });
 }

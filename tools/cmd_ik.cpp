@@ -26,7 +26,7 @@ void registerIk(CLI::App& app) {
     Pose p = poseFromCli(o->pose, "--pose");
     if (o->from_home) p = Pose{g.home.t + p.t, g.home.angles + p.angles};
     const IkResult ik = inverseKinematics(g, p);
-    if (!ik.ok) throw Exit{2, ik.reason};
+    if (!ik.ok) throw Exit{exit_code::kBadInput, ik.reason};
     const WorkspaceCheck ws = checkWorkspace(g, p);
     if (o->json) {
       nlohmann::json j{{"pose", toJson(p)},
@@ -47,7 +47,7 @@ void registerIk(CLI::App& app) {
                   rad2deg(ws.max_base_joint_angle), rad2deg(ws.max_platform_joint_angle), ws.min_leg_distance);
       std::printf("workspace: %s\n", describe(g, ws).c_str());
     }
-    if (!ws.ok()) throw Exit{1, "pose is outside the workspace of '" + g.name + "': " + describe(g, ws)};
+    if (!ws.ok()) throw Exit{exit_code::kFailed, "pose is outside the workspace of '" + g.name + "': " + describe(g, ws)};
   });
 }
 

@@ -32,7 +32,7 @@ void registerMetrology(CLI::App& app) {
     c->add_option("pairs", o->files, "LEFT RIGHT … (detections JSON or images, per pair)")->required();
     c->add_flag("--json", o->json, "Print JSON");
     c->callback([o] {
-      if (!(o->length_mm > 0)) throw Exit{2, "--length-mm must be positive"};
+      if (!(o->length_mm > 0)) throw Exit{exit_code::kBadInput, "--length-mm must be positive"};
       const StereoRig rig = loadStereo(o->stereo);
       const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig), {});
       const ScaleBarCheck s = scaleBarCheck(frames, o->ids[0], o->ids[1], o->length_mm);
@@ -49,7 +49,7 @@ void registerMetrology(CLI::App& app) {
                     o->ids[0], o->ids[1], s.nominal_mm, s.n, s.missing, s.mean_mm, s.mean_error_mm * 1e3,
                     s.std_mm * 1e3, s.max_abs_error_mm * 1e3);
       }
-      if (s.n == 0) throw Exit{1, "no pair with both targets triangulated"};
+      if (s.n == 0) throw Exit{exit_code::kFailed, "no pair with both targets triangulated"};
     });
   }
   // ---- single-point ------------------------------------------------------------
@@ -80,7 +80,7 @@ void registerMetrology(CLI::App& app) {
       const auto frames = triangulatePairs(rig, readPairs(o->files, o->sigma_px, &rig, lp), {}, lp);
       int missing = 0;
       const auto m = targetSeries(frames, o->id, &missing);
-      if (m.empty()) throw Exit{1, "target " + std::to_string(o->id) + " was not triangulated in any pair"};
+      if (m.empty()) throw Exit{exit_code::kFailed, "target " + std::to_string(o->id) + " was not triangulated in any pair"};
       const SinglePointAccuracy a = singlePointAccuracy(m);
       if (o->json) {
         std::cout << nlohmann::json{{"id", o->id},
@@ -131,7 +131,7 @@ void registerMetrology(CLI::App& app) {
           std::cerr << "stewart: warning: pair " << i + 1 << ": no pose (" << toString(pm.status) << ")\n";
         }
       }
-      if (poses.empty()) throw Exit{1, "no pair gave a pose"};
+      if (poses.empty()) throw Exit{exit_code::kFailed, "no pair gave a pose"};
       const RepeatabilityReport rep = repeatabilityOf(poses);
       if (o->json) {
         nlohmann::json rows = nlohmann::json::array();

@@ -85,20 +85,20 @@ void printComparison(const Geometry& geo, const PoseSetSpec& spec, const std::ve
 void runOptimize(const OptimizeArgs& op) {
   const Geometry geo = loadPlatform(op.platform);
   if (op.poses < 7 || op.candidates < op.poses)
-    throw Exit{2, "need --poses >= 7 (42 unknowns, 6 equations per pose) and --candidates >= --poses"};
-  if (!(op.sigma_mm > 0) || !(op.sigma_deg > 0)) throw Exit{2, "--sigma-mm and --sigma-deg must be > 0"};
-  if (!(op.prior_mm >= 0)) throw Exit{2, "--prior-mm must be >= 0"};
-  if (!(op.margin >= 0 && op.margin < 1)) throw Exit{2, "--margin must be in [0, 1)"};
-  if (!(op.reach_mm > 0) || !(op.reach_deg > 0)) throw Exit{2, "--reach-mm and --reach-deg must be > 0"};
-  if (op.criterion != "i" && op.criterion != "d") throw Exit{2, "--criterion must be i or d"};
+    throw Exit{exit_code::kBadInput, "need --poses >= 7 (42 unknowns, 6 equations per pose) and --candidates >= --poses"};
+  if (!(op.sigma_mm > 0) || !(op.sigma_deg > 0)) throw Exit{exit_code::kBadInput, "--sigma-mm and --sigma-deg must be > 0"};
+  if (!(op.prior_mm >= 0)) throw Exit{exit_code::kBadInput, "--prior-mm must be >= 0"};
+  if (!(op.margin >= 0 && op.margin < 1)) throw Exit{exit_code::kBadInput, "--margin must be in [0, 1)"};
+  if (!(op.reach_mm > 0) || !(op.reach_deg > 0)) throw Exit{exit_code::kBadInput, "--reach-mm and --reach-deg must be > 0"};
+  if (op.criterion != "i" && op.criterion != "d") throw Exit{exit_code::kBadInput, "--criterion must be i or d"};
   if (op.candidate_set != "reachable" && op.candidate_set != "box")
-    throw Exit{2, "--candidate-set must be reachable or box"};
+    throw Exit{exit_code::kBadInput, "--candidate-set must be reachable or box"};
   PoseSetSpec spec;
   spec.position_half_range = Vec3(op.prange[0], op.prange[1], op.prange[2]);
   spec.orientation_half_range = Vec3(op.orange[0], op.orange[1], op.orange[2]) * (M_PI / 180.0);
   const std::vector<Pose> cand = optimizeCandidates(geo, op, spec);
   if (static_cast<int>(cand.size()) < op.poses)
-    throw Exit{1, "only " + std::to_string(cand.size()) + " candidate poses are inside the workspace"};
+    throw Exit{exit_code::kFailed, "only " + std::to_string(cand.size()) + " candidate poses are inside the workspace"};
   PoseDesignOptions po;
   po.criterion = op.criterion == "d" ? DesignCriterion::DOptimal : DesignCriterion::IOptimal;
   po.sigma_mm = op.sigma_mm;
@@ -106,7 +106,7 @@ void runOptimize(const OptimizeArgs& op) {
   po.prior_sigma_mm = op.prior_mm;
   const std::vector<Pose> grid = accuracyGrid(geo, spec);
   const PoseDesign d = optimisePoseSet(geo, cand, op.poses, grid, po);
-  if (!d.quality.failure.empty()) throw Exit{1, d.quality.failure};
+  if (!d.quality.failure.empty()) throw Exit{exit_code::kFailed, d.quality.failure};
   Schedule s;
   s.platform = geo.name;
   for (int k : d.chosen) s.calibration.push_back(cand[static_cast<std::size_t>(k)]);
@@ -158,12 +158,12 @@ void registerSchedule(CLI::App& app) {
   gen->add_option("--out", g->out, "Output file: .yaml (for the daemon) or .csv")->required();
   gen->callback([g] {
     const Geometry geo = loadPlatform(g->platform);
-    if (g->poses < 1 || g->validation < 0) throw Exit{2, "--poses must be >= 1 and --validation >= 0"};
+    if (g->poses < 1 || g->validation < 0) throw Exit{exit_code::kBadInput, "--poses must be >= 1 and --validation >= 0"};
     PoseSetSpec spec;
     spec.position_half_range = Vec3(g->prange[0], g->prange[1], g->prange[2]);
     spec.orientation_half_range = Vec3(g->orange[0], g->orange[1], g->orange[2]) * (M_PI / 180.0);
     for (int k = 0; k < 3; ++k) {
-      if (g->pnodes[k] < 1 || g->onodes[k] < 1) throw Exit{2, "node counts must be >= 1"};
+      if (g->pnodes[k] < 1 || g->onodes[k] < 1) throw Exit{exit_code::kBadInput, "node counts must be >= 1"};
       spec.position_nodes[k] = g->pnodes[k];
       spec.orientation_nodes[k] = g->onodes[k];
     }
@@ -175,7 +175,7 @@ void registerSchedule(CLI::App& app) {
       printRejected(set.rejected);
     }
     if (static_cast<int>(set.poses.size()) < 7)
-      throw Exit{1, "only " + std::to_string(set.poses.size()) + " poses are inside the workspace; at least 7 needed"};
+      throw Exit{exit_code::kFailed, "only " + std::to_string(set.poses.size()) + " poses are inside the workspace; at least 7 needed"};
     std::mt19937_64 rng(g->seed);
     Schedule s;
     s.platform = geo.name;
@@ -237,7 +237,7 @@ void registerSchedule(CLI::App& app) {
     try {
       s = loadSchedule(v->file);
     } catch (const std::exception& e) {
-      throw Exit{2, e.what()};
+      throw Exit{exit_code::kBadInput, e.what()};
     }
     int bad = 0;
     auto check = [&](const std::vector<Pose>& poses, const char* set) {
@@ -253,7 +253,7 @@ void registerSchedule(CLI::App& app) {
     check(s.validation, "validation");
     std::printf("%s: %zu calibration + %zu validation poses, %d outside the workspace of '%s'\n", v->file.c_str(),
                 s.calibration.size(), s.validation.size(), bad, geo.name.c_str());
-    if (bad) throw Exit{1, ""};
+    if (bad) throw Exit{exit_code::kFailed, ""};
   });
 }
 

@@ -89,18 +89,18 @@ void registerSimulate(CLI::App& app) {
   c->add_flag("--json", o->json, "Print the JSON report instead of the text");
   c->callback([o] {
     const Geometry g = loadPlatform(o->platform);
-    if (o->sim.poses < 7) throw Exit{2, "--poses must be >= 7 (42 unknowns, 6 equations per pose)"};
+    if (o->sim.poses < 7) throw Exit{exit_code::kBadInput, "--poses must be >= 7 (42 unknowns, 6 equations per pose)"};
     if (o->sim.error_mm < 0 || o->sim.noise_mm < 0 || o->noise_deg < 0 || o->sim.validation < 0)
-      throw Exit{2, "--error-mm, --noise-mm, --noise-deg and --validation must be >= 0"};
+      throw Exit{exit_code::kBadInput, "--error-mm, --noise-mm, --noise-deg and --validation must be >= 0"};
     o->sim.noise_rad = deg2rad(o->noise_deg);
     o->sim.identification.dimensionless = !o->dimensional;
     const SimulationReport r = simulateIdentification(g, o->sim);
-    if (!r.failure.empty()) throw Exit{1, r.failure};
+    if (!r.failure.empty()) throw Exit{exit_code::kFailed, r.failure};
     const nlohmann::json j = simulationJson(r);
     if (!o->report.empty()) writeOutput(o->report, j.dump(2) + "\n");
     if (o->json) std::cout << j.dump(2) << "\n";
     else std::cout << r.text();
-    if (!r.summary.converged) throw Exit{1, "identification did not converge: " + r.summary.termination};
+    if (!r.summary.converged) throw Exit{exit_code::kFailed, "identification did not converge: " + r.summary.termination};
   });
 }
 

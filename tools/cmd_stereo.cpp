@@ -57,12 +57,12 @@ void registerStereoCalibrate(CLI::App& app) {
   c->add_flag("--json", o->json, "Print JSON (rms_px, epipolar_px, views_used, views_rejected, views, warnings)");
   c->callback([o] {
     const vision::BoardParse b = vision::parseBoardSpec(o->board);
-    if (!b.ok) throw Exit{2, "--board: " + b.reason};
+    if (!b.ok) throw Exit{exit_code::kBadInput, "--board: " + b.reason};
     const auto L = expand(o->left), R = expand(o->right);
-    if (L.empty()) throw Exit{2, "--left '" + o->left + "' matches no file"};
-    if (R.empty()) throw Exit{2, "--right '" + o->right + "' matches no file"};
+    if (L.empty()) throw Exit{exit_code::kBadInput, "--left '" + o->left + "' matches no file"};
+    if (R.empty()) throw Exit{exit_code::kBadInput, "--right '" + o->right + "' matches no file"};
     if (L.size() != R.size())
-      throw Exit{2, "--left matches " + std::to_string(L.size()) + " files but --right " + std::to_string(R.size()) +
+      throw Exit{exit_code::kBadInput, "--left matches " + std::to_string(L.size()) + " files but --right " + std::to_string(R.size()) +
                         "; the two lists are paired in sorted order and must be equally long"};
     std::vector<vision::StereoView> views;
     for (std::size_t i = 0; i < L.size(); ++i) {
@@ -122,7 +122,7 @@ void registerStereoCalibrate(CLI::App& app) {
                     r.views_used, r.views_rejected, o->out.c_str());
       for (const auto& w : r.warnings) std::cerr << "stewart: warning: " << w << "\n";
     }
-    if (!r.ok) throw Exit{1, "stereo calibration failed: " + r.reason};
+    if (!r.ok) throw Exit{exit_code::kFailed, "stereo calibration failed: " + r.reason};
   });
 }
 

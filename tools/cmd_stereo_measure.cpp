@@ -86,9 +86,9 @@ void registerStereoMeasure(CLI::App& app) {
       const SurveyResult bb = surveyCluster(layout.bb, frames), aa = surveyCluster(layout.aa, frames),
                          ee = surveyCluster(layout.ee, frames);
       for (const SurveyResult* s : {&bb, &aa, &ee})
-        if (!s->ok) throw Exit{1, "survey: " + s->reason + " — every target of the cluster must be seen by both cameras"};
+        if (!s->ok) throw Exit{exit_code::kFailed, "survey: " + s->reason + " — every target of the cluster must be seen by both cameras"};
       const BbTee b = measureBbTee(bb.survey, ee.survey, frames);
-      if (!b.ok) throw Exit{1, "bb_T_ee: " + b.reason};
+      if (!b.ok) throw Exit{exit_code::kFailed, "bb_T_ee: " + b.reason};
       std::string text = "# Surveyed from " + o->layout + " over " + std::to_string(frames.size()) +
                          " stereo pairs by `stewart survey`.\nname: " + (layout.name.empty() ? "surveyed" : layout.name) +
                          "\nscheme: " + schemeName(layout.family) + "\nbits: " + std::to_string(layout.bits) +
@@ -98,7 +98,7 @@ void registerStereoMeasure(CLI::App& app) {
       try {  // the surveyed layout must load like any layout
         loadTargetLayoutString(text, o->out_layout);
       } catch (const ConfigError& e) {
-        throw Exit{1, std::string("surveyed layout is inconsistent: ") + e.what()};
+        throw Exit{exit_code::kFailed, std::string("surveyed layout is inconsistent: ") + e.what()};
       }
       writeOutput(o->out_layout, text);
       writeOutput(o->out_bb_t_ee, bbTeeToYaml(b));
@@ -175,7 +175,7 @@ void registerStereoMeasure(CLI::App& app) {
                       rad2deg(pm.pose.angles[1]), rad2deg(pm.pose.angles[2]), rad2deg(std::sqrt(pm.covariance(3, 3))),
                       rad2deg(std::sqrt(pm.covariance(4, 4))), rad2deg(std::sqrt(pm.covariance(5, 5))));
       }
-      if (!pm.ok()) throw Exit{1, std::string("no pose: ") + toString(pm.status)};
+      if (!pm.ok()) throw Exit{exit_code::kFailed, std::string("no pose: ") + toString(pm.status)};
     });
   }
 }

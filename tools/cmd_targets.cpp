@@ -39,7 +39,7 @@ std::vector<int> parseIdList(const std::string& text) {
       if (b < a || b - a > 100000) throw std::invalid_argument("x");
       for (int i = a; i <= b; ++i) ids.push_back(i);
     } catch (const std::exception&) {
-      throw Exit{2, "--ids: cannot read '" + item + "'; use a list like 15-18,36,53-56"};
+      throw Exit{exit_code::kBadInput, "--ids: cannot read '" + item + "'; use a list like 15-18,36,53-56"};
     }
     pos = comma + 1;
   }
@@ -48,13 +48,13 @@ std::vector<int> parseIdList(const std::string& text) {
 
 RingScheme schemeFrom(const std::string& s) {
   const auto v = parseRingScheme(s);
-  if (!v) throw Exit{2, "--scheme " + s + ": use schneider or cctdecode"};
+  if (!v) throw Exit{exit_code::kBadInput, "--scheme " + s + ": use schneider or cctdecode"};
   return *v;
 }
 
 Polarity polarityFrom(const std::string& s) {
   const auto v = parsePolarity(s);
-  if (!v) throw Exit{2, "--polarity " + s + ": use auto, light or dark"};
+  if (!v) throw Exit{exit_code::kBadInput, "--polarity " + s + ": use auto, light or dark"};
   return *v;
 }
 
@@ -94,16 +94,16 @@ void registerTargets(CLI::App& app) {
     o.polarity = polarityFrom(g->polarity);
     o.page_width_mm = g->page_width_mm;
     const std::string bad = checkSheetOptions(o);
-    if (!bad.empty()) throw Exit{2, bad};
+    if (!bad.empty()) throw Exit{exit_code::kBadInput, bad};
     const SheetLayout L = layoutSheet(o);
     if (endsWith(g->out, ".svg")) {
       writeOutput(g->out, sheetSvg(o));
     } else if (endsWith(g->out, ".png")) {
       std::vector<unsigned char> buf;
-      if (!cv::imencode(".png", sheetRaster(o), buf)) throw Exit{1, g->out + ": PNG encoding failed"};
+      if (!cv::imencode(".png", sheetRaster(o), buf)) throw Exit{exit_code::kFailed, g->out + ": PNG encoding failed"};
       writeOutput(g->out, std::string(buf.begin(), buf.end()));
     } else {
-      throw Exit{2, "--out " + g->out + ": the file name must end in .svg or .png"};
+      throw Exit{exit_code::kBadInput, "--out " + g->out + ": the file name must end in .svg or .png"};
     }
     std::printf("%s: %zu targets (N = %d, %s), dot %.3g mm, sheet %.0f x %.0f mm; print at 100 %% and check the "
                 "%.0f mm scale bar\n",
@@ -129,7 +129,7 @@ void registerTargets(CLI::App& app) {
   det->add_option("--max-dot-px", d->max_dot, "largest imaged dot diameter (px)")->capture_default_str();
   det->add_flag("--json", d->json, "Print JSON");
   det->callback([d] {
-    if (!isSupportedBits(d->bits)) throw Exit{2, "--bits " + std::to_string(d->bits) + ": use 8, 10, 12, 14 or 16"};
+    if (!isSupportedBits(d->bits)) throw Exit{exit_code::kBadInput, "--bits " + std::to_string(d->bits) + ": use 8, 10, 12, 14 or 16"};
     DetectorOptions o;
     o.bits = d->bits;
     o.scheme = schemeFrom(d->scheme);
@@ -140,7 +140,7 @@ void registerTargets(CLI::App& app) {
     config.ring = o;
     if (d->family == "ring") config.family = familyOf(o.scheme);
     else if (d->family == "apriltag36h11") config.family = stewart::vision::TargetFamily::AprilTag36h11;
-    else throw Exit{2, "--family " + d->family + ": use ring or apriltag36h11"};
+    else throw Exit{exit_code::kBadInput, "--family " + d->family + ": use ring or apriltag36h11"};
     FamilyDetector detector(config);
     nlohmann::json all = nlohmann::json::array();
     int failed = 0;
@@ -193,7 +193,7 @@ void registerTargets(CLI::App& app) {
       all.push_back(img);
     }
     if (d->json) std::cout << all.dump(2) << "\n";
-    if (failed) throw Exit{2, std::to_string(failed) + " image(s) could not be read"};
+    if (failed) throw Exit{exit_code::kBadInput, std::to_string(failed) + " image(s) could not be read"};
   });
 }
 

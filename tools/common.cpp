@@ -27,14 +27,14 @@ Geometry loadPlatform(const std::string& path) {
   try {
     return loadGeometry(path);
   } catch (const ConfigError& e) {
-    throw Exit{2, std::string(e.what())};
+    throw Exit{exit_code::kBadInput, std::string(e.what())};
   }
 }
 
 Pose poseFromCli(const std::vector<double>& v, const char* what) {
-  if (v.size() != 6) throw Exit{2, std::string(what) + ": expected 6 numbers X Y Z ALPHA BETA GAMMA (mm, deg)"};
+  if (v.size() != 6) throw Exit{exit_code::kBadInput, std::string(what) + ": expected 6 numbers X Y Z ALPHA BETA GAMMA (mm, deg)"};
   for (double x : v)
-    if (!std::isfinite(x)) throw Exit{2, std::string(what) + ": values must be finite numbers"};
+    if (!std::isfinite(x)) throw Exit{exit_code::kBadInput, std::string(what) + ": values must be finite numbers"};
   return Pose{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5]) * (M_PI / 180.0)};
 }
 
@@ -45,7 +45,7 @@ void addRangeOptions(CLI::App& app, std::vector<double>& p, std::vector<double>&
 
 void writeOutput(const std::string& path, const std::string& content) {
   const std::string err = writeFileAtomically(path, content);
-  if (!err.empty()) throw Exit{1, err};
+  if (!err.empty()) throw Exit{exit_code::kFailed, err};
 }
 
 std::vector<PoseError> sampleErrors(const Geometry& g, const std::vector<Sample>& samples, int& failures) {

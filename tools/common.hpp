@@ -2,6 +2,7 @@
 // parsing, JSON conversion and output files.
 #pragma once
 
+#include "common/exit_codes.hpp"
 #include "common/kinematics_json.hpp"
 #include "kinematics/accuracy.hpp"
 #include "kinematics/geometry.hpp"
@@ -16,7 +17,7 @@
 namespace stewart::cli {
 
 /// Thrown by a subcommand to end the program with a message and exit code
-/// (1: the computation failed, 2: bad input or configuration).
+/// (common/exit_codes.hpp: exit_code::kFailed, the computation failed; kBadInput, bad input or configuration).
 struct Exit {
   int code;
   std::string message;

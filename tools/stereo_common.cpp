@@ -19,7 +19,7 @@ vision::StereoRig loadStereo(const std::string& spec) {
     if (comma != std::string::npos) return readStereoRig(spec.substr(0, comma), spec.substr(comma + 1));
     return readStereoRig(spec);
   } catch (const ConfigError& e) {
-    throw Exit{2, e.what()};
+    throw Exit{exit_code::kBadInput, e.what()};
   }
 }
 
@@ -27,7 +27,7 @@ vision::TargetLayout loadLayout(const std::string& path) {
   try {
     return loadTargetLayout(path);
   } catch (const ConfigError& e) {
-    throw Exit{2, e.what()};
+    throw Exit{exit_code::kBadInput, e.what()};
   }
 }
 
@@ -44,7 +44,7 @@ vision::StereoPoseModel loadPoseModel(const std::string& stereo, const std::stri
   StereoPoseOptions o;
   o.bb_T_ee_frames = 0;
   if (chain == "ee") {
-    if (bb_t_ee.empty()) throw Exit{2, "--chain ee needs --bb-t-ee FILE (from `stewart survey`), or use --chain direct"};
+    if (bb_t_ee.empty()) throw Exit{exit_code::kBadInput, "--chain ee needs --bb-t-ee FILE (from `stewart survey`), or use --chain direct"};
     o.bb_T_ee_path = bb_t_ee;
   }
   const StereoRig rig = loadStereo(stereo);
@@ -52,7 +52,7 @@ vision::StereoPoseModel loadPoseModel(const std::string& stereo, const std::stri
   try {
     return makeStereoPoseModel(rig, l, o);
   } catch (const ConfigError& e) {
-    throw Exit{2, e.what()};
+    throw Exit{exit_code::kBadInput, e.what()};
   }
 }
 
@@ -68,23 +68,23 @@ void addStereoOptions(CLI::App& c, std::string& stereo, double& sigma_px) {
 vision::Detections readDetectionsJson(const std::string& path, double sigma_px, const CameraIntrinsics* camera,
                                       const char* which) {
   std::ifstream in(path);
-  if (!in) throw Exit{2, path + ": cannot read the detections file"};
+  if (!in) throw Exit{exit_code::kBadInput, path + ": cannot read the detections file"};
   nlohmann::json j;
   try {
     in >> j;
   } catch (const nlohmann::json::exception& e) {
-    throw Exit{2, path + ": not valid JSON (" + e.what() + ")"};
+    throw Exit{exit_code::kBadInput, path + ": not valid JSON (" + e.what() + ")"};
   }
   if (j.is_array() && !j.empty() && j[0].is_object() && (j[0].contains("targets") || j[0].contains("detections")))
     j = j[0];
   if (camera && j.is_object() && j.contains("width") && j.contains("height") && j["width"].is_number_integer() &&
       j["height"].is_number_integer()) {
     const std::string why = checkImageSize(*camera, j["width"].get<int>(), j["height"].get<int>(), which);
-    if (!why.empty()) throw Exit{2, path + ": " + why};
+    if (!why.empty()) throw Exit{exit_code::kBadInput, path + ": " + why};
   }
   if (j.is_object()) j = j.contains("targets") ? j["targets"] : j.contains("detections") ? j["detections"] : j;
   if (!j.is_array())
-    throw Exit{2, path + ": expected a list of {id, x, y} (or an object with \"targets\"), as `stewart targets "
+    throw Exit{exit_code::kBadInput, path + ": expected a list of {id, x, y} (or an object with \"targets\"), as `stewart targets "
                          "detect --json` prints"};
   Detections d;
   for (std::size_t i = 0; i < j.size(); ++i) {
@@ -92,27 +92,27 @@ vision::Detections readDetectionsJson(const std::string& path, double sigma_px, 
     const std::string where = path + ": entry " + std::to_string(i) + ": ";
     if (!t.is_object() || !t.contains("id") || !t.contains("x") || !t.contains("y") || !t["id"].is_number_integer() ||
         !t["x"].is_number() || !t["y"].is_number())
-      throw Exit{2, where + "needs integer \"id\" and numbers \"x\", \"y\" (px)"};
+      throw Exit{exit_code::kBadInput, where + "needs integer \"id\" and numbers \"x\", \"y\" (px)"};
     TargetDetection td;
     td.id = t["id"].get<int>();
     td.centre = Eigen::Vector2d(t["x"].get<double>(), t["y"].get<double>());
-    if (!td.centre.allFinite()) throw Exit{2, where + "x, y must be finite"};
+    if (!td.centre.allFinite()) throw Exit{exit_code::kBadInput, where + "x, y must be finite"};
     td.quality = t.value("quality", 1.0);
     td.covariance = Eigen::Matrix2d::Identity() * sigma_px * sigma_px;
     auto readCov = [&](const nlohmann::json& c, const std::string& key, Eigen::Matrix2d& out) {
       if (!c.is_array() || c.size() != 3 || !c[0].is_number() || !c[1].is_number() || !c[2].is_number())
-        throw Exit{2, where + "\"" + key + "\" must be [xx, xy, yy] (px²)"};
+        throw Exit{exit_code::kBadInput, where + "\"" + key + "\" must be [xx, xy, yy] (px²)"};
       out << c[0].get<double>(), c[1].get<double>(), c[1].get<double>(), c[2].get<double>();
-      if (!(out.determinant() > 0)) throw Exit{2, where + "\"" + key + "\" is not positive definite"};
+      if (!(out.determinant() > 0)) throw Exit{exit_code::kBadInput, where + "\"" + key + "\" is not positive definite"};
     };
     if (t.contains("cov")) readCov(t["cov"], "cov", td.covariance);
     if (t.contains("ellipse")) {  // the dot's ellipse before perspective correction (stewart targets detect --json)
       const auto& e = t["ellipse"];
       if (!e.is_object() || !e.contains("x") || !e.contains("y") || !e["x"].is_number() || !e["y"].is_number())
-        throw Exit{2, where + "\"ellipse\" needs numbers \"x\", \"y\" (px)"};
+        throw Exit{exit_code::kBadInput, where + "\"ellipse\" needs numbers \"x\", \"y\" (px)"};
       td.has_ellipse = true;
       td.ellipse_centre = Eigen::Vector2d(e["x"].get<double>(), e["y"].get<double>());
-      if (!td.ellipse_centre.allFinite()) throw Exit{2, where + "ellipse x, y must be finite"};
+      if (!td.ellipse_centre.allFinite()) throw Exit{exit_code::kBadInput, where + "ellipse x, y must be finite"};
       td.ellipse_covariance = td.covariance;
       if (e.contains("cov")) readCov(e["cov"], "ellipse.cov", td.ellipse_covariance);
     }
@@ -124,17 +124,17 @@ vision::Detections readDetectionsJson(const std::string& path, double sigma_px, 
 std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::string>& files, double sigma_px,
                                                          const StereoRig* rig, const TargetLayout* layout) {
   if (files.empty() || files.size() % 2)
-    throw Exit{2, "expected pairs of files LEFT RIGHT [LEFT RIGHT …], got " + std::to_string(files.size())};
+    throw Exit{exit_code::kBadInput, "expected pairs of files LEFT RIGHT [LEFT RIGHT …], got " + std::to_string(files.size())};
   std::unique_ptr<vision::targets::RingTargetDetector> detector;  // made at the first image
   auto fromImage = [&](const std::string& path, const CameraIntrinsics* camera, const char* which) {
     if (layout && layout->family == vision::TargetFamily::AprilTag36h11)
-      throw Exit{2, path + ": images are read with the ring-target detector; for AprilTags run `stewart targets "
+      throw Exit{exit_code::kBadInput, path + ": images are read with the ring-target detector; for AprilTags run `stewart targets "
                            "detect --family apriltag36h11 --json IMAGE > FILE.json` and pass the JSON files"};
     const vision::GreyResult g = vision::readGrey8(path);
-    if (!g.ok) throw Exit{2, g.reason};
+    if (!g.ok) throw Exit{exit_code::kBadInput, g.reason};
     if (camera) {
       const std::string why = checkImageSize(*camera, g.grey.cols, g.grey.rows, which);
-      if (!why.empty()) throw Exit{2, path + ": " + why};
+      if (!why.empty()) throw Exit{exit_code::kBadInput, path + ": " + why};
     }
     if (!detector) {
       StereoPoseOptions any_polarity;
@@ -142,7 +142,7 @@ std::vector<std::pair<Detections, Detections>> readPairs(const std::vector<std::
       const vision::targets::DetectorOptions o =
           layout ? detectorOptionsFor(*layout, any_polarity) : vision::targets::DetectorOptions{};
       if (!vision::targets::isSupportedBits(o.bits))
-        throw Exit{2, path + ": the layout's bits (" + std::to_string(o.bits) + ") are not a supported ring code"};
+        throw Exit{exit_code::kBadInput, path + ": the layout's bits (" + std::to_string(o.bits) + ") are not a supported ring code"};
       detector = std::make_unique<vision::targets::RingTargetDetector>(o);
     }
     return Detections(detector->detect(g.grey));

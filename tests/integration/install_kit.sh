@@ -21,7 +21,7 @@ leaks=$(grep -rlF -e "$build" -e "$src" -e "$venv" -e "site-packages" \
           "$prefix/lib/cmake" "$prefix/lib/pkgconfig" "$prefix/lib/stewart-calib/python" \
           "$prefix/lib/python3" "$prefix/include" "$prefix/lib/systemd" "$prefix/libexec" 2>/dev/null || true)
 [[ -z $leaks ]] || fail "build-machine paths in installed files: $leaks"
-for exe in stewart-calibd stewart stewart-sim stewart-synth-rig; do
+for exe in stewart-calibd stewart stewart-sim; do
   rp=$(readelf -d "$prefix/bin/$exe" | sed -n 's/.*(RUNPATH).*\[\(.*\)\]/\1/p;s/.*(RPATH).*\[\(.*\)\]/\1/p')
   [[ $rp == '$ORIGIN/../lib/stewart-calib' ]] || fail "$exe: RUNPATH '$rp', expected \$ORIGIN/../lib/stewart-calib"
   lcm_so=$(ldd "$prefix/bin/$exe" | awk '/liblcm\.so/ {print $3}')
