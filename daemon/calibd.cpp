@@ -31,7 +31,8 @@ std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
 static_assert(std::atomic<bool>::is_always_lock_free, "signal handler needs a lock-free flag");
 
-extern "C" void onSignal(int sig) {
+// A C-linkage name is global even inside an anonymous namespace: it must not clash with a test rig's main.
+extern "C" void calibdOnSignal(int sig) {
   g_signal.store(sig);
   g_stop.store(true);
 }
@@ -201,7 +202,7 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url, const char* what) {
 /// The live daemon until SIGINT/SIGTERM or a fault.
 int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setup, const StageFactory& factory) {
   struct sigaction sa {};
-  sa.sa_handler = onSignal;
+  sa.sa_handler = calibdOnSignal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
