@@ -6,5 +6,7 @@
 namespace stewart::vision::test {
 
 long allocationCount();
+/// False under AddressSanitizer (its runtime owns operator new): allocationCount() stays 0 there.
+bool allocationsCounted();
 
 }  // namespace stewart::vision::test

@@ -158,7 +158,8 @@ TEST_CASE("stereo pose: images of another size are refused with the reason, and 
   for (int k = 0; k < 20; ++k) ok += measureStereoPose(m, d, dl, dr).ok();
   const long detections_allocs = allocationCount() - before;
   CHECK(ok == 20);
-  CHECK(detections_allocs == 0);
+  if (allocationsCounted()) CHECK(detections_allocs == 0);
+  else WARN("allocations are not counted under AddressSanitizer");
   const long images_before = allocationCount();
   for (int k = 0; k < 8; ++k) ok += measureStereoPose(m, d, left[k % 4], right[k % 4]).ok();
   const long image_allocs = allocationCount() - images_before;
