@@ -1,7 +1,7 @@
 # Install rules and the Debian package, in one place (README.md, "Install and package"). Included at the end of
 # the top CMakeLists.txt, after every folder has made its targets; no other CMakeLists.txt holds an install rule.
 #
-#   bin/                                  stewart-calibd, stewart, stewart-sim
+#   bin/                                  stewart-calibd, stewart-command, stewart, stewart-sim
 #   include/stewart_calib/                kinematics/*.hpp, kit/*.hpp, stewart/*.hpp + bot_core/*.hpp (generated),
 #                                         lcm/*.h* (the bundled LCM SDK's headers)
 #   lib/libstewart_*.a                    the libraries of STEWART_INSTALL_LIBRARIES (static, PIC)
@@ -30,7 +30,7 @@ set(STEWART_INSTALL_LIBRARIES
   "stewart_lcmtypes:"
   "stewart_controller_kit:kit"
 )
-set(STEWART_INSTALL_PROGRAMS stewart-calibd stewart stewart-sim)
+set(STEWART_INSTALL_PROGRAMS stewart-calibd stewart-command stewart stewart-sim)
 
 # Executables find the bundled liblcm next to them, wherever the prefix is.
 file(RELATIVE_PATH _bin_to_private /${CMAKE_INSTALL_BINDIR} /${STEWART_INSTALL_PRIVATEDIR})

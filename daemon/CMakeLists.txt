@@ -41,3 +41,8 @@ add_dependencies(stewart_daemon stewart_lcmtypes_gen)  # generated headers befor
 add_executable(stewart-calibd main.cpp)
 target_link_libraries(stewart-calibd PRIVATE stewart_daemon)
 stewart_target_defaults(stewart-calibd)
+
+# The operator's console of a bring-up: one command_t to the daemon (docs/bringup.md).
+add_executable(stewart-command command_main.cpp)
+target_link_libraries(stewart-command PRIVATE stewart_common stewart_lcmtypes CLI11::CLI11)
+stewart_target_defaults(stewart-command)

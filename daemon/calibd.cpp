@@ -5,6 +5,7 @@
 #include "daemon/daemon.hpp"
 #include "daemon/message_out.hpp"
 #include "daemon/replay.hpp"
+#include "daemon/schedule/dry_run.hpp"
 #include "daemon/stage_factory.hpp"
 #include "common/config_error.hpp"
 #include "common/exit_codes.hpp"
@@ -20,6 +21,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <memory>
 #include <optional>
 
@@ -46,7 +48,7 @@ constexpr int kStopped = exit_code::kOk, kLcmFailed = exit_code::kFailed, kConfi
 struct Options {
   std::string config_path, lcm_url, legs_url, log_level = "info";
   int rt_priority = -1;
-  bool start = false, no_progress = false, measure_all = false;
+  bool start = false, no_progress = false, measure_all = false, confirm_each = false, dry_run = false;
   std::string session_dir, resume_dir, params_path, schedule_path, out_dir, out_log;
   std::vector<std::string> replay_logs;
   bool replay_resume = false;  ///< --replay --resume DIR: continue the journal(s) in DIR
@@ -67,6 +69,10 @@ std::optional<int> parseCommandLine(int argc, char** argv, Options& o) {
                  "SCHED_FIFO priority of the receive thread and the workers (0 = normal); overrides realtime.* of the config")
       ->check(CLI::Range(0, 99));
   app.add_flag("--start", o.start, "start the schedule at once (else on a START command; calibration.start in the config)");
+  app.add_flag("--confirm-each", o.confirm_each, "wait for a CONTINUE command (stewart-command continue) before every "
+                                                "move; safety.confirm_each in the config (docs/bringup.md)");
+  app.add_flag("--dry-run", o.dry_run, "check every pose of the schedule against the workspace and the safety envelope "
+                                      "(order, steps, move times), print the table and exit: 0 all accepted, 1 some refused");
   app.add_option("--schedule", o.schedule_path, "schedule file (stewart schedule generate); overrides calibration.schedule");
   app.add_option("--session", o.session_dir, "session directory for the journal and results "
                                              "(default: calibration.session_root/cal-<UTC time>)");
@@ -121,6 +127,7 @@ DaemonConfig loadConfig(const Options& o, const StageRegistry& stages) {
   if (o.rt_priority >= 0) cfg.receive_priority = cfg.worker_priority = o.rt_priority;
   if (!o.schedule_path.empty()) cfg.calibration.schedule_path = o.schedule_path;
   if (o.start) cfg.calibration.autostart = true;
+  if (o.confirm_each) cfg.calibration.schedule.confirm_each = true;
   return cfg;
 }
 
@@ -237,8 +244,26 @@ int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setu
   return kStopped;
 }
 
+/// --dry-run: the schedule against the workspace and the envelope, nothing sent.
+int dryRunSchedule(const DaemonConfig& cfg, const Options& o) {
+  if (!cfg.calibration.schedule_path) {
+    spdlog::error("{}: calibration.schedule: not set — --dry-run checks a schedule (or give --schedule)", cfg.source);
+    return kConfig;
+  }
+  const Geometry current = o.params_path.empty() ? cfg.platform : loadGeometry(o.params_path);
+  const Schedule schedule = loadSchedule(*cfg.calibration.schedule_path);
+  const ScheduleOptions& so = cfg.calibration.schedule;
+  const DryRunReport r = dryRun(current, schedule, so);
+  std::printf("dry run of %s with %s (%s)\n%s", cfg.calibration.schedule_path->c_str(),
+              o.params_path.empty() ? cfg.platform_path.c_str() : o.params_path.c_str(),
+              so.confirm_each ? "confirm each move" : "no operator gate", formatDryRun(r, so.envelope).c_str());
+  if (!so.envelope.limited()) std::printf("note: no safety envelope configured (safety: in %s)\n", cfg.source.c_str());
+  return r.refused ? exit_code::kFailed : kStopped;
+}
+
 int run(const Options& o, const StageRegistry& stages) {
   const DaemonConfig cfg = loadConfig(o, stages);
+  if (o.dry_run) return dryRunSchedule(cfg, o);
   if (!modesPossible(o, cfg)) return kConfig;
   const std::optional<CalibrationSetup> setup = calibrationSetup(cfg, o);
   const StageFactory factory = makeStageFactory(cfg, stageSession(setup, o));

@@ -45,7 +45,7 @@ CalibrationLoop::CalibrationLoop(CalibrationSetup setup, CalibrationOutput& out)
 CalibrationLoop::CalibrationLoop(CalibrationSetup&& setup, CalibrationOutput* out,
                                  std::unique_ptr<CalibrationOutput> owned)
     : setup_(std::move(setup)), owned_out_(std::move(owned)), out_(out ? *out : *owned_out_),
-      job_(setup_.synchronous_identification, setup_.fault_injector) {
+      watchdog_(setup_.config.watchdog), job_(setup_.synchronous_identification, setup_.fault_injector) {
   calibration_id_ = std::filesystem::path(setup_.session_dir).filename().string();
   ScheduleSink& sink = *this;
   if (setup_.config.passive)
@@ -155,8 +155,12 @@ bool CalibrationLoop::onFrameLegs(const FrameRecord& r) {
   if (start_pending_ && resume_after_ >= 0 && r.utime <= resume_after_)
     return false;  // replay of the input the journal already holds
   maybeStart();
-  if (r.legs_status == LegLookupStatus::Unavailable) ++counters_.frames_without_legs;
-  else mode_->onLegs(r.utime, r.q);
+  if (r.legs_status == LegLookupStatus::Unavailable) {
+    ++counters_.frames_without_legs;
+  } else {
+    watchdog_.legsSeen(r.utime);
+    mode_->onLegs(r.utime, r.q);
+  }
   afterRecord();
   return mode_->wantsPoses();
 }
@@ -221,6 +225,7 @@ void CalibrationLoop::onCommand(std::int8_t code, const std::string& argument, c
       if (!identifying_) mode_->identifyNow(now_);
       break;
     case command::kSkipPose: mode_->skip(now_); break;
+    case command::kContinue: mode_->confirm(now_); break;
     default: publishStatus("unknown command " + std::to_string(code) + " from " + who + " ignored");
   }
 }
@@ -228,12 +233,26 @@ void CalibrationLoop::onCommand(std::int8_t code, const std::string& argument, c
 void CalibrationLoop::tick(std::int64_t now) {
   advanceClock(now);
   mode_->tick(now_);
+  const std::string why = watchdog_.checkLegs(now_, mode_->drivesPlatform() && driving(mode_->state()));
+  if (!why.empty()) watchdogAbort(why);
   if (now_ >= next_status_) {
     retryJournal();
     publishStatus(journal_.pending() ? "journal: " + journal_error_ : std::string());
     publishParams();
     while (next_status_ <= now_) next_status_ += setup_.status_period_us;
   }
+}
+
+void CalibrationLoop::camerasSilent(std::int64_t silent_us) {
+  if (!have_clock_) return;
+  const std::string why = watchdog_.checkCameras(silent_us, mode_->drivesPlatform() && driving(mode_->state()));
+  if (!why.empty()) watchdogAbort(why);
+}
+
+void CalibrationLoop::watchdogAbort(const std::string& why) {
+  // No further pose is requested: ABORTED is published (schedule status) with the reason.
+  spdlog::error("{}", why);
+  mode_->abort(now_, why);
 }
 
 void CalibrationLoop::heartbeat(std::int64_t wall_now) {

@@ -22,6 +22,7 @@
 #include "daemon/config.hpp"
 #include "daemon/leg_buffer.hpp"
 #include "daemon/schedule/capture_mode.hpp"
+#include "daemon/schedule/watchdog.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -74,7 +75,7 @@ struct LoopCounters {
 
 /// The operator's commands: stewart.command_t's COMMAND_* codes (the wire checks that they agree).
 namespace command {
-inline constexpr std::int8_t kStart = 0, kAbort = 1, kReset = 2, kIdentifyNow = 3, kSkipPose = 4;
+inline constexpr std::int8_t kStart = 0, kAbort = 1, kReset = 2, kIdentifyNow = 3, kSkipPose = 4, kContinue = 5;
 }
 /// Internal command code of another daemon's pose request or driving schedule status (argument:
 /// its calibration id). Never a stewart.command_t code (those are >= 0).
@@ -115,8 +116,12 @@ class CalibrationLoop : private ScheduleSink {
   /// Before the first pair (no clock yet): the status and the latched parameters every status period of
   /// the wall clock `wall_now`, so a controller sees them even while the cameras are silent.
   void heartbeat(std::int64_t wall_now);
-  /// Timeouts and the 1 Hz status + latched parameters. `now` never goes back (older values are ignored).
+  /// Timeouts, the legs watchdog and the 1 Hz status + latched parameters. `now` never goes back (older
+  /// values are ignored).
   void tick(std::int64_t now);
+  /// The cameras watchdog ([P1]): no stereo pair for `silent_us` of the wall clock (the calibration
+  /// thread calls this while it waits; replay never does).
+  void camerasSilent(std::int64_t silent_us);
 
   /// Called (on the job's thread) when an event waits: the owner then calls deliverEvents() on the
   /// loop's thread. Set before the first input.
@@ -154,6 +159,7 @@ class CalibrationLoop : private ScheduleSink {
   void maybeStart();
   bool startRefused();  ///< another daemon drove the platform lately: START refused, said why
   void afterRecord();
+  void watchdogAbort(const std::string& why);
   void onIdentified(IdentificationOutcome&& o);
   void publishStatus(const std::string& message);
   void publishParams();
@@ -164,6 +170,7 @@ class CalibrationLoop : private ScheduleSink {
   std::unique_ptr<CalibrationOutput> owned_out_;  ///< the wire, when constructed over a MessageOut
   CalibrationOutput& out_;
   std::unique_ptr<CaptureMode> mode_;
+  Watchdog watchdog_;
   std::string foreign_driver_;            ///< calibration id of another daemon requesting poses
   std::int64_t foreign_seen_ = -1;        ///< when (loop clock), -1 never
   std::string journal_error_;  ///< the last write error while entries wait

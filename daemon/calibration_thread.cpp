@@ -38,6 +38,7 @@ void CalibrationThread::run() {
     if (!got) {
       if (feed_.stopped()) break;
       const std::int64_t silent = steadyMicros() - last_frame_wall;
+      if (last_utime >= 0) loop_.camerasSilent(silent);
       if (last_utime >= 0 && silent > 1'000'000) loop_.tick(last_utime + silent - 1'000'000);
       continue;
     }

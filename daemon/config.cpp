@@ -5,6 +5,7 @@
 #include "vision/targets/detector.hpp"
 
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/safety_envelope.hpp"
 #include "common/yaml_util.hpp"
 
 #include <filesystem>
@@ -129,6 +130,28 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
   }
 }
 
+/// `safety:` ([P1], docs/bringup.md): the envelope every requested pose is checked against, the
+/// operator gate and the watchdog. Without it: no envelope (a start-up note says so when a schedule drives).
+void parseSafety(const yaml::Ctx& root, DaemonConfig& cfg) {
+  ScheduleOptions& o = cfg.calibration.schedule;
+  o.envelope.home = cfg.platform.home;
+  if (!root.has("safety")) {
+    if (cfg.calibration.schedule_path && !cfg.calibration.passive)
+      cfg.notes.push_back(root.file + ": safety: not set — no safety envelope: any pose of the workspace may be "
+                          "requested (docs/bringup.md, \"Safety envelope\")");
+    return;
+  }
+  const yaml::Ctx c = root.child("safety");
+  o.envelope = safetyEnvelopeFromYaml(c, cfg.platform.home);
+  o.confirm_each = boolOr(c, "confirm_each", o.confirm_each);
+  if (c.has("watchdog")) {
+    const yaml::Ctx w = c.child("watchdog");
+    WatchdogOptions& wd = cfg.calibration.watchdog;
+    wd.legs_silent_us = intOr(w, "legs_silent_ms", wd.legs_silent_us / 1000, 0, 3.6e6) * 1000;
+    wd.cameras_silent_us = intOr(w, "cameras_silent_ms", wd.cameras_silent_us / 1000, 0, 3.6e6) * 1000;
+  }
+}
+
 /// The real-time path: image input, queues, timeouts, status period, thread priorities.
 void parsePipeline(const yaml::Ctx& root, DaemonConfig& cfg) {
   if (root.has("input")) {
@@ -182,6 +205,7 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base, const Stage
 
   parsePipeline(root, cfg);
   if (root.has("calibration")) parseCalibration(root.child("calibration"), base, cfg.calibration);
+  parseSafety(root, cfg);
 
   if (!root.has("measurement")) root.fail("measurement: missing — configure the measurement stage (see daemon/README.md)");
   const yaml::Ctx m = root.child("measurement");

@@ -6,6 +6,7 @@
 #include "daemon/calibration/calibration_job.hpp"
 #include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
+#include "daemon/schedule/watchdog.hpp"
 #include "daemon/stage_registry.hpp"
 #include "kinematics/geometry.hpp"
 #include "vision/stereo/stereo_pose_options.hpp"
@@ -46,6 +47,7 @@ struct CalibrationConfig {
   ScheduleOptions schedule;
   PassiveOptions passive_options;
   CalibrationOptions identification;
+  WatchdogOptions watchdog;                  ///< `safety.watchdog` ([P1]); the envelope is in schedule
 };
 
 /// The shared parts (lcm_url, lcm_url_legs, channels, input.mode) come from common/rig_wiring.

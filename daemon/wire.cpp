@@ -10,7 +10,8 @@ static_assert(command::kStart == stewart::command_t::COMMAND_START &&
                   command::kAbort == stewart::command_t::COMMAND_ABORT &&
                   command::kReset == stewart::command_t::COMMAND_RESET &&
                   command::kIdentifyNow == stewart::command_t::COMMAND_IDENTIFY_NOW &&
-                  command::kSkipPose == stewart::command_t::COMMAND_SKIP_POSE,
+                  command::kSkipPose == stewart::command_t::COMMAND_SKIP_POSE &&
+                  command::kContinue == stewart::command_t::COMMAND_CONTINUE,
               "daemon/calibration_loop.hpp's command codes are stewart.command_t's");
 
 void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t utime, std::int64_t seq,
@@ -69,6 +70,7 @@ std::int8_t wireState(ScheduleState s) {
     case ScheduleState::Done: return S::STATE_DONE;
     case ScheduleState::Fault: return S::STATE_FAULT;
     case ScheduleState::Aborted: return S::STATE_ABORTED;
+    case ScheduleState::WaitingConfirm: return S::STATE_WAITING_CONFIRM;
   }
   return S::STATE_FAULT;
 }
@@ -76,7 +78,7 @@ std::int8_t wireState(ScheduleState s) {
 bool drivesPlatform(const stewart::schedule_status_t& m) {
   using S = stewart::schedule_status_t;
   return !m.passive && (m.state == S::STATE_REQUEST || m.state == S::STATE_MOVING || m.state == S::STATE_SETTLING ||
-                        m.state == S::STATE_CAPTURING);
+                        m.state == S::STATE_CAPTURING || m.state == S::STATE_WAITING_CONFIRM);
 }
 
 void fillPoseRequest(const PoseRequest& r, stewart::pose_request_t& m) {
@@ -92,6 +94,8 @@ void fillPoseRequest(const PoseRequest& r, stewart::pose_request_t& m) {
   }
   for (int i = 0; i < kLegs; ++i) m.q_expected_mm[i] = t.q_expected(i);
   m.leg_tolerance_mm = r.leg_tolerance_mm;
+  m.max_speed_mm_s = t.max_speed_mm_s;
+  m.max_angular_speed_rad_s = t.max_angular_speed_rad_s;
 }
 
 void fillScheduleStatus(const ScheduleReport& r, stewart::schedule_status_t& m) {

@@ -19,6 +19,8 @@ add_library(stewart_kinematics STATIC
   pose_design.cpp
   pose_set.cpp
   reachable_poses.cpp
+  safety_envelope.cpp
+  safety_envelope_yaml.cpp
   robust_loss.cpp
   schedule_io.cpp
   simulation.cpp

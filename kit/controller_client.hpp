@@ -4,6 +4,10 @@
 //   2. obey, or refuse with a reason, the daemon's pose requests   (stewart.pose_request_t, STEWART_POSE_REQUEST)
 //   3. take the latched kinematic parameters and move with them    (stewart.kinematic_params_t, STEWART_KINEMATIC_PARAMS):
 //      leg targets by IK with the identified geometry (Eq. 1; q_i = (L_i − S_i) / (1 + k_i)).
+//   4. stop when the daemon aborts: a schedule status ABORTED (the watchdog, an operator's ABORT, the safety
+//      envelope's end of a run) for the session whose poses it drives calls the abort handler (stewart.schedule_status_t).
+// Every request carries the safety envelope's speed limits (PoseCommand::max_speed_mm_s, 0 = none): the
+// controller moves no faster than those (docs/bringup.md).
 // A refusal is reported the way the daemon and lcm-spy read it: controller_message of every following leg
 // reading says why, until a request is obeyed. Header-only over the installed kinematics library and the
 // generated LCM types (find_package(stewart_calib) -> stewart_calib::stewart_controller_kit).
@@ -17,6 +21,7 @@
 #include <stewart/kinematic_params_t.hpp>
 #include <stewart/leg_readings_t.hpp>
 #include <stewart/pose_request_t.hpp>
+#include <stewart/schedule_status_t.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -31,6 +36,7 @@ struct Channels {
   std::string legs = "STEWART_LEGS";
   std::string pose_request = "STEWART_POSE_REQUEST";
   std::string params = "STEWART_KINEMATIC_PARAMS";
+  std::string schedule_status = "STEWART_SCHEDULE_STATUS";
 };
 
 /// One pose request as the controller sees it, with its leg targets from the controller's current geometry.
@@ -42,6 +48,8 @@ struct PoseCommand {
   LegVector q_target = LegVector::Zero();    ///< IK (Eq. 1) with geometry(): what to drive the actuators to
   LegVector q_expected = LegVector::Zero();  ///< what the daemon expects with its parameters
   double leg_tolerance_mm = 0;
+  double max_speed_mm_s = 0;           ///< the safety envelope's limits for this move (0: no limit)
+  double max_angular_speed_rad_s = 0;
 };
 
 /// Parameters of one kinematic_params_t, applied.
@@ -73,6 +81,8 @@ class ControllerClient {
   /// reason for refusing it.
   using PoseHandler = std::function<std::string(const PoseCommand& cmd)>;
   using ParamsHandler = std::function<void(const AppliedParams& p, const Geometry& g)>;
+  /// The daemon aborted the session the controller drives for (calibration id, the status message: why).
+  using AbortHandler = std::function<void(const std::string& calibration_id, const std::string& why)>;
 
   /// `nominal`: the platform file the daemon was configured with (loadGeometry), used until parameters arrive
   /// and for what the message does not carry (limits, joint axes, home).
@@ -80,12 +90,14 @@ class ControllerClient {
       : lcm_(lcm), nominal_(std::move(nominal)), current_(nominal_), channels_(std::move(channels)) {
     lcm_.subscribe(channels_.pose_request, &ControllerClient::onPoseRequest, this);
     lcm_.subscribe(channels_.params, &ControllerClient::onParams, this);
+    lcm_.subscribe(channels_.schedule_status, &ControllerClient::onScheduleStatus, this);
   }
   ControllerClient(const ControllerClient&) = delete;
   ControllerClient& operator=(const ControllerClient&) = delete;
 
   void onPose(PoseHandler h) { pose_handler_ = std::move(h); }
   void onParamsApplied(ParamsHandler h) { params_handler_ = std::move(h); }
+  void onAbort(AbortHandler h) { abort_handler_ = std::move(h); }
 
   /// 1. One reading of the six actuators (mm) at utime (µs since the epoch). Returns LCM's publish result (0 = sent).
   int publishLegs(std::int64_t utime, const LegVector& q, std::int8_t state = leg_readings_t::STATE_UNKNOWN) {
@@ -123,6 +135,7 @@ class ControllerClient {
   int obeyed() const { return obeyed_; }
   int refused() const { return refused_; }
   int paramsApplied() const { return params_applied_; }
+  int aborts() const { return aborts_; }
   const std::string& paramsError() const { return params_error_; }
 
  private:
@@ -136,6 +149,9 @@ class ControllerClient {
     cmd.X.angles = Vec3(m->angles_rad[0], m->angles_rad[1], m->angles_rad[2]);
     for (int i = 0; i < kLegs; ++i) cmd.q_expected[i] = m->q_expected_mm[i];
     cmd.leg_tolerance_mm = m->leg_tolerance_mm;
+    cmd.max_speed_mm_s = m->max_speed_mm_s;
+    cmd.max_angular_speed_rad_s = m->max_angular_speed_rad_s;
+    driving_for_ = m->calibration_id;
     std::string why = check(cmd.X, &cmd.q_target);
     if (why.empty() && pose_handler_) why = pose_handler_(cmd);
     const std::string pose = "pose " + std::to_string(cmd.index + 1) + "/" + std::to_string(cmd.total);
@@ -146,6 +162,14 @@ class ControllerClient {
       ++refused_;
       message_ = "pose request refused: " + pose + ": " + why;
     }
+  }
+
+  void onScheduleStatus(const lcm::ReceiveBuffer*, const std::string&, const schedule_status_t* m) {
+    // Once per session: ABORTED comes again with every status period.
+    if (m->state != schedule_status_t::STATE_ABORTED || m->calibration_id != driving_for_) return;
+    driving_for_.clear();
+    ++aborts_;
+    if (abort_handler_) abort_handler_(m->calibration_id, m->message);
   }
 
   void onParams(const lcm::ReceiveBuffer*, const std::string&, const kinematic_params_t* m) {
@@ -183,6 +207,9 @@ class ControllerClient {
   Channels channels_;
   PoseHandler pose_handler_;
   ParamsHandler params_handler_;
+  AbortHandler abort_handler_;
+  std::string driving_for_;  ///< calibration id of the last request obeyed or refused; "" after its abort
+  int aborts_ = 0;
   std::int64_t seq_ = 0;
   std::string message_;
   int obeyed_ = 0, refused_ = 0, params_applied_ = 0;

@@ -15,11 +15,14 @@ const char* toString(ScheduleState s) {
     case ScheduleState::Done: return "DONE";
     case ScheduleState::Fault: return "FAULT";
     case ScheduleState::Aborted: return "ABORTED";
+    case ScheduleState::WaitingConfirm: return "WAITING_CONFIRM";
   }
   return "?";
 }
 
-bool inProgress(ScheduleState s) {
+bool inProgress(ScheduleState s) { return driving(s) || s == ScheduleState::WaitingConfirm; }
+
+bool driving(ScheduleState s) {
   return s == ScheduleState::Request || s == ScheduleState::Moving || s == ScheduleState::Settling ||
          s == ScheduleState::Capturing;
 }

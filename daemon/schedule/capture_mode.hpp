@@ -17,10 +17,13 @@
 
 namespace stewart::daemon {
 
-enum class ScheduleState { Idle, Request, Moving, Settling, Capturing, Identifying, Done, Fault, Aborted };
+/// WaitingConfirm ([P1] `--confirm-each`): the next pose is checked and waits for the operator's CONTINUE.
+enum class ScheduleState { Idle, Request, Moving, Settling, Capturing, Identifying, Done, Fault, Aborted, WaitingConfirm };
 const char* toString(ScheduleState s);
-/// REQUEST, MOVING, SETTLING or CAPTURING: a schedule in progress.
+/// REQUEST, MOVING, SETTLING, CAPTURING or WAITING_CONFIRM: a schedule in progress.
 bool inProgress(ScheduleState s);
+/// REQUEST, MOVING, SETTLING or CAPTURING: the platform is being driven (the watchdog watches).
+bool driving(ScheduleState s);
 
 /// One pose of the schedule as requested.
 struct PoseTarget {
@@ -29,6 +32,8 @@ struct PoseTarget {
   bool validation = false;
   Pose pose;
   LegVector q_expected = LegVector::Zero();  ///< IK with the current parameters
+  double max_speed_mm_s = 0;                 ///< the safety envelope's speed limits for the controller (0: none)
+  double max_angular_speed_rad_s = 0;
 };
 
 /// One captured sample: the legs and the averaged measured pose at a dwell.
@@ -69,6 +74,8 @@ class CaptureMode {
   virtual void reset(std::int64_t now) = 0;
   virtual void skip(std::int64_t now) = 0;
   virtual void identifyNow(std::int64_t now) = 0;
+  /// The operator's CONTINUE: the pose waiting in WAITING_CONFIRM is requested (`--confirm-each`).
+  virtual void confirm(std::int64_t now) = 0;
   /// The event that ends IDENTIFYING: the result was accepted (`ok`) or not.
   virtual void identificationFinished(std::int64_t now, bool ok, const std::string& message) = 0;
 

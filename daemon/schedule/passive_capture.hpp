@@ -36,6 +36,7 @@ class PassiveCapture final : public CaptureMode {
   void reset(std::int64_t now) override;
   void skip(std::int64_t) override {}  ///< no pose is requested, none can be skipped
   void identifyNow(std::int64_t now) override;
+  void confirm(std::int64_t) override {}  ///< nothing waits: the controller moves on its own
   void identificationFinished(std::int64_t now, bool ok, const std::string& message) override;
 
   void onLegs(std::int64_t utime, const LegVector& q) override;

@@ -1,5 +1,8 @@
 #include "daemon/schedule/schedule_runner.hpp"
 
+#include "kinematics/forward_kinematics.hpp"
+#include "kinematics/workspace.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -14,9 +17,19 @@ std::string secs(std::int64_t us) {
 }
 }  // namespace
 
+std::string poseRefusal(const Geometry& g, const SafetyEnvelope& env, const Pose& from, const Pose& to,
+                        EnvelopeCheck* check) {
+  const EnvelopeCheck c = checkEnvelope(env, from, to);
+  if (check) *check = c;
+  const WorkspaceCheck ws = checkWorkspace(g, to);
+  if (!ws.ok()) return "outside the workspace: " + describe(g, ws);
+  if (!c.ok()) return "refused by the safety envelope: " + c.reason;
+  return {};
+}
+
 ScheduleRunner::ScheduleRunner(const Geometry& current, const Schedule& schedule, ScheduleSink& sink,
                                ScheduleOptions opt)
-    : sink_(sink), opt_(opt), targets_(scheduleTargets(current, schedule)), legs_(8192),
+    : geometry_(current), sink_(sink), opt_(opt), targets_(scheduleTargets(current, schedule)), legs_(8192),
       poses_(1024) {
   capture_poses_.reserve(opt_.capture_frames);
   capture_covs_.reserve(opt_.capture_frames);
@@ -83,9 +96,7 @@ void ScheduleRunner::reset(std::int64_t now) {
 }
 
 void ScheduleRunner::skip(std::int64_t now) {
-  if (state_ == ScheduleState::Request || state_ == ScheduleState::Moving || state_ == ScheduleState::Settling ||
-      state_ == ScheduleState::Capturing)
-    skipCurrent(now, "skipped by command");
+  if (inProgress(state_)) skipCurrent(now, "skipped by command");
 }
 
 void ScheduleRunner::identifyNow(std::int64_t now) {
@@ -106,9 +117,55 @@ void ScheduleRunner::identificationFinished(std::int64_t now, bool ok, const std
   enter(ok ? ScheduleState::Done : ScheduleState::Fault, now, message);
 }
 
+Pose ScheduleRunner::platformPose() const {
+  const Pose seed = index_ > 0 ? targets_[index_ - 1].pose : opt_.envelope.home;
+  if (!have_legs_) return opt_.envelope.home;
+  const FkResult fk = forwardKinematics(geometry_, last_q_, seed);
+  return fk.ok() ? fk.pose : seed;
+}
+
 void ScheduleRunner::requestCurrent(std::int64_t now) {
+  // [P1] the workspace and the safety envelope: a pose that fails is never requested (the recursion
+  // through next() is bounded by the number of poses).
+  EnvelopeCheck c;
+  const std::string refused = poseRefusal(geometry_, opt_.envelope, platformPose(), targets_[index_].pose, &c);
+  if (!refused.empty()) {
+    skipCurrent(now, refused);
+    return;
+  }
+  if (!opt_.confirm_each) {
+    sendRequest(now);
+    return;
+  }
+  std::ostringstream os;
+  os.precision(3);
+  os << "pose " << index_ + 1 << " of " << total() << " checked (step " << c.step_mm << " mm, "
+     << c.step_rad * 180.0 / M_PI << " deg from where the platform is";
+  if (c.move_time_s > 0) os << "; " << c.move_time_s << " s at the speed limit";
+  os << "): waiting for CONTINUE (stewart-command continue)";
+  enter(ScheduleState::WaitingConfirm, now, os.str());
+}
+
+void ScheduleRunner::confirm(std::int64_t now) {
+  if (state_ != ScheduleState::WaitingConfirm) {
+    sink_.stateChanged(state_, nullptr, std::string("CONTINUE ignored: nothing waits for it (") + toString(state_) + ")");
+    return;
+  }
+  // The platform may have moved while the operator looked: the step is checked again.
+  const std::string refused = poseRefusal(geometry_, opt_.envelope, platformPose(), targets_[index_].pose);
+  if (!refused.empty()) {
+    skipCurrent(now, refused);
+    return;
+  }
+  sendRequest(now);
+}
+
+void ScheduleRunner::sendRequest(std::int64_t now) {
+  PoseTarget& t = targets_[index_];
+  t.max_speed_mm_s = opt_.envelope.max_speed_mm_s;
+  t.max_angular_speed_rad_s = opt_.envelope.max_angular_speed_rad_s;
   enter(ScheduleState::Request, now, "pose " + std::to_string(index_ + 1) + " of " + std::to_string(total()));
-  sink_.requestPose(targets_[index_]);
+  sink_.requestPose(t);
   enter(ScheduleState::Moving, now, "moving to pose " + std::to_string(index_ + 1));
 }
 

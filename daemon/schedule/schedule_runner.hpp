@@ -7,6 +7,10 @@
 //   SETTLING --(legs and measured pose steady for T)--> CAPTURING --(K valid frames averaged)-->
 //   REQUEST (next pose) … --(all poses)--> IDENTIFYING --(result)--> DONE | FAULT
 //   any --abort--> ABORTED;  ABORTED/DONE/FAULT --reset--> IDLE
+// [P1] Before each request the pose is checked against the safety envelope (distance and rotation
+// from home; the step from where the platform is — forward kinematics of the last leg readings —
+// to the pose): a pose that fails is never requested, it is skipped with the reason. With
+// confirm_each the checked pose waits in WAITING_CONFIRM for the operator's CONTINUE.
 // A pose that is not reached, does not settle or is not measured within its
 // timeout is skipped with the reason; identification runs when at least
 // min_poses calibration poses were captured.
@@ -14,6 +18,7 @@
 
 #include "daemon/schedule/capture_mode.hpp"
 #include "daemon/schedule/steady_window.hpp"
+#include "kinematics/safety_envelope.hpp"
 
 #include <cstdint>
 #include <string>
@@ -33,7 +38,14 @@ struct ScheduleOptions {
   std::int64_t capture_timeout_us = 10000000;
   int min_poses = 7;                 ///< calibration poses needed for identification (§2)
   PoseAverageOptions averaging;
+  SafetyEnvelope envelope;           ///< [P1] every pose is checked before it is requested
+  bool confirm_each = false;         ///< [P1] wait for CONTINUE before every move
 };
+
+/// Why a move from `from` to `to` must not be requested — outside the workspace of `g` or of the
+/// envelope — or "" (the runner and the dry run ask the same question). `check`: the envelope's figures.
+std::string poseRefusal(const Geometry& g, const SafetyEnvelope& env, const Pose& from, const Pose& to,
+                        EnvelopeCheck* check = nullptr);
 
 class ScheduleRunner final : public CaptureMode {
  public:
@@ -45,6 +57,7 @@ class ScheduleRunner final : public CaptureMode {
   void reset(std::int64_t now) override;
   void skip(std::int64_t now) override;
   void identifyNow(std::int64_t now) override;
+  void confirm(std::int64_t now) override;
   void identificationFinished(std::int64_t now, bool ok, const std::string& message) override;
   /// Continues a schedule after a restart (`stewart-calibd --resume`): the
   /// journaled samples and skipped poses are taken as they were, and the run
@@ -74,11 +87,15 @@ class ScheduleRunner final : public CaptureMode {
  private:
   void enter(ScheduleState s, std::int64_t now, const std::string& msg);
   void requestCurrent(std::int64_t now);
+  /// Where the platform is: forward kinematics of the last leg readings; home before any.
+  Pose platformPose() const;
+  void sendRequest(std::int64_t now);
   void skipCurrent(std::int64_t now, const std::string& reason);
   void next(std::int64_t now);
   void finishCapture(std::int64_t now);
   void checkSettled(std::int64_t now);
 
+  Geometry geometry_;  ///< the parameters the schedule's q_expected came from (forward kinematics)
   ScheduleSink& sink_;
   ScheduleOptions opt_;
   std::vector<PoseTarget> targets_;

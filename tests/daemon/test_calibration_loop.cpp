@@ -450,3 +450,60 @@ TEST_CASE("calibration loop: one daemon per session, and another daemon's pose r
   first.onCommand(stewart::command_t::COMMAND_START, "", "test", f.utime + 11'000'000);
   CHECK(first.state() == ScheduleState::Moving);
 }
+
+TEST_CASE("calibration loop: the watchdog aborts within the configured time when the legs stop, and on silent cameras",
+          "[P1]") {
+  SimRig rig;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Outbox& out = rig.out;
+  CalibrationSetup s = setupFor(rig.g, freshDir("watchdog"));
+  s.config.watchdog.legs_silent_us = 400'000;
+  s.config.watchdog.cameras_silent_us = 1'500'000;
+  auto loop = std::make_unique<CalibrationLoop>(s, out);
+  REQUIRE(loop->open().empty());
+  // Idle, then moving: legs at every pair (20 Hz) for 2 s of driving.
+  FrameRecord r;
+  r.utime = 1'765'000'000'000'000LL;
+  r.legs_status = LegLookupStatus::Interpolated;
+  auto pair = [&] {
+    for (int k = 0; k < 25; ++k) ctrl.step(0.002);
+    r.q = ctrl.readings();
+    ++r.seq;
+    loop->onFrame(r);
+    r.utime += 50000;
+  };
+  for (int i = 0; i < 40; ++i) pair();
+  REQUIRE(driving(loop->state()));
+  const int requests = out.requests;
+  // The legs stop: the pairs keep coming without them.
+  const std::int64_t last_legs = r.utime - 50000;
+  r.legs_status = LegLookupStatus::Unavailable;
+  std::int64_t aborted_at = -1;
+  for (int i = 0; i < 40 && aborted_at < 0; ++i) {
+    pair();
+    if (loop->state() == ScheduleState::Aborted) aborted_at = r.utime - 50000;
+  }
+  REQUIRE(aborted_at > 0);
+  INFO("aborted " << (aborted_at - last_legs) / 1000 << " ms after the last leg reading");
+  CHECK(aborted_at - last_legs > 400'000);
+  CHECK(aborted_at - last_legs <= 400'000 + 50'000);  // within one pair period of the limit
+  CHECK(out.status.back().state == stewart::schedule_status_t::STATE_ABORTED);
+  CHECK(out.status.back().message.find("watchdog: no leg readings") != std::string::npos);
+  for (int i = 0; i < 100; ++i) pair();
+  CHECK(out.requests == requests);  // nothing requested after the abort
+  // RESET and START again; then the cameras stop (no pair at all): the wall-clock silence aborts.
+  r.legs_status = LegLookupStatus::Interpolated;
+  loop->onCommand(stewart::command_t::COMMAND_RESET, "", "test", r.utime);
+  loop->onCommand(stewart::command_t::COMMAND_START, "", "test", r.utime);
+  pair();
+  REQUIRE(driving(loop->state()));
+  loop->camerasSilent(1'400'000);
+  CHECK(driving(loop->state()));
+  loop->camerasSilent(1'600'000);
+  CHECK(loop->state() == ScheduleState::Aborted);
+  CHECK(out.status.back().message.find("watchdog: no stereo pairs for 1.60 s") != std::string::npos);
+  // While idle, silence is no reason to abort.
+  loop->onCommand(stewart::command_t::COMMAND_RESET, "", "test", r.utime);
+  loop->camerasSilent(10'000'000);
+  CHECK(loop->state() == ScheduleState::Idle);
+}

@@ -12,6 +12,7 @@ stewart_add_test(test_kinematics LABELS unit
     test_pose_design.cpp
     test_pose_set.cpp
     test_robust_identification.cpp
+    test_safety_envelope.cpp
     test_schedule_io.cpp
     test_workspace.cpp
   LIBS stewart_kinematics)

@@ -186,3 +186,41 @@ TEST_CASE("kit client: a malformed parameter message is not applied and says why
   CHECK_THAT(c.paramsError(), Catch::Contains("cal-bad") && Catch::Contains("initial offset S5"));
   CHECK(c.geometry().S[4] == nominal.S[4]);
 }
+
+TEST_CASE("kit client: the speed limits reach the handler, and the daemon's ABORT reaches the abort handler once",
+          "[P1]") {
+  Daemon d;
+  const Geometry nominal = reference();
+  kit::ControllerClient c(d.lcm, nominal);
+  std::vector<kit::PoseCommand> seen;
+  c.onPose([&](const kit::PoseCommand& cmd) {
+    seen.push_back(cmd);
+    return std::string();
+  });
+  std::vector<std::string> aborts;
+  c.onAbort([&](const std::string& id, const std::string& why) { aborts.push_back(id + ": " + why); });
+  pose_request_t r = requestOf(nominal.home, 0, 2);
+  r.max_speed_mm_s = 20;
+  r.max_angular_speed_rad_s = 0.1;
+  d.lcm.publish("STEWART_POSE_REQUEST", &r);
+  d.pump();
+  REQUIRE(seen.size() == 1);
+  CHECK(seen[0].max_speed_mm_s == 20);
+  CHECK(seen[0].max_angular_speed_rad_s == 0.1);
+  schedule_status_t st{};
+  st.calibration_id = "cal-other";  // not the session driving this controller
+  st.state = schedule_status_t::STATE_ABORTED;
+  d.lcm.publish("STEWART_SCHEDULE_STATUS", &st);
+  st.calibration_id = "cal-test";
+  st.state = schedule_status_t::STATE_MOVING;
+  d.lcm.publish("STEWART_SCHEDULE_STATUS", &st);
+  d.pump();
+  CHECK(aborts.empty());
+  st.state = schedule_status_t::STATE_ABORTED;
+  st.message = "watchdog: no leg readings for 1.05 s while driving the platform (limit 1.00 s)";
+  for (int i = 0; i < 3; ++i) d.lcm.publish("STEWART_SCHEDULE_STATUS", &st);  // again every status period
+  d.pump();
+  REQUIRE(aborts.size() == 1);
+  CHECK(aborts[0] == "cal-test: " + st.message);
+  CHECK(c.aborts() == 1);
+}

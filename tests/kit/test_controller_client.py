@@ -8,7 +8,7 @@ import random
 import unittest
 
 import lcm
-from stewart import kinematic_params_t, leg_readings_t, pose_request_t
+from stewart import kinematic_params_t, leg_readings_t, pose_request_t, schedule_status_t
 
 from stewart_calib import ControllerClient, Geometry, rotation
 
@@ -92,6 +92,24 @@ class KitPython(unittest.TestCase):
         r2.send("STEWART_KINEMATIC_PARAMS", params(B, A, S, [0.0] * 6))
         r2.send("STEWART_POSE_REQUEST", request([0, 0, 520], [0, 0, 0], 0, 1))
         self.assertEqual(r2.client.message, "pose request refused: pose 1/1: emergency stop pressed")
+
+    def test_speed_limits_and_abort_once(self):
+        seen, aborts = [], []
+        r = Rig(on_pose=lambda cmd: seen.append(cmd) or "", on_abort=lambda cid, why: aborts.append((cid, why)))
+        r.send("STEWART_KINEMATIC_PARAMS", params(B, A, S, [0.0] * 6))
+        m = request([0, 0, 520], [0, 0, 0], 0, 2)
+        m.max_speed_mm_s, m.max_angular_speed_rad_s = 20.0, 0.1
+        r.send("STEWART_POSE_REQUEST", m)
+        self.assertEqual((seen[0].max_speed_mm_s, seen[0].max_angular_speed_rad_s), (20.0, 0.1))
+        st = schedule_status_t()
+        st.calibration_id, st.state, st.message = "cal-other", schedule_status_t.STATE_ABORTED, "not ours"
+        r.send("STEWART_SCHEDULE_STATUS", st)
+        self.assertEqual(aborts, [])
+        st.calibration_id, st.message = "cal-test", "watchdog: no leg readings for 1.05 s"
+        for _ in range(3):
+            r.send("STEWART_SCHEDULE_STATUS", st)
+        self.assertEqual(aborts, [("cal-test", "watchdog: no leg readings for 1.05 s")])
+        self.assertEqual(r.client.aborts, 1)
 
     def test_identified_parameters_applied_once_with_scale(self):
         rng = random.Random(7)

@@ -12,7 +12,7 @@ interference from the platform file). Needs only the standard library, `lcm` and
 """
 import math
 
-from stewart import kinematic_params_t, leg_readings_t, pose_request_t
+from stewart import kinematic_params_t, leg_readings_t, pose_request_t, schedule_status_t
 
 LEGS = 6
 
@@ -69,23 +69,29 @@ class PoseCommand:
         self.calibration_id, self.index, self.total, self.validation = m.calibration_id, m.index, m.total, m.validation
         self.t_mm, self.angles_rad = list(m.t_mm), list(m.angles_rad)
         self.q_expected_mm, self.leg_tolerance_mm = list(m.q_expected_mm), m.leg_tolerance_mm
+        # The safety envelope's limits for this move (0: no limit): move no faster (docs/bringup.md).
+        self.max_speed_mm_s, self.max_angular_speed_rad_s = m.max_speed_mm_s, m.max_angular_speed_rad_s
         self.q_target = q_target
 
 
 class ControllerClient:
     """on_pose(cmd) -> "" to obey (drive the actuators to cmd.q_target) or the reason for refusing;
-    on_params(geometry) after a new set of parameters was applied. Before any parameters arrive (the daemon
+    on_params(geometry) after a new set of parameters was applied; on_abort(calibration_id, why) once when the
+    daemon aborts the session whose requests came here (the watchdog, an operator's ABORT). Before any parameters arrive (the daemon
     publishes its nominal ones at start and again every status period) every request is refused."""
 
     def __init__(self, lc, q_min=None, q_max=None, legs="STEWART_LEGS", pose_request="STEWART_POSE_REQUEST",
-                 params="STEWART_KINEMATIC_PARAMS", on_pose=None, on_params=None):
+                 params="STEWART_KINEMATIC_PARAMS", on_pose=None, on_params=None,
+                 schedule_status="STEWART_SCHEDULE_STATUS", on_abort=None):
         self.lc, self.q_min, self.q_max, self.legs_channel = lc, q_min, q_max, legs
-        self.on_pose, self.on_params = on_pose, on_params
+        self.on_pose, self.on_params, self.on_abort = on_pose, on_params, on_abort
+        self.aborts, self._driving_for = 0, ""
         self.geometry, self.message, self.params_error = None, "", ""
         self.seq = self.obeyed = self.refused = self.params_applied = 0
         self._last = None
         lc.subscribe(pose_request, self._on_request)
         lc.subscribe(params, self._on_params)
+        lc.subscribe(schedule_status, self._on_status)
 
     def publish_legs(self, utime, q, state=leg_readings_t.STATE_UNKNOWN):
         """1. One reading of the six actuators (mm) at utime (us since the epoch)."""
@@ -113,6 +119,7 @@ class ControllerClient:
 
     def _on_request(self, channel, data):
         m = pose_request_t.decode(data)
+        self._driving_for = m.calibration_id
         q, why = self.check(m.t_mm, m.angles_rad)
         if not why and self.on_pose:
             why = self.on_pose(PoseCommand(m, q)) or ""
@@ -122,6 +129,15 @@ class ControllerClient:
         else:
             self.obeyed += 1
             self.message = ""
+
+    def _on_status(self, channel, data):
+        m = schedule_status_t.decode(data)
+        if m.state != schedule_status_t.STATE_ABORTED or m.calibration_id != self._driving_for:
+            return  # once per session: ABORTED comes again every status period
+        self._driving_for = ""
+        self.aborts += 1
+        if self.on_abort:
+            self.on_abort(m.calibration_id, m.message)
 
     def _on_params(self, channel, data):
         if data == self._last:  # latched: the same message again every status period (utime aside)

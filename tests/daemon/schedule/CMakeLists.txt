@@ -1,1 +1,2 @@
 stewart_add_test(test_schedule_runner LABELS unit SOURCES test_schedule_runner.cpp LIBS stewart_schedule stewart_sim)
+stewart_add_test(test_schedule_safety LABELS unit SOURCES test_safety.cpp LIBS stewart_schedule stewart_sim)

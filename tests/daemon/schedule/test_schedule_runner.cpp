@@ -3,67 +3,16 @@
 #include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
 
-#include "kinematics/geometry_yaml.hpp"
 #include "kinematics/identification.hpp"
 #include "kinematics/pose_set.hpp"
-#include "sim/controller.hpp"
+#include "tests/daemon/schedule/schedule_test_support.hpp"
 
 #include <catch2/catch.hpp>
 
 using namespace stewart;
 using namespace stewart::daemon;
+using namespace stewart::daemon::test;
 
-namespace {
-
-Geometry reference() { return loadGeometry(std::string(STEWART_SOURCE_DIR) + "/config/platforms/reference.yaml"); }
-
-struct Recorder : ScheduleSink {
-  std::vector<PoseTarget> requests;
-  std::vector<ScheduleState> states;
-  std::vector<std::string> messages;
-  std::vector<CapturedSample> captured;
-  std::vector<std::string> skips;
-  std::vector<CapturedSample> identify_with;
-  int identify_calls = 0;
-  sim::SimulatedController* ctrl = nullptr;
-  void requestPose(const PoseTarget& t) override {
-    requests.push_back(t);
-    if (ctrl) ctrl->requestPose(t.pose);
-  }
-  void stateChanged(ScheduleState s, const PoseTarget*, const std::string& m) override {
-    states.push_back(s);
-    messages.push_back(m);
-  }
-  void sampleCaptured(const CapturedSample& s) override { captured.push_back(s); }
-  void poseSkipped(const PoseTarget&, const std::string& r) override { skips.push_back(r); }
-  void startIdentification(const std::vector<CapturedSample>& s) override {
-    identify_with = s;
-    ++identify_calls;
-  }
-};
-
-/// Runs simulated time: legs at 500 Hz, poses at 20 Hz (invalid when `blind`).
-void run(ScheduleRunner& r, sim::SimulatedController& c, std::int64_t& t, std::int64_t until, std::mt19937_64& rng,
-         bool blind = false) {
-  std::normal_distribution<double> n(0, 1);
-  for (; t < until; t += 2000) {
-    c.step(0.002);
-    r.onLegs(t, c.readings());
-    if (t % 50000 == 0) {
-      const FkResult real = c.truePose();
-      Pose m = real.pose;
-      for (int k = 0; k < 3; ++k) m.t[k] += 0.01 * n(rng);
-      for (int k = 0; k < 3; ++k) m.angles[k] += 5e-5 * n(rng);
-      Vec6 v;
-      v << Vec3::Constant(1e-4), Vec3::Constant(2.5e-9);
-      r.onPose(t, m, v.asDiagonal(), real.ok() && !blind, "fewer than 3 targets in cluster aa");
-    }
-    if (t % 100000 == 0) r.tick(t);
-    if (r.state() == ScheduleState::Identifying || r.state() == ScheduleState::Fault) return;
-  }
-}
-
-}  // namespace
 
 TEST_CASE("a whole schedule: request, move, settle, capture every pose, then identify") {
   const Geometry g = reference();
@@ -127,8 +76,10 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and 
   Recorder rec;
   rec.ctrl = &ctrl;
   Schedule s;
-  s.calibration = {Pose{g.home.t + Vec3(0, 0, 400), Vec3::Zero()},  // the controller refuses it
+  s.calibration = {Pose{g.home.t + Vec3(0, 0, 400), Vec3::Zero()},  // outside the workspace: never requested
+                   Pose{g.home.t + Vec3(-10, 0, 0), Vec3::Zero()},  // the controller does not move there
                    Pose{g.home.t + Vec3(10, 0, 0), Vec3::Zero()}};
+  rec.ignore_requests = 1;
   ScheduleOptions o;
   o.move_timeout_us = 5'000'000;
   o.capture_timeout_us = 2'000'000;
@@ -137,14 +88,16 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and 
   std::mt19937_64 rng(1);
   std::int64_t t = 0;
   runner.start(t);
-  // Cameras blind throughout: the first pose is refused by the controller (never reached), the
-  // second is reached but never settles because no valid pose is measured.
+  // Cameras blind throughout: the first pose is outside the workspace (refused before any request), the
+  // second is never reached, the third is reached but never settles because no valid pose is measured.
   run(runner, ctrl, t, 40'000'000, rng, true);
-  REQUIRE(rec.skips.size() >= 1);
-  CHECK(rec.skips[0].find("not reached") != std::string::npos);
-  CHECK(rec.skips[0].find("leg") != std::string::npos);
-  REQUIRE(rec.skips.size() == 2);
-  CHECK(rec.skips[1].find("settle") != std::string::npos);
+  REQUIRE(rec.skips.size() >= 2);
+  CHECK(rec.skips[0].find("outside the workspace") != std::string::npos);
+  CHECK(rec.requests.front().index == 1);
+  CHECK(rec.skips[1].find("not reached") != std::string::npos);
+  CHECK(rec.skips[1].find("leg") != std::string::npos);
+  REQUIRE(rec.skips.size() == 3);
+  CHECK(rec.skips[2].find("settle") != std::string::npos);
   CHECK(runner.state() == ScheduleState::Fault);
   CHECK(rec.messages.back().find("at least 7") != std::string::npos);
   CHECK(rec.identify_calls == 0);
