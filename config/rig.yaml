@@ -97,6 +97,23 @@ calibration:
   match_position_mm: 5              # passive: a dwell matches the nearest schedule pose within these
   match_orientation_deg: 0.5
 
+# Safe bring-up ([P1], docs/bringup.md): every pose is checked before it is requested — against the workspace and
+# this envelope around home (0: no limit); a pose that fails is skipped with the reason, never requested. Check a
+# schedule first with `stewart-calibd --config rig.yaml --dry-run`. The speed limits go to the controller with each
+# request (stewart.pose_request_t). Values for the reference platform and its schedules (±50/50/30 mm, ±10°).
+safety:
+  # home: {t_mm: [0, 0, 520], angles_deg: [0, 0, 0]}   # centre of the envelope (default: the platform's home)
+  max_distance_mm: 80               # |t − t_home| of any requested pose
+  max_rotation_deg: 20              # rotation angle from home's orientation
+  max_step_mm: 160                  # one move: from where the platform is (forward kinematics of its readings)
+  max_step_deg: 40
+  max_speed_mm_s: 50                # the controller moves {A} no faster (translation) ...
+  max_angular_speed_deg_s: 30       # ... and no faster (rotation)
+  confirm_each: false               # true (or --confirm-each): wait for CONTINUE (stewart-command continue) before each move
+  watchdog:                         # while driving: silence longer than these stops the requests and ABORTs (0: off)
+    legs_silent_ms: 1000
+    cameras_silent_ms: 2000
+
 # stewart-sim ([E1], sim/README.md): the simulated rig's own settings. The daemon ignores this section.
 sim:
   truth_channel: STEWART_SIM_TRUTH  # out: stewart.measured_pose_t with STATUS_TRUTH, the true pose at each exposure

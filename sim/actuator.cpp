@@ -18,7 +18,7 @@ void TrapezoidalActuator::step(double dt) {
     // Speed that brakes to a stop exactly at the target from the next sub-step on.
     const double reach = std::sqrt(std::max(0.0, 2.0 * lim_.a_max * std::abs(e)) + 0.25 * lim_.a_max * lim_.a_max * h * h) -
                          0.5 * lim_.a_max * h;
-    const double v_cmd = (e > 0 ? 1.0 : -1.0) * std::min(lim_.v_max, reach);
+    const double v_cmd = (e > 0 ? 1.0 : -1.0) * std::min(v_cap_, reach);
     const double v = v_ + std::clamp(v_cmd - v_, -lim_.a_max * h, lim_.a_max * h);
     double q = q_ + 0.5 * (v_ + v) * h;
     if ((target_ - q) * (e > 0 ? 1.0 : -1.0) <= 0.0 || std::abs(target_ - q) < 1e-12) {

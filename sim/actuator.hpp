@@ -16,7 +16,11 @@ class TrapezoidalActuator {
  public:
   explicit TrapezoidalActuator(ActuatorLimits limits = {}, double q0 = 0.0) : lim_(limits), q_(q0) {}
 
-  void command(double target) { target_ = target; }
+  /// Moves to `target` no faster than `v_limit` (mm/s; 0 or above v_max: v_max).
+  void command(double target, double v_limit = 0) {
+    target_ = target;
+    v_cap_ = v_limit > 0 && v_limit < lim_.v_max ? v_limit : lim_.v_max;
+  }
   /// Advances the motion by dt seconds (exact integration of the profile
   /// within the step: accelerate, cruise, or brake to stop at the target).
   void step(double dt);
@@ -29,6 +33,7 @@ class TrapezoidalActuator {
  private:
   ActuatorLimits lim_;
   double q_ = 0, v_ = 0, target_ = 0;
+  double v_cap_ = lim_.v_max;  ///< this move's speed limit
 };
 
 }  // namespace stewart::sim

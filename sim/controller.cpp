@@ -1,7 +1,9 @@
 #include "sim/controller.hpp"
 
+#include "kinematics/safety_envelope.hpp"
 #include "kinematics/workspace.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stewart::sim {
@@ -19,15 +21,22 @@ SimulatedController::SimulatedController(const Geometry& nominal, const Truth& t
   last_true_ = nominal.home;
 }
 
-bool SimulatedController::requestPose(const Pose& X, std::string* reason) {
+bool SimulatedController::requestPose(const Pose& X, std::string* reason, double max_speed_mm_s,
+                                      double max_angular_speed_rad_s) {
   const WorkspaceCheck c = checkWorkspace(nominal_, X);
   if (!c.ok()) {
     if (reason) *reason = "pose request refused: " + describe(nominal_, c);
     return false;
   }
   q_cmd_ = inverseKinematics(nominal_, X).q;
+  double T = 0;
+  if (max_speed_mm_s > 0) T = (X.t - requested_.t).norm() / max_speed_mm_s;
+  if (max_angular_speed_rad_s > 0) T = std::max(T, rotationBetween(requested_, X) / max_angular_speed_rad_s);
   requested_ = X;
-  for (int i = 0; i < kLegs; ++i) axes_[i].command(q_cmd_[i]);
+  for (int i = 0; i < kLegs; ++i) {
+    const double dq = std::abs(q_cmd_[i] - axes_[i].position());
+    axes_[i].command(q_cmd_[i], T > 0 ? std::max(dq / T, 1e-3) : 0.0);
+  }
   return true;
 }
 

@@ -27,7 +27,11 @@ class SimulatedController {
 
   /// Accepts a pose request (nominal IK inside the nominal workspace), or
   /// refuses it with the reason; a refused request leaves the motion as it was.
-  bool requestPose(const Pose& X, std::string* reason = nullptr);
+  /// Speed limits > 0 ([P1], stewart.pose_request_t): the legs move in step, each at |Δq_i| / T with
+  /// T = max(|Δt| / max_speed, Δθ / max_angular_speed) from the last requested pose, so that {A} moves
+  /// no faster than the limits on a straight line between the two poses (to first order).
+  bool requestPose(const Pose& X, std::string* reason = nullptr, double max_speed_mm_s = 0,
+                   double max_angular_speed_rad_s = 0);
 
   /// Advances the actuators by dt seconds.
   void step(double dt);

@@ -227,10 +227,11 @@ Simulator::Simulator(const SimConfig& cfg, const Geometry& nominal, const Truth&
       controller_(nominal_, truth_, seeded(cfg.controller, seed)),
       renderer_(scene_, seeded(cfg.render, seed)) {}
 
-bool Simulator::requestPose(const Pose& X, std::string* reason) {
+bool Simulator::requestPose(const Pose& X, std::string* reason, double max_speed_mm_s,
+                            double max_angular_speed_rad_s) {
   ++requests_;
   std::string why;
-  const bool ok = controller_.requestPose(X, &why);
+  const bool ok = controller_.requestPose(X, &why, max_speed_mm_s, max_angular_speed_rad_s);
   if (!ok) {
     ++refused_;
     controller_message_ = why;
@@ -260,7 +261,7 @@ void Simulator::onPoseRequestMessage(const void* data, int n) {
     spdlog::warn("{}", controller_message_);
     return;
   }
-  if (requestPose(X, &why))
+  if (requestPose(X, &why, m.max_speed_mm_s, m.max_angular_speed_rad_s))
     spdlog::info("pose request {}/{}: moving to t = [{:.2f}, {:.2f}, {:.2f}] mm", m.index + 1, m.total, X.t.x(), X.t.y(),
                  X.t.z());
   else

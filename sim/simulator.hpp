@@ -76,7 +76,8 @@ class Simulator {
   Simulator(const SimConfig& cfg, const Geometry& nominal, const Truth& truth, std::uint64_t seed);
 
   /// A pose request (from stewart.pose_request_t); false (with the reason) when refused.
-  bool requestPose(const Pose& X, std::string* reason = nullptr);
+  bool requestPose(const Pose& X, std::string* reason = nullptr, double max_speed_mm_s = 0,
+                   double max_angular_speed_rad_s = 0);
   /// Decodes and applies an encoded stewart.pose_request_t.
   void onPoseRequestMessage(const void* data, int n);
 

@@ -1,6 +1,7 @@
 #include "sim/controller.hpp"
 
 #include "kinematics/geometry_yaml.hpp"
+#include "kinematics/safety_envelope.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -64,4 +65,37 @@ TEST_CASE("backlash and actuator scale error act on the true extensions only") {
   REQUIRE(c.requestPose(g.home));
   settle(c);
   CHECK(c.trueExtensions()[0] == Approx(c.motorPositions()[0] + 0.01).margin(1e-12));  // and the other way back
+}
+
+TEST_CASE("controller: the speed limits of a request ([P1]) slow the move, {A} never faster than them") {
+  const Geometry g = reference();
+  Truth truth;
+  truth.geometry = g;
+  const Pose X{g.home.t + Vec3(40, -30, 10), Vec3(0.05, -0.03, 0.08)};
+  auto timed = [&](double v, double w, double* peak_v, double* peak_w) {
+    SimulatedController c(g, truth);
+    REQUIRE(c.requestPose(X, nullptr, v, w));
+    Pose last = c.truePose().pose;
+    double t = 0;
+    *peak_v = *peak_w = 0;
+    for (int k = 0; k < 100000 && c.moving(); ++k) {
+      c.step(0.01);
+      t += 0.01;
+      const Pose now = c.truePose().pose;
+      *peak_v = std::max(*peak_v, (now.t - last.t).norm() / 0.01);
+      *peak_w = std::max(*peak_w, rotationBetween(last, now) / 0.01);
+      last = now;
+    }
+    return t;
+  };
+  double v0, w0, v1, w1;
+  const double free_s = timed(0, 0, &v0, &w0);
+  const double limited_s = timed(10, 0.02, &v1, &w1);
+  INFO("free " << free_s << " s (" << v0 << " mm/s), limited " << limited_s << " s (" << v1 << " mm/s, " << w1 << " rad/s)");
+  const double T = std::max((X.t - g.home.t).norm() / 10, rotationBetween(g.home, X) / 0.02);
+  CHECK(limited_s >= T);
+  CHECK(limited_s > 2 * free_s);
+  CHECK(v0 > 10);
+  CHECK(v1 <= 10 * 1.05);   // linear in q ≈ straight in {A} (first order)
+  CHECK(w1 <= 0.02 * 1.05);
 }
