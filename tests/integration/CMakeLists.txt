@@ -45,3 +45,8 @@ set_tests_properties(integration_soak_3min PROPERTIES LABELS "integration;slow" 
 add_test(NAME integration_install_kit
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/install_kit.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(integration_install_kit PROPERTIES LABELS "integration;slow" TIMEOUT 600 RUN_SERIAL TRUE)
+# [P1] item 3: the safe bring-up of docs/bringup.md with its own commands on the simulated rig — survey, dry run
+# against the safety envelope, --confirm-each with stewart-command continue, the watchdog when the rig freezes (≈ 18 s).
+add_test(NAME integration_bringup
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/bringup_netns.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} 2)
+set_tests_properties(integration_bringup PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
