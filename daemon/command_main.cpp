@@ -128,7 +128,8 @@ int main(int argc, char** argv) {
                    wait_s, w.last.state_name.c_str(), w.last.message.c_str());
     return ec::kFailed;
   }
-  std::printf("status: %s (pose %d of %d) %s\n", w.last.state_name.c_str(), w.last.index + 1, w.last.total,
-              w.last.message.c_str());
+  const std::string where =
+      w.last.index >= 0 ? " (pose " + std::to_string(w.last.index + 1) + " of " + std::to_string(w.last.total) + ")" : "";
+  std::printf("status: %s%s %s\n", w.last.state_name.c_str(), where.c_str(), w.last.message.c_str());
   return ec::kOk;
 }
