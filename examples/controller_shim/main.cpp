@@ -54,8 +54,17 @@ class Drive {
     }
     for (int i = 0; i < stewart::kLegs; ++i) m.q_expected_mm[i] = cmd.q_target[i];
     m.leg_tolerance_mm = cmd.leg_tolerance_mm;
+    m.max_speed_mm_s = cmd.max_speed_mm_s;  // the safety envelope's limits: the drive moves no faster
+    m.max_angular_speed_rad_s = cmd.max_angular_speed_rad_s;
     lcm_.publish(request_channel_, &m);
   }
+  /// The daemon aborted: the shim forwards no further request (a real drive would also stop its motion here).
+  void stop(const std::string& why) {
+    stopped_ = true;
+    std::printf("shim: daemon aborted: %s — drive stopped\n", why.c_str());
+    std::fflush(stdout);
+  }
+  bool stopped() const { return stopped_; }
   bool fresh = false;  ///< a reading arrived since the last take()
   stewart::leg_readings_t last{};
 
@@ -66,6 +75,7 @@ class Drive {
   }
   lcm::LCM& lcm_;
   std::string request_channel_;
+  bool stopped_ = false;
 };
 
 void printProbe(const stewart::kit::ControllerClient& c, const Options& o) {
@@ -126,11 +136,13 @@ int main(int argc, char** argv) {
   Drive drive(lcm, o);
   stewart::kit::ControllerClient client(lcm, nominal);
   client.onPose([&](const stewart::kit::PoseCommand& cmd) {
+    if (drive.stopped()) return std::string("the drive was stopped by the daemon's abort: restart the shim");
     drive.moveTo(cmd);  // a real shim would also refuse here, e.g. while its own interlocks are open
     std::printf("shim: pose %d/%d accepted\n", cmd.index + 1, cmd.total);
     std::fflush(stdout);
     return std::string();
   });
+  client.onAbort([&](const std::string&, const std::string& why) { drive.stop(why); });
   client.onParamsApplied([&](const stewart::kit::AppliedParams&, const stewart::Geometry&) {
     if (o.probe) printProbe(client, o);
   });
