@@ -101,3 +101,37 @@ TEST_CASE("unknown and duplicate keys become start-up remarks naming file:line",
   for (const auto& n : d.notes) found = found || std::regex_search(n, std::regex(R"(^test\.yaml:\d+: queues\.stereo_capacity: given twice \(also at line \d+\))"));
   CHECK(found);
 }
+
+TEST_CASE("safety: the envelope, the operator gate and the watchdog of config/rig.yaml ([P1])", "[daemon][config]") {
+  const DaemonConfig c = loadDaemonConfig(kDir + "/rig.yaml");
+  const auto& o = c.calibration.schedule;
+  CHECK(o.envelope.max_distance_mm == 80);
+  CHECK(o.envelope.max_rotation_rad == Approx(20 * M_PI / 180));
+  CHECK(o.envelope.max_step_mm == 160);
+  CHECK(o.envelope.max_step_rad == Approx(40 * M_PI / 180));
+  CHECK(o.envelope.max_speed_mm_s == 50);
+  CHECK(o.envelope.max_angular_speed_rad_s == Approx(30 * M_PI / 180));
+  CHECK(o.envelope.home.t.isApprox(c.platform.home.t));
+  CHECK_FALSE(o.confirm_each);
+  CHECK(c.calibration.watchdog.legs_silent_us == 1'000'000);
+  CHECK(c.calibration.watchdog.cameras_silent_us == 2'000'000);
+  const DaemonConfig gated =
+      parseDaemonConfig(replaced("  confirm_each: false", "  confirm_each: true"), "test.yaml", kDir);
+  CHECK(gated.calibration.schedule.confirm_each);
+  const DaemonConfig off = parseDaemonConfig(replaced("    legs_silent_ms: 1000", "    legs_silent_ms: 0"), "test.yaml", kDir);
+  CHECK(off.calibration.watchdog.legs_silent_us == 0);
+  const std::string e = errorOf(replaced("  max_step_mm: 160", "  max_step_mm: -5"));
+  CHECK(std::regex_search(e, std::regex(R"(^test\.yaml:\d+: safety\.max_step_mm: a limit)")));
+  // Without the section: no envelope, and a start-up note says so.
+  std::string t = rigText();
+  const auto a = t.find("\nsafety:");
+  const auto b = t.find("\n# stewart-sim");
+  REQUIRE(a != std::string::npos);
+  REQUIRE(b != std::string::npos);
+  t.erase(a, b - a);
+  const DaemonConfig none = parseDaemonConfig(t, "test.yaml", kDir);
+  CHECK_FALSE(none.calibration.schedule.envelope.limited());
+  bool noted = false;
+  for (const auto& n : none.notes) noted = noted || n.find("no safety envelope") != std::string::npos;
+  CHECK(noted);
+}
