@@ -9,7 +9,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(stewart_sim PUBLIC stewart_kinematics stewart_vision Threads::Threads)
 stewart_target_defaults(stewart_sim)
 
-add_library(stewart_sim_run STATIC simulator.cpp)
+add_library(stewart_sim_run STATIC simulator.cpp net_safety.cpp)
 target_link_libraries(stewart_sim_run PUBLIC stewart_sim stewart_lcmtypes spdlog::spdlog)
 add_dependencies(stewart_sim_run stewart_lcmtypes_gen)
 stewart_target_defaults(stewart_sim_run)

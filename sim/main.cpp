@@ -10,6 +10,7 @@
 #include "common/exit_codes.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "kinematics/schedule_io.hpp"
+#include "sim/net_safety.hpp"
 #include "sim/simulator.hpp"
 
 #include <CLI/CLI.hpp>
@@ -39,18 +40,6 @@ bool parseOffset(const std::string& s, stewart::Pose& p) {
   return true;
 }
 
-// Network safety (DESIGN.md): udpm only inside scripts/netns-run, never with ttl > 0.
-std::string networkRefusal(const std::string& url, bool allow_host) {
-  if (url.rfind("udpm", 0) != 0) return "";
-  const auto k = url.find("ttl=");
-  if (k != std::string::npos && std::atoi(url.c_str() + k + 4) != 0)
-    return "refusing udpm with ttl > 0 ('" + url + "'): messages must not leave this machine — use ttl=0";
-  const char* ns = std::getenv("STEWART_IN_NETNS");
-  if (!allow_host && !(ns && std::string(ns) == "1"))
-    return "refusing udpm outside a private network namespace — run inside scripts/netns-run, use --log OUT.lcm "
-           "or a memq:// URL (or pass --allow-host-network on a rig whose multicast stays on loopback)";
-  return "";
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,8 +120,9 @@ int main(int argc, char** argv) {
       return exit_code::kOk;
     }
     if (log_path.empty()) {  // network safety first, before any work
-      std::string refusal = networkRefusal(lcm_url.empty() ? cfg.lcm_url : lcm_url, allow_host);
-      if (refusal.empty() && cfg.legs_lcm_url && lcm_url.empty()) refusal = networkRefusal(*cfg.legs_lcm_url, allow_host);
+      const sim::NetFacts facts = sim::readNetFacts();
+      std::string refusal = sim::networkRefusal(lcm_url.empty() ? cfg.lcm_url : lcm_url, allow_host, facts);
+      if (refusal.empty() && cfg.legs_lcm_url && lcm_url.empty()) refusal = sim::networkRefusal(*cfg.legs_lcm_url, allow_host, facts);
       if (!refusal.empty()) {
         spdlog::error("{}", refusal);
         return exit_code::kLcmUnavailable;  // refused for network safety

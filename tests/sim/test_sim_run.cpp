@@ -214,7 +214,7 @@ TEST_CASE("stewart-sim --schedule: visits every pose - dwells - stops by itself 
 
 TEST_CASE("stewart-sim refuses udpm outside a private network namespace and with ttl > 0") {
   if (const char* ns = std::getenv("STEWART_IN_NETNS"); ns && std::string(ns) == "1") {
-    // Inside scripts/netns-run udpm with ttl=0 is allowed; ttl > 0 never is.
+    // Inside scripts/netns-run udpm with ttl=0 is allowed (ttl > 0 too, in a namespace of virtual links only).
   } else {
     CHECK(run("--truth x.yaml --lcm-url 'udpm://239.255.76.67:7667?ttl=0' --duration-s 0.1") == 3);
   }
