@@ -32,7 +32,7 @@ import tempfile
 import threading
 import time
 
-from children import fail, spawn, stop  # tests/integration/children.py
+from children import fail, spawn, stop, test_paths  # tests/integration/children.py
 
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 
@@ -152,11 +152,7 @@ def main():
     ap.add_argument("--kills", type=int, default=20)
     ap.add_argument("--keep", action="store_true")
     a = ap.parse_args()
-    if os.environ.get("STEWART_IN_NETNS") != "1":
-        fail("run me inside scripts/netns-run (udpm multicast must stay on a private loopback)")
-    build, src = os.path.abspath(a.build), os.path.abspath(a.source)
-    bin_ = os.path.join(build, "bin")
-    venv_bin = os.path.join(src, ".venv", "bin")
+    build, src, bin_, venv_bin = test_paths(a, "udpm multicast must stay on a private loopback")
     env = dict(os.environ, PYTHONPATH=os.path.join(build, "lcmtypes", "python"))
     tmp = tempfile.mkdtemp(prefix="stewart-calibration-")
     cfgdir = os.path.join(src, "config")

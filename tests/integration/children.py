@@ -35,6 +35,15 @@ def stop_all():
 atexit.register(stop_all)
 
 
+def test_paths(a, why):
+    """(build, source, build/bin, .venv/bin) of a test's --build/--source; fails outside scripts/netns-run."""
+    import os
+    if os.environ.get("STEWART_IN_NETNS") != "1":
+        fail(f"run me inside scripts/netns-run ({why})")
+    build, src = os.path.abspath(a.build), os.path.abspath(a.source)
+    return build, src, os.path.join(build, "bin"), os.path.join(src, ".venv", "bin")
+
+
 def fail(msg):
     print("FAIL:", msg, file=sys.stderr, flush=True)
     stop_all()

@@ -25,7 +25,7 @@ import sys
 import tempfile
 import time
 
-from children import fail, spawn, stop  # tests/integration/children.py
+from children import fail, spawn, stop, test_paths  # tests/integration/children.py
 
 HOSTS = {"rig": "10.77.0.1", "controller": "10.77.0.2", "calibration": "10.77.0.3"}
 URL_ONE = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
@@ -125,11 +125,7 @@ def main():
     ap.add_argument("--source", default=os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
     ap.add_argument("--keep", action="store_true")
     a = ap.parse_args()
-    if os.environ.get("STEWART_IN_NETNS") != "1":
-        fail("run me inside scripts/netns-run (the hosts' namespaces are made inside its private namespace)")
-    build, src = os.path.abspath(a.build), os.path.abspath(a.source)
-    bin_ = os.path.join(build, "bin")
-    venv_bin = os.path.join(src, ".venv", "bin")
+    build, src, bin_, venv_bin = test_paths(a, "the hosts' namespaces are made inside its private namespace")
     tmp = tempfile.mkdtemp(prefix="stewart-multihost-")
     cfgdir = os.path.join(src, "config")
     t_all = time.monotonic()

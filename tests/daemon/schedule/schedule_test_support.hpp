@@ -62,4 +62,19 @@ inline void run(ScheduleRunner& r, sim::SimulatedController& c, std::int64_t& t,
   }
 }
 
+/// The reference platform with an ideal truth (the nominal geometry) and its simulated controller, which obeys
+/// what `rec` is asked to request.
+struct IdealRig {
+  Geometry g = reference();
+  sim::Truth truth = [this] {
+    sim::Truth t;
+    t.geometry = g;
+    return t;
+  }();
+  sim::SimulatedController ctrl{g, truth};
+  Recorder rec;
+  IdealRig() { rec.ctrl = &ctrl; }
+  IdealRig(const IdealRig&) = delete;  // ctrl refers to g and truth
+};
+
 }  // namespace stewart::daemon::test

@@ -38,12 +38,10 @@ Pose platformAt(const Geometry& g, sim::SimulatedController& c) { return forward
 }  // namespace
 
 TEST_CASE("a pose outside the safety envelope or a step above its limit is never requested") {
-  const Geometry g = reference();
-  sim::Truth truth;
-  truth.geometry = g;
-  sim::SimulatedController ctrl(g, truth);
-  Recorder rec;
-  rec.ctrl = &ctrl;
+  IdealRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Recorder& rec = rig.rec;
   Schedule s;
   s.calibration = {at(g, 10, 0, 0),    // 1: inside, step 10 mm from home
                    at(g, 55, 0, 0),    // 2: 55 mm from home > 50
@@ -84,12 +82,10 @@ TEST_CASE("a pose outside the safety envelope or a step above its limit is never
 }
 
 TEST_CASE("confirm each move (--confirm-each): every move waits for CONTINUE, with no timeout running meanwhile") {
-  const Geometry g = reference();
-  sim::Truth truth;
-  truth.geometry = g;
-  sim::SimulatedController ctrl(g, truth);
-  Recorder rec;
-  rec.ctrl = &ctrl;
+  IdealRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Recorder& rec = rig.rec;
   Schedule s;
   s.calibration = {at(g, 10, 0, 0), at(g, 0, 10, 0)};
   ScheduleOptions o = envelopeOptions(g);

@@ -69,12 +69,10 @@ TEST_CASE("a whole schedule: request, move, settle, capture every pose, then ide
 }
 
 TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and too few poses is a fault") {
-  const Geometry g = reference();
-  sim::Truth truth;
-  truth.geometry = g;
-  sim::SimulatedController ctrl(g, truth);
-  Recorder rec;
-  rec.ctrl = &ctrl;
+  IdealRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Recorder& rec = rig.rec;
   Schedule s;
   s.calibration = {Pose{g.home.t + Vec3(0, 0, 400), Vec3::Zero()},  // outside the workspace: never requested
                    Pose{g.home.t + Vec3(-10, 0, 0), Vec3::Zero()},  // the controller does not move there
@@ -106,12 +104,10 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and 
 }
 
 TEST_CASE("abort, skip and identify-now commands") {
-  const Geometry g = reference();
-  sim::Truth truth;
-  truth.geometry = g;
-  sim::SimulatedController ctrl(g, truth);
-  Recorder rec;
-  rec.ctrl = &ctrl;
+  IdealRig rig;
+  const Geometry& g = rig.g;
+  sim::SimulatedController& ctrl = rig.ctrl;
+  Recorder& rec = rig.rec;
   Schedule s;
   s.calibration = gridPoseSet(g, PoseSetSpec{}).poses;
   ScheduleRunner runner(g, s, rec);
