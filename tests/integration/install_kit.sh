@@ -2,7 +2,7 @@
 # [P1] acceptance 1: `cmake --install` into a temporary prefix; examples/controller_shim, copied out of the source
 # tree, configures and builds against that prefix only (no build-tree, source-tree or venv path anywhere in what it
 # reads or builds with); then the shim drives stewart-calibd (installed) with stewart-sim (installed) standing in
-# for the lab's controller, through the quick schedule, inside scripts/netns-run (kit_netns.py).
+# for the lab's controller, through a short (8 + 4 pose) schedule, inside scripts/netns-run (kit_netns.py).
 #   tests/integration/install_kit.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src=$(cd "$1" && pwd -P)

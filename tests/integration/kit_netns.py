@@ -2,7 +2,7 @@
 """[P1] acceptance 1, the run: the example controller shim (built against the installed package) between the installed
 stewart-calibd and the installed stewart-sim, only inside scripts/netns-run; tests/integration/install_kit.sh calls it.
 
-  stewart-calibd --start (quick schedule, coded targets)  <- STEWART_LEGS --  controller-shim  <- SIM_DRIVE_LEGS --  stewart-sim
+  stewart-calibd --start (an 8 + 4 pose schedule, coded targets)  <- STEWART_LEGS --  controller-shim  <- SIM_DRIVE_LEGS --  stewart-sim
                                                           -- STEWART_POSE_REQUEST ->          -- SIM_DRIVE_REQUEST ->
                                                           -- STEWART_KINEMATIC_PARAMS ->  shim, Python kit client
 stewart-sim is the lab's controller here (its legs and pose-request channels renamed, so the daemon hears only the
@@ -45,14 +45,16 @@ print(got[0].calibration_id, " ".join(f"{v:.9f}" for v in q))
 """
 
 
-def write_configs(prefix, tmp):
+POSES = (8, 4)  # calibration, validation
+
+
+def write_configs(prefix, tmp, schedule):
     cfgdir = os.path.join(prefix, "share", "stewart-calib", "config")
     rig = open(os.path.join(cfgdir, "rig.yaml")).read()
     rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
     rig = re.sub(r"^(  stage: )dots", r"\1coded_targets", rig, flags=re.M)
-    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + os.path.join(cfgdir, "schedules", "quick.yaml"),
-                 rig, flags=re.M)
+    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + schedule, rig, flags=re.M)
     daemon_cfg = os.path.join(tmp, "rig.yaml")
     open(daemon_cfg, "w").write(rig)
     sim = re.sub(r"^(  legs: )STEWART_LEGS", r"\1SIM_DRIVE_LEGS", rig, flags=re.M)
@@ -75,7 +77,13 @@ def main():
     if os.environ.get("STEWART_IN_NETNS") != "1":
         fail("run me inside scripts/netns-run (udpm multicast must stay on a private loopback)")
     bin_ = os.path.join(a.prefix, "bin")
-    daemon_cfg, sim_cfg, platform = write_configs(a.prefix, a.tmp)
+    # A short schedule (8 + 4 poses, by the installed `stewart`): the whole kit path in half the quick
+    # schedule's time (CI).
+    schedule = os.path.join(a.tmp, "schedule.yaml")
+    subprocess.run([os.path.join(bin_, "stewart"), "schedule", "generate", "--poses", str(POSES[0]), "--validation",
+                    str(POSES[1]), "--position-range", "40", "40", "25", "--orientation-range-deg", "8", "8", "8",
+                    "--out", schedule], check=True, capture_output=True)
+    daemon_cfg, sim_cfg, platform = write_configs(a.prefix, a.tmp, schedule)
     truth = os.path.join(a.tmp, "truth.yaml")
     subprocess.run([os.path.join(bin_, "stewart-sim"), "--config", sim_cfg, "--write-truth", truth, "--seed", "2"],
                    check=True, capture_output=True)
@@ -131,8 +139,8 @@ def main():
     published, obeyed, refused, applied = (int(g) for g in m.groups())
     totals = {int(t) for t in re.findall(r"^shim: pose \d+/(\d+) accepted$", shim_out, re.M)}
     total = max(totals) if totals else 0
-    if refused != 0 or total != 24 or obeyed < total:
-        fail(f"the shim obeyed {obeyed} of {total} pose requests and refused {refused} (the quick schedule has 24)")
+    if refused != 0 or total != sum(POSES) or obeyed < total:
+        fail(f"the shim obeyed {obeyed} of {total} pose requests and refused {refused} (the schedule has {sum(POSES)})")
     probes = re.findall(r"^shim: parameters applied: (\S+) \(identified, model \S+\); probe q_mm = (.*)$", shim_out, re.M)
     if not probes:
         fail(f"the shim never applied identified parameters: {shim_out[-800:]}")
@@ -146,7 +154,7 @@ def main():
     py_q = [float(v) for v in py_q]
     d_shim = max(abs(x - y) for x, y in zip(shim_q, want))
     d_py = max(abs(x - y) for x, y in zip(py_q, want))
-    print(f"kit: quick schedule done in {schedule_s:.0f} s ({total} poses); shim published {published} readings at 200 Hz, "
+    print(f"kit: schedule done in {schedule_s:.0f} s ({total} poses); shim published {published} readings at 200 Hz, "
           f"obeyed {obeyed}, refused {refused}, applied {applied} parameter sets (the last {shim_id}); held-out error "
           f"{r['before_mean_mm']:.4f} -> {r['after_mean_mm']:.4f} mm", flush=True)
     print(f"kit: IK at the probe pose with the identified parameters: shim vs `stewart ik` of geometry.yaml "
