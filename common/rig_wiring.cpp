@@ -27,6 +27,7 @@ RigWiring readRigWiring(const yaml::Ctx& root) {
     readString(c, "pose", ch.pose);
     readString(c, "detections", ch.detections);
     readString(c, "status", ch.status);
+    readString(c, "detect_status", ch.detect_status);
     readString(c, "pose_request", ch.pose_request);
     readString(c, "schedule_status", ch.schedule_status);
     readString(c, "params", ch.params);
@@ -37,7 +38,19 @@ RigWiring readRigWiring(const yaml::Ctx& root) {
     const std::string mode = m.string();
     if (mode == "images_t") w.input_mode = InputMode::ImagesT;
     else if (mode == "image_pair") w.input_mode = InputMode::ImagePair;
-    else m.fail("must be images_t (one bot_core.images_t per pair) or image_pair (two image_t channels), got '" + mode + "'");
+    else if (mode == "detections") w.input_mode = InputMode::Detections;
+    else m.fail("must be images_t (one bot_core.images_t per pair), image_pair (two image_t channels) or detections "
+                "(stewart.stereo_detections_t from `stewart-calibd --role detect`), got '" + mode + "'");
+  }
+  w.image_layout = w.input_mode == InputMode::Detections ? InputMode::ImagesT : w.input_mode;
+  if (root.has("input") && root.child("input").has("images")) {
+    const yaml::Ctx m = root.child("input").child("images");
+    const std::string layout = m.string();
+    if (w.input_mode != InputMode::Detections) m.fail("only with input.mode: detections (else input.mode is the layout)");
+    if (layout == "images_t") w.image_layout = InputMode::ImagesT;
+    else if (layout == "image_pair") w.image_layout = InputMode::ImagePair;
+    else m.fail("must be images_t or image_pair (how the cameras send the images the detect role reads), got '" +
+                layout + "'");
   }
   return w;
 }

@@ -13,6 +13,7 @@ namespace stewart {
 enum class InputMode {
   ImagesT,    ///< one bot_core.images_t with LEFT and RIGHT per pair (default)
   ImagePair,  ///< two bot_core.image_t channels paired by utime
+  Detections, ///< one stewart.stereo_detections_t per pair (the detect role's output; calibration daemon only)
 };
 
 struct Channels {
@@ -21,7 +22,8 @@ struct Channels {
   std::string right = "STEWART_CAM_RIGHT";
   std::string legs = "STEWART_LEGS";            ///< stewart.leg_readings_t
   std::string pose = "STEWART_MEASURED_POSE";   ///< stewart.measured_pose_t
-  std::string detections = "STEWART_DETECTIONS";///< stewart.target_detections_t
+  std::string detections = "STEWART_DETECTIONS";///< stewart.stereo_detections_t (detect role → daemon)
+  std::string detect_status = "STEWART_DETECT_STATUS";  ///< stewart.daemon_status_t of the detect role
   std::string status = "STEWART_DAEMON_STATUS"; ///< stewart.daemon_status_t
   std::string pose_request = "STEWART_POSE_REQUEST";        ///< stewart.pose_request_t (daemon → controller)
   std::string schedule_status = "STEWART_SCHEDULE_STATUS";  ///< stewart.schedule_status_t
@@ -39,10 +41,14 @@ struct RigWiring {
   /// image fragments cannot take leg readings with it.
   std::optional<std::string> legs_lcm_url;
   Channels channels;
+  /// What the calibration daemon measures from (`input.mode`).
   InputMode input_mode = InputMode::ImagesT;
+  /// How the cameras send their images (ImagesT or ImagePair): `input.mode` unless that is detections, then
+  /// `input.images` (default images_t). The simulator and the detect role use it.
+  InputMode image_layout = InputMode::ImagesT;
 };
 
-/// Reads `lcm_url`, `lcm_url_legs`, `channels:` and `input.mode` of a rig.yaml root (other keys are left to
+/// Reads `lcm_url`, `lcm_url_legs`, `channels:`, `input.mode` and `input.images` of a rig.yaml root (other keys are left to
 /// the caller). Throws ConfigError (file:line: key: what) for a wrong value.
 RigWiring readRigWiring(const yaml::Ctx& root);
 

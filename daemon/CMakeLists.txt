@@ -17,6 +17,7 @@ add_library(stewart_daemon STATIC
   coded_target_stage.cpp
   config.cpp
   daemon.cpp
+  detections_wire.cpp
   frame_assembler.cpp
   frame_queue.cpp
   image_decode.cpp

@@ -44,13 +44,14 @@ constexpr int kStopped = exit_code::kOk, kLcmFailed = exit_code::kFailed, kConfi
 
 /// The command line.
 struct Options {
-  std::string config_path, lcm_url, legs_url, log_level = "info";
+  std::string config_path, lcm_url, legs_url, log_level = "info", role = "calibrate";
   int rt_priority = -1;
   bool start = false, no_progress = false, measure_all = false;
   std::string session_dir, resume_dir, params_path, schedule_path, out_dir, out_log;
   std::vector<std::string> replay_logs;
   bool replay_resume = false;  ///< --replay --resume DIR: continue the journal(s) in DIR
   bool replay() const { return !replay_logs.empty(); }
+  bool detect() const { return role == "detect"; }
 };
 
 /// Fills `o`; returns the exit code when the program ends here (--help, a bad command line).
@@ -59,6 +60,10 @@ std::optional<int> parseCommandLine(int argc, char** argv, Options& o) {
                "Exit codes: 0 stopped by SIGINT/SIGTERM, 1 LCM failed while running, 2 bad command line or\n"
                "configuration, 3 LCM could not be opened, 4 internal error, 5 a replayed log failed (--replay)."};
   app.add_option("--config", o.config_path, "configuration YAML (e.g. config/rig.yaml)")->required();
+  app.add_option("--role", o.role, "calibrate (default): images or detections (input.mode) in, poses, schedule and "
+                                   "parameters out; detect: the camera host's detection role, images in, "
+                                   "stewart.stereo_detections_t out (channels.detections)")
+      ->check(CLI::IsMember({"calibrate", "detect"}));
   app.add_option("--lcm-url", o.lcm_url, "LCM URL; overrides lcm_url of the config "
                                          "(default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)");
   app.add_option("--lcm-url-legs", o.legs_url, "separate LCM URL (another port) for the leg readings; overrides "
@@ -126,6 +131,11 @@ DaemonConfig loadConfig(const Options& o, const StageRegistry& stages) {
 
 /// False (with the reason logged) when the options ask for what the configuration cannot do.
 bool modesPossible(const Options& o, const DaemonConfig& cfg) {
+  if (o.detect() && (o.replay() || o.start || !o.resume_dir.empty() || !o.session_dir.empty())) {
+    spdlog::error("--role detect only detects live images: --replay, --start, --session and --resume are the "
+                  "calibration daemon's");
+    return false;
+  }
   if (o.replay() && o.out_dir.empty()) {
     spdlog::error("--replay needs --out DIR (where the session files go)");
     return false;
@@ -141,7 +151,7 @@ bool modesPossible(const Options& o, const DaemonConfig& cfg) {
 
 /// The calibration loop's setup ([D2]) when a schedule is configured.
 std::optional<CalibrationSetup> calibrationSetup(const DaemonConfig& cfg, const Options& o) {
-  if (!cfg.calibration.schedule_path) return std::nullopt;
+  if (!cfg.calibration.schedule_path || o.detect()) return std::nullopt;
   CalibrationSetup s;
   s.channels = cfg.channels;
   s.nominal = cfg.platform;
@@ -200,7 +210,8 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url, const char* what) {
 }
 
 /// The live daemon until SIGINT/SIGTERM or a fault.
-int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setup, const StageFactory& factory) {
+int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setup, const StageFactory& factory,
+            Role role) {
   struct sigaction sa {};
   sa.sa_handler = calibdOnSignal;
   sigemptyset(&sa.sa_mask);
@@ -224,7 +235,7 @@ int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setu
       return kConfig;
     }
   }
-  Daemon daemon(cfg, *lcm, factory, legs_lcm.get(), loop.get());
+  Daemon daemon(cfg, *lcm, factory, role == Role::Detect ? nullptr : legs_lcm.get(), loop.get(), role);
   daemon.start();
   const bool ok = daemon.receiveLoop(g_stop);
   daemon.shutdown();
@@ -242,7 +253,8 @@ int run(const Options& o, const StageRegistry& stages) {
   if (!modesPossible(o, cfg)) return kConfig;
   const std::optional<CalibrationSetup> setup = calibrationSetup(cfg, o);
   const StageFactory factory = makeStageFactory(cfg, stageSession(setup, o));
-  return o.replay() ? replayLogs(cfg, *setup, factory, o) : runLive(cfg, setup, factory);
+  return o.replay() ? replayLogs(cfg, *setup, factory, o)
+                    : runLive(cfg, setup, factory, o.detect() ? Role::Detect : Role::Calibrate);
 }
 
 }  // namespace

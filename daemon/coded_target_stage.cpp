@@ -91,27 +91,40 @@ void CodedTargetStage::measure(const StereoInput& in, Measurement& out) {
   out.rms_residual_mm = 0;
   out.reason.clear();
   out.counts = DetectionCounts{};
+  out.camera_counts = {};
   for (auto& d : out.detections) d.clear();
-  if (!in.left || !in.right) {
+  const vision::StereoPoseResult* r = &data_.result;
+  if (in.detections) {  // input.mode detections: the detect role's targets, the same pose chain
+    r = &vision::measureStereoPose(*model_, data_, (*in.detections)[0], (*in.detections)[1]);
+    if (in.detection_counts) data_.result.counts = *in.detection_counts;
+  } else if (!in.left || !in.right) {
     out.status = MeasureStatus::InvalidInput;
     out.reason.assign(vision::toString(vision::PoseStatus::InvalidImages));
     return;
-  }
-  const vision::StereoPoseResult* r = &data_.result;
-  if (!right_thread_.joinable()) {
-    r = &vision::measureStereoPose(*model_, data_, *in.left, *in.right);
-  } else if (vision::checkImages(*model_, data_, *in.left, *in.right)) {
-    detectBoth(*in.left, *in.right);
-    r = &vision::measureDetected(*model_, data_);
+  } else if (vision::checkImages(*model_, data_, *in.left, *in.right)) {  // else InvalidImages with its reason
+    if (right_thread_.joinable()) {
+      detectBoth(*in.left, *in.right);
+    } else {
+      vision::detectCamera(*model_, data_, 0, *in.left);
+      vision::detectCamera(*model_, data_, 1, *in.right);
+    }
+    if (!in.detect_only) r = &vision::measureDetected(*model_, data_);
   }
   if (r->bb_T_ee_measured) keepBbTee();
 
-  out.status = measureStatusOf(r->measurement.status);
-  out.reason.assign(r->reason);
   for (std::size_t k = 0; k < 2; ++k) {
     out.detections[k] = r->detections[k];
+    out.camera_counts[k] = r->counts[k];
     out.counts += r->counts[k];
   }
+  if (in.detect_only) {  // the detect role: detections only (an image of the wrong size says so)
+    const bool images_ok = r->measurement.status != vision::PoseStatus::InvalidImages;
+    out.status = images_ok ? MeasureStatus::Ok : MeasureStatus::InvalidInput;
+    out.reason.assign(images_ok ? "" : r->reason);
+    return;
+  }
+  out.status = measureStatusOf(r->measurement.status);
+  out.reason.assign(r->reason);
   for (const int id : r->target_ids)
     if (out.n_targets < kMaxTargets) out.target_ids[static_cast<std::size_t>(out.n_targets++)] = id;
   if (!r->ok()) return;

@@ -234,6 +234,14 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base, const Stage
   return cfg;
 }
 
+/// [D4] input.mode detections: only the coded-target stage measures from another host's detections.
+DaemonConfig checkDetectionsInput(const yaml::Ctx& root, DaemonConfig cfg) {
+  if (cfg.input_mode == InputMode::Detections && cfg.measurement.stage != "coded_targets")
+    root.child("input").child("mode").fail("detections need measurement.stage: coded_targets (stage '" +
+                                           cfg.measurement.stage + "' measures images only)");
+  return cfg;
+}
+
 }  // namespace
 
 /// Keys given twice, and keys this loader does not know (a typo would otherwise be silently
@@ -250,13 +258,13 @@ DaemonConfig withKeyRemarks(const yaml::Ctx& root, DaemonConfig cfg) {
 DaemonConfig loadDaemonConfig(const std::string& path, const StageRegistry& stages) {
   const std::string base = fs::path(path).parent_path().string();
   const yaml::Ctx root = yaml::loadFile(path);
-  return withKeyRemarks(root, fromCtx(root, base.empty() ? "." : base, stages));
+  return withKeyRemarks(root, checkDetectionsInput(root, fromCtx(root, base.empty() ? "." : base, stages)));
 }
 
 DaemonConfig parseDaemonConfig(const std::string& text, const std::string& name, const std::string& base_dir,
                                const StageRegistry& stages) {
   const yaml::Ctx root = yaml::loadString(text, name);
-  return withKeyRemarks(root, fromCtx(root, base_dir, stages));
+  return withKeyRemarks(root, checkDetectionsInput(root, fromCtx(root, base_dir, stages)));
 }
 
 }  // namespace stewart::daemon

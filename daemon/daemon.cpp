@@ -7,7 +7,7 @@
 #include <spdlog/spdlog.h>
 #include <stewart/command_t.hpp>
 #include <stewart/measured_pose_t.hpp>
-#include <stewart/target_detections_t.hpp>
+#include <stewart/stereo_detections_t.hpp>
 
 #include <chrono>
 #include <poll.h>
@@ -72,8 +72,17 @@ void setRealtime(int priority, const char* what) {
 }  // namespace
 
 Daemon::Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm,
-               CalibrationLoop* calibration)
-    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)), loop_(calibration) {}
+               CalibrationLoop* calibration, Role role)
+    : cfg_(cfg), lcm_(lcm), legs_lcm_(legs_lcm), factory_(std::move(factory)), role_(role), loop_(calibration) {}
+
+std::string Daemon::inputChannels() const {
+  switch (input()) {
+    case InputMode::ImagesT: return cfg_.channels.stereo;
+    case InputMode::ImagePair: return cfg_.channels.left + "/" + cfg_.channels.right;
+    case InputMode::Detections: return cfg_.channels.detections;
+  }
+  return "?";
+}
 
 Daemon::~Daemon() { shutdown(); }
 
@@ -108,17 +117,27 @@ void Daemon::start() {
   started_ = true;
   started_us_ = steadyMicros();
   for (const std::string& n : cfg_.notes) startup_messages_.push_back(n);
-  const std::int64_t largest = static_cast<std::int64_t>(stereoMessageBytes(cfg_.width, cfg_.height, cfg_.max_bytes_per_pixel)) /
-                               (cfg_.input_mode == InputMode::ImagePair ? 2 : 1);
-  const BufferCheck bc = checkReceiveBuffer(cfg_.lcm_url, largest, readProcInt("/proc/sys/net/core/rmem_max"),
-                                            readProcInt("/proc/sys/net/core/rmem_default"));
-  if (bc.applicable)
-    spdlog::info("receive buffer: {} bytes effective for {}-byte image messages ({})", bc.effective_bytes, largest,
-                 bc.ok ? "enough" : "TOO SMALL");
-  for (const std::string& m : bc.messages) startup_messages_.push_back(m);
+  const bool images = input() != InputMode::Detections;
+  if (images) {  // a detections message is small (kilobytes): no receive-buffer question
+    const std::int64_t largest =
+        static_cast<std::int64_t>(stereoMessageBytes(cfg_.width, cfg_.height, cfg_.max_bytes_per_pixel)) /
+        (input() == InputMode::ImagePair ? 2 : 1);
+    const BufferCheck bc = checkReceiveBuffer(cfg_.lcm_url, largest, readProcInt("/proc/sys/net/core/rmem_max"),
+                                              readProcInt("/proc/sys/net/core/rmem_default"));
+    if (bc.applicable)
+      spdlog::info("receive buffer: {} bytes effective for {}-byte image messages ({})", bc.effective_bytes, largest,
+                   bc.ok ? "enough" : "TOO SMALL");
+    for (const std::string& m : bc.messages) startup_messages_.push_back(m);
+  }
   for (const std::string& m : startup_messages_) spdlog::warn("{}", m);
+  if (role_ == Role::Detect || cfg_.publish_detections || !images) {
+    detector_ = detectorSettings(cfg_);
+    sources_ = cameraSources(cfg_);
+    spdlog::info("detector settings {}: {}", detector_.digest, detector_.text);
+  }
 
-  queue_ = std::make_unique<FrameQueue>(cfg_.stereo_queue_capacity, cfg_.workers, cfg_.width, cfg_.height);
+  queue_ = std::make_unique<FrameQueue>(cfg_.stereo_queue_capacity, cfg_.workers, images ? cfg_.width : 0,
+                                        images ? cfg_.height : 0, kMaxTargets);
   legs_ = std::make_unique<LegBuffer>(cfg_.leg_buffer_capacity);
   assembler_ = std::make_unique<FrameAssembler>(cfg_);  // receive thread only (both LCMs are served there)
 
@@ -127,15 +146,19 @@ void Daemon::start() {
   auto sub = [&](lcm::Subscription* s) {
     if (s) s->setQueueCapacity(cfg_.lcm_queue_capacity);
   };
-  if (cfg_.input_mode == InputMode::ImagesT) {
+  if (input() == InputMode::ImagesT) {
     sub(lcm_.subscribeFunction(cfg_.channels.stereo, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onStereo(b, c); }, this));
+  } else if (input() == InputMode::Detections) {
+    sub(lcm_.subscribeFunction(cfg_.channels.detections, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onDetections(b, c); }, this));
   } else {
     sub(lcm_.subscribeFunction(cfg_.channels.left, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onLeft(b, c); }, this));
     sub(lcm_.subscribeFunction(cfg_.channels.right, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onRight(b, c); }, this));
   }
-  auto* legs_sub = (legs_lcm_ ? *legs_lcm_ : lcm_).subscribeFunction(
-      cfg_.channels.legs, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onLegs(b, c); }, this);
-  if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
+  if (role_ == Role::Calibrate) {
+    auto* legs_sub = (legs_lcm_ ? *legs_lcm_ : lcm_).subscribeFunction(
+        cfg_.channels.legs, +[](const lcm::ReceiveBuffer* b, const std::string& c, Daemon* d) { d->onLegs(b, c); }, this);
+    if (legs_sub) legs_sub->setQueueCapacity(1000);  // leg readings are never dropped by us; give LCM room too
+  }
 
   if (loop_) {
     calibration_ = std::make_unique<CalibrationThread>(*loop_, cfg_.calibration_feed_capacity, counters_.reasons);
@@ -148,10 +171,17 @@ void Daemon::start() {
     workers_.emplace_back([this, i] { guarded("vision worker", [this, i] { workerLoop(i); }); });
   status_thread_ = std::thread([this] { guarded("status", [this] { statusLoop(); }); });
   if (legs_lcm_) spdlog::info("leg readings on their own LCM URL {}", cfg_.legs_lcm_url.value_or("(given)"));
-  spdlog::info("listening: {} on {}, legs on {}; publishing {} and {} ({} worker(s), queue {})",
-               cfg_.input_mode == InputMode::ImagesT ? "bot_core.images_t" : "two bot_core.image_t",
-               cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right,
-               cfg_.channels.legs, cfg_.channels.pose, cfg_.channels.status, cfg_.workers, cfg_.stereo_queue_capacity);
+  const char* what = input() == InputMode::ImagesT     ? "bot_core.images_t"
+                     : input() == InputMode::ImagePair ? "two bot_core.image_t"
+                                                       : "stewart.stereo_detections_t";
+  if (role_ == Role::Detect)
+    spdlog::info("detect role: listening: {} on {}; publishing stewart.stereo_detections_t on {} and the status on {} "
+                 "({} worker(s), queue {})", what, inputChannels(), cfg_.channels.detections, cfg_.channels.detect_status,
+                 cfg_.workers, cfg_.stereo_queue_capacity);
+  else
+    spdlog::info("listening: {} on {}, legs on {}; publishing {} and {} ({} worker(s), queue {})", what,
+                 inputChannels(), cfg_.channels.legs, cfg_.channels.pose, cfg_.channels.status, cfg_.workers,
+                 cfg_.stereo_queue_capacity);
 }
 
 bool Daemon::receiveLoop(const std::atomic<bool>& stop) {
@@ -198,7 +228,7 @@ void Daemon::shutdown() {
   stewart::daemon_status_t st = makeStatus();
   st.state = stewart::daemon_status_t::STATE_STOPPING;
   st.message = faulted_.load() ? "stopping after a fault: " + fault() : "stopping";
-  lcm_.publish(cfg_.channels.status, &st);
+  lcm_.publish(role_ == Role::Detect ? cfg_.channels.detect_status : cfg_.channels.status, &st);
 }
 
 void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us) {
@@ -233,6 +263,23 @@ void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     count(r, cfg_.channels.stereo + ": " + assembler_->detail());
     return;
   }
+  f->exposure_utime = assembler_->exposureUtimes();
+  enqueue(f, utime, t0);
+}
+
+void Daemon::onDetections(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  const std::int64_t t0 = steadyMicros();
+  counters_.image_messages_in.fetch_add(1);
+  StereoFrame* f = queue_->acquire();
+  std::int64_t utime = 0;
+  const Reason r = assembler_->detections(rbuf->data, rbuf->data_size, f->detections, f->counts, utime);
+  if (r != Reason::None) {
+    queue_->release(f);
+    counters_.decode_errors.fetch_add(1);
+    count(r, assembler_->detail());
+    return;
+  }
+  f->exposure_utime = assembler_->exposureUtimes();
   enqueue(f, utime, t0);
 }
 
@@ -253,6 +300,7 @@ void Daemon::onHalf(int cam, const lcm::ReceiveBuffer* rbuf) {
   StereoFrame* f = queue_->acquire();
   std::int64_t utime = 0, received = 0;
   assembler_->takePair(f->left, f->right, utime, received);
+  f->exposure_utime = assembler_->exposureUtimes();
   enqueue(f, utime, received);
 }
 
@@ -321,7 +369,7 @@ struct Daemon::Worker {
   std::unique_ptr<MeasurementStage> stage;
   Measurement m;
   stewart::measured_pose_t pose;
-  std::array<stewart::target_detections_t, 2> det;
+  stewart::stereo_detections_t det;
   std::vector<std::uint8_t> buf = std::vector<std::uint8_t>(16384);
   FrameRecord record;
 
@@ -331,12 +379,6 @@ struct Daemon::Worker {
     pose.reason.reserve(256);
     pose.target_ids.reserve(kMaxTargets);
     pose.stage = stage->name();
-    for (auto& d : det) {
-      d.id.reserve(kMaxTargets);
-      d.x_px.reserve(kMaxTargets);
-      d.y_px.reserve(kMaxTargets);
-      d.quality.reserve(kMaxTargets);
-    }
     record.reason.reserve(256);
   }
   /// Encodes `msg` into the reused buffer and publishes it.
@@ -360,9 +402,14 @@ void Daemon::workerLoop(int index) {
     measure(w, *f, index);
     const std::int64_t t_measured = steadyMicros();
     latency_[static_cast<std::size_t>(Stage::Measure)].add(t_measured - t_pop);
-    const LegLookup legs = legs_->at(f->utime, cfg_.leg_hold_us);
     const std::int64_t utime = f->utime, seq = f->seq, received = f->received_us;
+    const std::array<std::int64_t, 2> exposure = f->exposure_utime;
     queue_->release(f);  // the images are no longer needed
+    if (role_ == Role::Detect) {
+      countDetected(w, utime, seq, exposure, received, t_measured);
+      continue;
+    }
+    const LegLookup legs = legs_->at(utime, cfg_.leg_hold_us);
 
     fillMeasuredPose(w.m, legs, utime, seq, w.pose);
     countMeasurement(w.m, legs, seq);
@@ -370,7 +417,7 @@ void Daemon::workerLoop(int index) {
       fillFrameRecord(w.m, legs, utime, seq, w.record);
       calibration_->feed().pushFrame(w.record);
     }
-    if (cfg_.publish_detections) publishDetections(w, utime, seq);
+    if (cfg_.publish_detections && cfg_.input_mode != InputMode::Detections) publishDetections(w, utime, seq, exposure);
     const std::int64_t t_pub0 = steadyMicros();
     w.pose.latency_us = t_pub0 - received;
     w.publish(lcm_, cfg_.channels.pose, w.pose);
@@ -383,7 +430,10 @@ void Daemon::workerLoop(int index) {
 void Daemon::measure(Worker& w, const StereoFrame& f, int index) {
   try {
     inject("vision worker");
-    w.stage->measure(StereoInput{&f.left, &f.right, f.utime}, w.m);
+    if (cfg_.input_mode == InputMode::Detections && role_ == Role::Calibrate)
+      w.stage->measure(StereoInput{nullptr, nullptr, f.utime, &f.detections, &f.counts}, w.m);
+    else
+      w.stage->measure(StereoInput{&f.left, &f.right, f.utime, nullptr, nullptr, role_ == Role::Detect}, w.m);
   } catch (const std::exception& e) {
     // The pair gets a failed pose with the reason; the stage starts afresh (its state may be
     // broken), and the pipeline goes on.
@@ -411,12 +461,27 @@ void Daemon::countMeasurement(const Measurement& m, const LegLookup& legs, std::
   countDetections(counters_.reasons, m.counts);
 }
 
-void Daemon::publishDetections(Worker& w, std::int64_t utime, std::int64_t seq) {
-  for (int c = 0; c < 2; ++c) {
-    auto& d = w.det[static_cast<std::size_t>(c)];
-    fillDetections(w.m, c, utime, seq, cfg_.width, cfg_.height, d);
-    w.publish(lcm_, cfg_.channels.detections, d);
+void Daemon::publishDetections(Worker& w, std::int64_t utime, std::int64_t seq,
+                               const std::array<std::int64_t, 2>& exposure) {
+  fillStereoDetections(w.m, utime, seq, exposure, sources_, cfg_.width, cfg_.height, w.stage->name(),
+                       detector_.digest, w.det);
+  w.publish(lcm_, cfg_.channels.detections, w.det);
+}
+
+// The detect role's pair: its detections published (or why the images were refused), the counters.
+void Daemon::countDetected(Worker& w, std::int64_t utime, std::int64_t seq, const std::array<std::int64_t, 2>& exposure,
+                           std::int64_t received, std::int64_t t_measured) {
+  countDetections(counters_.reasons, w.m.counts);
+  if (w.m.status == MeasureStatus::Ok) {
+    counters_.frames_measured.fetch_add(1);
+    publishDetections(w, utime, seq, exposure);
+  } else {
+    counters_.frames_invalid.fetch_add(1);
+    count(Reason::PoseFailed, "pair " + std::to_string(seq) + ": " + w.m.reason);
   }
+  const std::int64_t t_done = steadyMicros();
+  latency_[static_cast<std::size_t>(Stage::Publish)].add(t_done - t_measured);
+  latency_[static_cast<std::size_t>(Stage::Total)].add(t_done - received);
 }
 
 stewart::daemon_status_t Daemon::makeStatus() {
@@ -430,6 +495,7 @@ stewart::daemon_status_t Daemon::makeStatus() {
   st.legs_age_us = ll < 0 ? -1 : now - ll;
   st.cameras = li < 0 ? S::LINK_NEVER_SEEN : (now - li > cfg_.camera_silent_us ? S::LINK_SILENT : S::LINK_OK);
   st.legs = ll < 0 ? S::LINK_NEVER_SEEN : (now - ll > cfg_.legs_silent_us ? S::LINK_SILENT : S::LINK_OK);
+  if (role_ == Role::Detect) st.legs = S::LINK_OK;  // not listened to: the detect role needs only the images
   if (st.cameras == S::LINK_OK && st.legs == S::LINK_OK) st.state = S::STATE_RUNNING;
   else if (st.cameras == S::LINK_SILENT || st.legs == S::LINK_SILENT) st.state = S::STATE_DEGRADED;
   else st.state = S::STATE_STARTING;
@@ -440,8 +506,8 @@ stewart::daemon_status_t Daemon::makeStatus() {
       msg += std::string(what) + ": silent for " + std::to_string(age / 1000) + " ms (> " + std::to_string(limit / 1000) +
              " ms) on " + ch + " — check the publisher and the network; ";
   };
-  link("cameras", st.cameras, st.image_age_us, cfg_.camera_silent_us,
-       cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right);
+  link(input() == InputMode::Detections ? "detections" : "cameras", st.cameras, st.image_age_us, cfg_.camera_silent_us,
+       inputChannels());
   link("legs", st.legs, st.legs_age_us, cfg_.legs_silent_us, cfg_.channels.legs);
   st.message = msg.empty() ? "ok" : msg.substr(0, msg.size() - 2);
   if (faulted_.load()) st.message = "FAULT: " + fault() + (msg.empty() ? "" : "; " + st.message);
@@ -486,9 +552,9 @@ void Daemon::statusLoop() {
     lock.unlock();
     inject("status");
     const S st = makeStatus();
-    lcm_.publish(cfg_.channels.status, &st);
+    lcm_.publish(role_ == Role::Detect ? cfg_.channels.detect_status : cfg_.channels.status, &st);
     if (st.state != last_state_ || st.cameras != last_cameras_ || st.legs != last_legs_) {
-      if (st.state == S::STATE_RUNNING) spdlog::info("running: cameras and legs alive");
+      if (st.state == S::STATE_RUNNING) spdlog::info(role_ == Role::Detect ? "running: cameras alive" : "running: cameras and legs alive");
       else spdlog::warn("{}", st.message);
       last_state_ = st.state;
       last_cameras_ = st.cameras;

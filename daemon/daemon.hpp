@@ -45,6 +45,11 @@
 
 namespace stewart::daemon {
 
+/// What a daemon process does: the calibration daemon (images or detections in, poses, schedule and
+/// parameters out), or the detect role of a camera host (images in, stewart.stereo_detections_t out,
+/// its heartbeat on channels.detect_status; no legs, no poses, no schedule).
+enum class Role { Calibrate, Detect };
+
 /// Latency stages of the status message, in this order.
 enum class Stage : int { Decode = 0, Queue, Measure, Publish, Total, kCount };
 const char* stageName(Stage s);
@@ -63,7 +68,7 @@ class Daemon {
   /// `calibration`: the [D2] calibration loop (schedule, identification), driven
   /// by its own CalibrationThread; null: measurement only.
   Daemon(const DaemonConfig& cfg, lcm::LCM& lcm, StageFactory factory, lcm::LCM* legs_lcm = nullptr,
-         CalibrationLoop* calibration = nullptr);
+         CalibrationLoop* calibration = nullptr, Role role = Role::Calibrate);
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -96,6 +101,7 @@ class Daemon {
   void onLeft(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onRight(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onHalf(int camera, const lcm::ReceiveBuffer* rbuf);
+  void onDetections(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onLegs(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onCommand(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
@@ -113,13 +119,21 @@ class Daemon {
   void workerLoop(int index);
   void measure(Worker& w, const StereoFrame& f, int index);
   void countMeasurement(const Measurement& m, const LegLookup& legs, std::int64_t seq);
-  void publishDetections(Worker& w, std::int64_t utime, std::int64_t seq);
+  void publishDetections(Worker& w, std::int64_t utime, std::int64_t seq, const std::array<std::int64_t, 2>& exposure);
+  /// What this process reads: the images (detect role: their layout) or detections.
+  InputMode input() const { return role_ == Role::Detect ? cfg_.image_layout : cfg_.input_mode; }
+  std::string inputChannels() const;
+  void countDetected(Worker& w, std::int64_t utime, std::int64_t seq, const std::array<std::int64_t, 2>& exposure,
+                     std::int64_t received, std::int64_t t_measured);
   void statusLoop();
 
   DaemonConfig cfg_;
   lcm::LCM& lcm_;
   lcm::LCM* legs_lcm_ = nullptr;
   StageFactory factory_;
+  Role role_ = Role::Calibrate;
+  DetectorSettings detector_;  ///< the digest our detections carry
+  std::array<std::string, 2> sources_;  ///< camera identities in our detections (cameraSources)
   std::unique_ptr<FrameQueue> queue_;
   std::unique_ptr<LegBuffer> legs_;
   Counters counters_;

@@ -16,6 +16,10 @@ FrameAssembler::FrameAssembler(const DaemonConfig& cfg) : cfg_(cfg) {
   }
   scratch_.decoded.create(cfg.height, cfg.width, CV_8UC1);
   detail_.reserve(256);
+  if (cfg.input_mode == InputMode::Detections) {
+    const DetectorSettings ours = detectorSettings(cfg);
+    expected_ = {ours.digest, ours.text, cfg.width, cfg.height};
+  }
 }
 
 Reason FrameAssembler::images(const void* data, std::size_t size, cv::Mat& left, cv::Mat& right,
@@ -44,6 +48,7 @@ Reason FrameAssembler::images(const void* data, std::size_t size, cv::Mat& left,
     return d.reason;
   }
   utime = m.utime;
+  exposure_ = {m.images[static_cast<std::size_t>(li)].utime, m.images[static_cast<std::size_t>(ri)].utime};
   return Reason::None;
 }
 
@@ -92,8 +97,26 @@ void FrameAssembler::takePair(cv::Mat& left, cv::Mat& right, std::int64_t& utime
   std::swap(left, half_[0]);  // exchange buffers: no copy, no allocation
   std::swap(right, half_[1]);
   utime = half_utime_[0];
+  exposure_ = half_utime_;
   received_us = std::min(half_received_[0], half_received_[1]);
   half_valid_ = {false, false};
+}
+
+Reason FrameAssembler::detections(const void* data, std::size_t size, std::array<vision::Detections, 2>& out,
+                                  std::array<DetectionCounts, 2>& counts, std::int64_t& utime) {
+  const Reason r = decodeInto(detections_msg_, data, size, Reason::DetectionsBadFingerprint, Reason::DetectionsTruncated);
+  if (r != Reason::None) {
+    detail_ = cfg_.channels.detections + ": message of " + std::to_string(size) +
+              " bytes is not a valid stewart.stereo_detections_t";
+    return r;
+  }
+  const Reason v = readStereoDetections(detections_msg_, expected_, out, counts, exposure_, detail_);
+  if (v != Reason::None) {
+    detail_ = cfg_.channels.detections + ": " + detail_;
+    return v;
+  }
+  utime = detections_msg_.utime;
+  return Reason::None;
 }
 
 Reason FrameAssembler::legs(const void* data, std::size_t size, LegSample& out) {

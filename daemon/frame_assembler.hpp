@@ -3,6 +3,7 @@
 // from differs:
 //   bot_core.images_t with one LEFT and one RIGHT      ─┐
 //   two bot_core.image_t halves within the tolerance   ─┴─> stereo pair, 8-bit grey, calibrated size
+//   stewart.stereo_detections_t (input.mode detections) ──> both cameras' detections (same digest, size)
 //   stewart.leg_readings_t                              ──> LegSample (validated further by LegBuffer)
 // and the one function that turns a measurement into the calibration loop's
 // FrameRecord. Buffers are the caller's or allocated at construction; nothing is
@@ -11,6 +12,7 @@
 
 #include "daemon/calibration_loop.hpp"
 #include "daemon/config.hpp"
+#include "daemon/detections_wire.hpp"
 #include "daemon/image_decode.hpp"
 #include "daemon/image_view.hpp"
 #include "daemon/leg_buffer.hpp"
@@ -50,6 +52,13 @@ class FrameAssembler {
   /// After half() said complete: the staged pair into `left`/`right` (buffers exchanged,
   /// no copy); its utime is the LEFT image's, received the earlier of the two.
   void takePair(cv::Mat& left, cv::Mat& right, std::int64_t& utime, std::int64_t& received_us);
+  /// A stewart.stereo_detections_t (input.mode detections): both cameras' targets into `out` and what
+  /// their detector withheld into `counts`; refused when its settings digest is not ours (detail() says
+  /// both) or its image size is not the calibration's.
+  Reason detections(const void* data, std::size_t size, std::array<vision::Detections, 2>& out,
+                    std::array<DetectionCounts, 2>& counts, std::int64_t& utime);
+  /// Each image's own utime (0 LEFT, 1 RIGHT) of the last pair images(), takePair() or detections() gave.
+  const std::array<std::int64_t, 2>& exposureUtimes() const { return exposure_; }
   /// A stewart.leg_readings_t.
   Reason legs(const void* data, std::size_t size, LegSample& out);
 
@@ -62,6 +71,9 @@ class FrameAssembler {
   ImageView half_view_;
   ImageDecodeScratch scratch_;
   stewart::leg_readings_t legs_msg_;
+  stewart::stereo_detections_t detections_msg_;
+  DetectionsExpected expected_;  ///< input.mode detections: our digest and the calibrated size
+  std::array<std::int64_t, 2> exposure_{};
   std::array<cv::Mat, 2> half_;  ///< staged halves (image_pair input)
   std::array<std::int64_t, 2> half_utime_{}, half_received_{};
   std::array<bool, 2> half_valid_{};

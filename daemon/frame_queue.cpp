@@ -2,7 +2,7 @@
 
 namespace stewart::daemon {
 
-FrameQueue::FrameQueue(int capacity, int consumers, int width, int height)
+FrameQueue::FrameQueue(int capacity, int consumers, int width, int height, int max_targets)
     : capacity_(capacity), pool_(static_cast<std::size_t>(capacity + consumers + 1)), ring_(static_cast<std::size_t>(capacity)) {
   free_.reserve(pool_.size());
   for (StereoFrame& f : pool_) {
@@ -10,6 +10,7 @@ FrameQueue::FrameQueue(int capacity, int consumers, int width, int height)
     f.right.create(height, width, CV_8UC1);
     f.left.setTo(0);  // touch the pages now, not on the first frame
     f.right.setTo(0);
+    for (auto& d : f.detections) d.reserve(static_cast<std::size_t>(max_targets));
     free_.push_back(&f);
   }
 }

@@ -4,7 +4,11 @@
 // free slot; when the queue is full the oldest queued pair is dropped (counted).
 #pragma once
 
+#include "vision/target_detection.hpp"
+
 #include <opencv2/core.hpp>
+
+#include <array>
 
 #include <condition_variable>
 #include <cstdint>
@@ -18,12 +22,17 @@ struct StereoFrame {
   std::int64_t seq = 0;         ///< pair counter of the daemon
   std::int64_t received_us = 0; ///< steady clock: message received
   std::int64_t queued_us = 0;   ///< steady clock: pushed into the queue
-  cv::Mat left, right;          ///< CV_8UC1, calibrated size
+  cv::Mat left, right;          ///< CV_8UC1, calibrated size (empty with input.mode detections)
+  std::array<std::int64_t, 2> exposure_utime{};  ///< each image's own utime (0 LEFT, 1 RIGHT)
+  /// input.mode detections: the pair's targets and what their detector withheld, per camera.
+  std::array<vision::Detections, 2> detections;
+  std::array<vision::DetectionCounts, 2> counts;
 };
 
 class FrameQueue {
  public:
-  FrameQueue(int capacity, int consumers, int width, int height);
+  /// width, height 0: no image buffers (input.mode detections); detection capacity for `max_targets` per camera.
+  FrameQueue(int capacity, int consumers, int width, int height, int max_targets = 128);
 
   /// A free slot for the producer (never null with the pool sized as above).
   StereoFrame* acquire();

@@ -32,17 +32,23 @@ enum class MeasureStatus : std::int8_t {
   InvalidInput = 4,   ///< = STATUS_INVALID_INPUT
 };
 
+/// What the ring detector withheld and what the tracker did on one image (or a pair, summed).
+using DetectionCounts = vision::DetectionCounts;
+
 struct StereoInput {
   const cv::Mat* left = nullptr;   ///< CV_8UC1
   const cv::Mat* right = nullptr;  ///< CV_8UC1
   std::int64_t utime = 0;
+  /// input.mode detections: both cameras' detections (0 LEFT, 1 RIGHT) instead of the images, and what
+  /// their detector withheld (stewart.stereo_detections_t, daemon/detections_wire.hpp).
+  const std::array<vision::Detections, 2>* detections = nullptr;
+  const std::array<DetectionCounts, 2>* detection_counts = nullptr;
+  /// The detect role: only the detections (Measurement::detections, camera_counts), no pose.
+  bool detect_only = false;
 };
 
 /// Largest number of targets a stage reports (fixed-size result, no allocation).
 inline constexpr int kMaxTargets = 128;
-
-/// What the ring detector withheld and what the tracker did on one pair (both cameras summed).
-using DetectionCounts = vision::DetectionCounts;
 
 struct Measurement {
   MeasureStatus status = MeasureStatus::InvalidInput;
@@ -53,8 +59,9 @@ struct Measurement {
   double rms_residual_mm = 0;
   int n_targets = 0;
   std::array<int, kMaxTargets> target_ids{};
-  DetectionCounts counts;
-  /// Per camera (0 LEFT, 1 RIGHT), for the optional detections channel.
+  DetectionCounts counts;                     ///< both cameras summed
+  std::array<DetectionCounts, 2> camera_counts;  ///< per camera (0 LEFT, 1 RIGHT)
+  /// Per camera (0 LEFT, 1 RIGHT), for the detections channel.
   std::array<vision::Detections, 2> detections;
 };
 

@@ -13,6 +13,11 @@ const char* reasonName(Reason r) {
     case Reason::ImageCorruptCompressed: return "image.corrupt_compressed";
     case Reason::ImageMissingLeftRight: return "image.missing_left_right";
     case Reason::ImageUnpaired: return "image.unpaired";
+    case Reason::DetectionsBadFingerprint: return "detections.bad_fingerprint";
+    case Reason::DetectionsTruncated: return "detections.truncated";
+    case Reason::DetectionsInvalid: return "detections.invalid";
+    case Reason::DetectionsCalibrationMismatch: return "detections.calibration_mismatch";
+    case Reason::DetectionsSettingsMismatch: return "detections.settings_mismatch";
     case Reason::FrameDroppedQueueFull: return "frame.dropped_queue_full";
     case Reason::LegBadFingerprint: return "legs.bad_fingerprint";
     case Reason::LegTruncated: return "legs.truncated";

@@ -20,6 +20,12 @@ enum class Reason : std::uint8_t {
   ImageCorruptCompressed,  ///< JPEG / PNG payload that does not decode
   ImageMissingLeftRight,   ///< images_t without exactly one LEFT and one RIGHT
   ImageUnpaired,           ///< image_t mode: a half without partner within the tolerance
+  // Detections messages (input.mode: detections; refused before the queue)
+  DetectionsBadFingerprint,///< not a stewart.stereo_detections_t
+  DetectionsTruncated,     ///< shorter than its own length fields say
+  DetectionsInvalid,       ///< cameras not [LEFT, RIGHT], a non-finite value, more targets than kMaxTargets
+  DetectionsCalibrationMismatch,  ///< image size differs from the calibrated cameras
+  DetectionsSettingsMismatch,     ///< detected with other detector settings (digest differs from ours)
   // Stereo queue
   FrameDroppedQueueFull,   ///< the vision could not keep up; oldest pair dropped
   // Leg readings

@@ -47,6 +47,8 @@ struct PendingPair {
   cv::Mat left, right;          ///< the pair's own buffers, or headers into `message`
   cv::Mat own_left, own_right;  ///< the own buffers while left/right point into `message`
   std::shared_ptr<const void> message;  ///< the log event whose GRAY pixels left/right point into
+  std::array<vision::Detections, 2> detections;  ///< input.mode detections
+  std::array<DetectionCounts, 2> counts;
 };
 
 /// One log through the pipeline.
@@ -72,10 +74,14 @@ class LogReplay {
     s.resume = opt.resume;
     s.synchronous_identification = true;
     loop_ = std::make_unique<CalibrationLoop>(s, out_file_ ? static_cast<MessageOut&>(*log_out_) : null_out_);
+    const bool images = cfg.input_mode != InputMode::Detections;
     for (int i = 0; i < 4; ++i) {
       PendingPair p;
-      p.left.create(cfg.height, cfg.width, CV_8UC1);
-      p.right.create(cfg.height, cfg.width, CV_8UC1);
+      if (images) {
+        p.left.create(cfg.height, cfg.width, CV_8UC1);
+        p.right.create(cfg.height, cfg.width, CV_8UC1);
+      }
+      for (auto& d : p.detections) d.reserve(kMaxTargets);
       free_.push_back(std::move(p));
     }
     m_.reason.reserve(256);
@@ -130,8 +136,7 @@ class LogReplay {
     }
     std::string why = loop_->lastMessage();
     if (why.empty() && loop_->state() == ScheduleState::Idle)
-      why = res_.pairs == 0 ? "no stereo pair in the log on " + inputChannels() + " (input.mode " +
-                                  (cfg_.input_mode == InputMode::ImagesT ? "images_t" : "image_pair") + ")"
+      why = res_.pairs == 0 ? "no stereo pair in the log on " + inputChannels() + " (input.mode " + inputModeName() + ")"
                             : "the schedule was never started: give --start (as the live run had it) or log a START "
                               "command on " + cfg_.channels.command;
     const std::string outcome = done ? why : "schedule ended in " + res_.final_state + ": " + why;
@@ -223,6 +228,10 @@ class LogReplay {
       std::int64_t received = 0;
       assembler_.takePair(p.left, p.right, p.utime, received);
       queuePair();
+    } else if (cfg_.input_mode == InputMode::Detections && ev.channel == ch.detections) {
+      PendingPair& p = claimPair();
+      if (refuse(assembler_.detections(ev.data, size, p.detections, p.counts, p.utime))) return;
+      queuePair();
     } else if (ev.channel == ch.command) {
       stewart::command_t c;
       if (refuse(decodeInto(c, ev.data, size, Reason::CommandInvalid, Reason::CommandInvalid))) return;
@@ -235,7 +244,20 @@ class LogReplay {
   }
 
   std::string inputChannels() const {
-    return cfg_.input_mode == InputMode::ImagesT ? cfg_.channels.stereo : cfg_.channels.left + "/" + cfg_.channels.right;
+    switch (cfg_.input_mode) {
+      case InputMode::ImagesT: return cfg_.channels.stereo;
+      case InputMode::ImagePair: return cfg_.channels.left + "/" + cfg_.channels.right;
+      case InputMode::Detections: return cfg_.channels.detections;
+    }
+    return "?";
+  }
+  const char* inputModeName() const {
+    switch (cfg_.input_mode) {
+      case InputMode::ImagesT: return "images_t";
+      case InputMode::ImagePair: return "image_pair";
+      case InputMode::Detections: return "detections";
+    }
+    return "?";
   }
 
   /// The free pair the next images go into (the oldest pending one is given what there is
@@ -295,7 +317,10 @@ class LogReplay {
     const bool stateful = stage_->stateful();
     const bool wanted = loop_->onFrameLegs(rec_);
     if (wanted || stateful || out_file_ || opt_.measure_all) {
-      stage_->measure(StereoInput{&p.left, &p.right, p.utime}, m_);
+      if (cfg_.input_mode == InputMode::Detections)
+        stage_->measure(StereoInput{nullptr, nullptr, p.utime, &p.detections, &p.counts}, m_);
+      else
+        stage_->measure(StereoInput{&p.left, &p.right, p.utime}, m_);
       ++res_.measured;
       fillFrameRecord(m_, legs, p.utime, p.seq, rec_);
       if (out_file_) {

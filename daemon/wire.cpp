@@ -36,27 +36,6 @@ void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t 
   for (int i = 0; i < kLegs; ++i) pose.q_mm[i] = legs.q(i);
 }
 
-void fillDetections(const Measurement& m, int camera, std::int64_t utime, std::int64_t seq, int width, int height,
-                    stewart::target_detections_t& d) {
-  const auto& src = m.detections[static_cast<std::size_t>(camera)];
-  d.utime = utime;
-  d.seq = seq;
-  d.camera = static_cast<std::int8_t>(camera);
-  d.width = width;
-  d.height = height;
-  d.n = static_cast<std::int32_t>(src.size());
-  d.id.clear();
-  d.x_px.clear();
-  d.y_px.clear();
-  d.quality.clear();
-  for (const auto& t : src) {
-    d.id.push_back(t.id);
-    d.x_px.push_back(t.centre.x());
-    d.y_px.push_back(t.centre.y());
-    d.quality.push_back(t.quality);
-  }
-}
-
 std::int8_t wireState(ScheduleState s) {
   using S = stewart::schedule_status_t;
   switch (s) {

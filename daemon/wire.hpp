@@ -1,4 +1,5 @@
-// The wire: every LCM message stewart-calibd fills, in one place. Domain values
+// The wire: every LCM message stewart-calibd fills, in one place (the detections boundary's
+// stereo_detections_t in daemon/detections_wire.hpp). Domain values
 // in (a measurement with its legs, the calibration side's pose requests,
 // schedule status and parameters), lcm-gen structs out. Live and replay use
 // the same functions, so what replay writes into a log is what live publishes.
@@ -13,7 +14,6 @@
 #include <stewart/measured_pose_t.hpp>
 #include <stewart/pose_request_t.hpp>
 #include <stewart/schedule_status_t.hpp>
-#include <stewart/target_detections_t.hpp>
 
 #include <cstdint>
 
@@ -22,9 +22,6 @@ namespace stewart::daemon {
 /// The measured_pose_t of one pair (all fields but stage, latency_us).
 void fillMeasuredPose(const Measurement& m, const LegLookup& legs, std::int64_t utime, std::int64_t seq,
                       stewart::measured_pose_t& pose);
-/// The target_detections_t of camera `camera` (0 left, 1 right); keeps the vectors' capacity.
-void fillDetections(const Measurement& m, int camera, std::int64_t utime, std::int64_t seq, int width, int height,
-                    stewart::target_detections_t& d);
 
 std::int8_t wireState(ScheduleState s);
 void fillPoseRequest(const PoseRequest& r, stewart::pose_request_t& m);

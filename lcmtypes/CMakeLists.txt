@@ -10,7 +10,8 @@ set(_lcm_files
   bot_core_images_t.lcm
   stewart_leg_readings_t.lcm
   stewart_measured_pose_t.lcm
-  stewart_target_detections_t.lcm
+  stewart_camera_detections_t.lcm
+  stewart_stereo_detections_t.lcm
   stewart_daemon_status_t.lcm
   stewart_pose_request_t.lcm
   stewart_schedule_status_t.lcm

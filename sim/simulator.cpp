@@ -320,7 +320,7 @@ void Simulator::sendPair(Transport& out, const Exposure& e, RunStats& st) {
     msg.encode(buf_.data(), 0, n);
     out.publish(ch, buf_.data(), n, utime);
   };
-  if (cfg_.input_mode == InputMode::ImagePair) {
+  if (cfg_.image_layout == InputMode::ImagePair) {
     bot_core::image_t img;
     fill(img, left_);
     send(img, cfg_.channels.left);
