@@ -57,3 +57,15 @@ TEST_CASE("rig wiring: a wrong value is refused with file:line and the key") {
   CHECK(legs.find("rig.yaml:2") != std::string::npos);
   CHECK(legs.find("must differ from lcm_url") != std::string::npos);
 }
+
+TEST_CASE("rig wiring: input.mode detections, and input.images for the cameras and the detect role") {
+  const RigWiring d = readRigWiring(yaml::loadString("input: {mode: detections}\n", "rig.yaml"));
+  CHECK(d.input_mode == InputMode::Detections);
+  CHECK(d.image_layout == InputMode::ImagesT);
+  const RigWiring p = readRigWiring(yaml::loadString("input: {mode: detections, images: image_pair}\n", "rig.yaml"));
+  CHECK(p.image_layout == InputMode::ImagePair);
+  const RigWiring i = readRigWiring(yaml::loadString("input: {mode: image_pair}\n", "rig.yaml"));
+  CHECK(i.image_layout == InputMode::ImagePair);
+  CHECK(errorOf("input:\n  mode: image_pair\n  images: images_t\n").find("rig.yaml:3") != std::string::npos);
+  CHECK(errorOf("input:\n  mode: detections\n  images: jpeg\n").find("images_t or image_pair") != std::string::npos);
+}

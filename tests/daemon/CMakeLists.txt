@@ -32,3 +32,8 @@ stewart_add_test(test_daemon_thread_faults LABELS integration
 stewart_add_test(test_daemon_replay_inputs LABELS integration
   SOURCES test_replay_inputs.cpp
   LIBS stewart_dots_rig stewart_daemon)
+# [D4] item 1: images -> poses and images -> detect role -> stereo_detections_t -> poses, bit for bit (memq).
+stewart_add_test(test_daemon_detections LABELS integration
+  SOURCES test_detections_boundary.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
+          ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
+  LIBS stewart_daemon stewart_sim INCLUDES ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
