@@ -139,6 +139,9 @@ class LogReplay {
       why = res_.pairs == 0 ? "no stereo pair in the log on " + inputChannels() + " (input.mode " + inputModeName() + ")"
                             : "the schedule was never started: give --start (as the live run had it) or log a START "
                               "command on " + cfg_.channels.command;
+    if (why.empty() && !done)  // every FAILED line names its reason
+      why = "the log ends before the schedule completed (" + std::to_string(res_.pairs) + " pairs on " + inputChannels() +
+            ", input.mode " + inputModeName() + ")";
     const std::string outcome = done ? why : "schedule ended in " + res_.final_state + ": " + why;
     res_.message = res_.message.empty() ? outcome : outcome + "; " + res_.message;
     if (res_.bad_messages > 0) res_.message += "; " + refusedSummary();

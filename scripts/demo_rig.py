@@ -5,14 +5,18 @@
 
 Phases:
   1. truth      stewart-sim --write-truth: the real geometry (nominal + delta zeta, Table 4-like errors)
-  2. calibrate  lcm-logger + stewart-calibd --start + stewart-sim: the schedule (72 + 30 poses, or the quick one),
-                identification, the parameters published; progress from the schedule status
+  2. calibrate  lcm-logger + stewart-calibd --role detect (images in, stewart.stereo_detections_t out: the camera
+                host's role) + stewart-calibd (input.mode detections, calibration.start: true) + stewart-sim: the
+                schedule (72 + 30 poses, or the quick one), identification, the parameters published; progress from
+                the schedule status
   3. repeat     Table 2: 15 visits of the pose t = [62, 57, -6] mm, (-14, 12, 1) deg from home, each measured
                 as the mean of 10 pairs once the legs hold
-  4. stop       SIGINT to everything, exit codes checked
-Writes DIR/: rig.yaml (the configuration used), truth.yaml, geometry.yaml (the identified geometry), session/
-(the daemon's journal, report.json, geometry.yaml, samples.csv), run.lcm (every channel but the images unless --log-images), repeatability.json,
-phases.json, and the processes' logs.
+  4. stop       SIGINT to everything (lcm-logger last, after an end-of-run event: the log ends on a whole event),
+                exit codes checked
+Writes DIR/: rig.yaml (the configuration used: it reproduces the run, `stewart-calibd --config DIR/rig.yaml --replay
+DIR/run.lcm --out OUT` gives the live parameters), truth.yaml, geometry.yaml (the identified geometry), session/
+(the daemon's journal, report.json, geometry.yaml, samples.csv), run.lcm (every channel but the images unless
+--log-images: legs, detections, commands, poses, status), repeatability.json, phases.json, and the processes' logs.
 """
 import argparse
 import json
@@ -28,6 +32,7 @@ import time
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"  # = lcm_url of config/rig.yaml
 REPEAT_POSE = ([62.0, 57.0, 514.0], [-14.0, 12.0, 1.0])  # z: home 520 - 6 mm (paper §5)
 IMAGE_CHANNELS = "STEWART_STEREO|STEWART_CAM_LEFT|STEWART_CAM_RIGHT"
+END_CHANNEL = "STEWART_DEMO_STATUS"  # the demo's last event in run.lcm (Procs.stop_all)
 # The prior of the identification (calibration.prior_mm, [K2] item 4): the manufacturing tolerance of the simulated
 # platform. stewart-sim --write-truth draws every one of the 42 parameters uniform in +-a, with a scaled so that the
 # mean pose error before calibration is sim.truth_mean_position_mm (2.5 mm): the largest |delta zeta| of a draw
@@ -42,8 +47,13 @@ def fail(msg):
 
 
 class Procs:
+    """The demo's processes; stop_all() stops them newest first. `before_last` runs before the first-started one
+    (lcm-logger) is stopped: lcm-logger 1.5 writes its buffer out only when an event arrives more than its
+    flush interval (100 ms) after the last write-out, and on SIGINT drops what is still buffered (the log then
+    ended mid-event), so the demo publishes one event after a quiet pause and lets it be written."""
     def __init__(self):
         self.items = []
+        self.before_last = None
 
     def start(self, name, args, log_path, env=None):
         f = open(log_path, "w")
@@ -53,7 +63,9 @@ class Procs:
 
     def stop_all(self):
         codes = {}
-        for name, p, f in reversed(self.items):
+        for i, (name, p, f) in reversed(list(enumerate(self.items))):
+            if i == 0 and self.before_last and p.poll() is None:
+                self.before_last()
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
                 try:
@@ -77,6 +89,12 @@ def write_config(src, out, quick, prior_mm):
     text, n = re.subn(r"^(  prior_mm: )\S+", lambda m: f"{m.group(1)}{prior_mm:g}", text, flags=re.M)
     if n != 1:
         fail("config/rig.yaml: no calibration.prior_mm line to set")
+    # The pipeline split at the detections ([D4]): the detect role reads the images, the daemon its detections;
+    # the schedule starts with the first pair (as --start), so that a replay of run.lcm with this file is the run.
+    for key, old, new in (("mode", "images_t", "detections"), ("start", "false", "true")):
+        text, n = re.subn(rf"^(  {key}: ){old}\b", lambda m: m.group(1) + new, text, flags=re.M)
+        if n != 1:
+            fail(f"config/rig.yaml: no '  {key}: {old}' line to set")
     path = os.path.join(out, "rig.yaml")
     open(path, "w").write(text)
     return path, os.path.join(cfgdir, sched)
@@ -126,8 +144,8 @@ def main():
     # 2. calibrate
     procs = Procs()
     lc = lcm.LCM(URL)
-    state = {"status": None, "params": None, "daemon": None, "legs": None, "poses": [], "collect": False,
-             "truth_params": None}
+    state = {"status": None, "params": None, "daemon": None, "detect": None, "legs": None, "poses": [],
+             "collect": False, "truth_params": None}
 
     def on_status(ch, data):
         state["status"] = schedule_status_t.decode(data)
@@ -137,6 +155,9 @@ def main():
 
     def on_daemon(ch, data):
         state["daemon"] = daemon_status_t.decode(data)
+
+    def on_detect(ch, data):
+        state["detect"] = daemon_status_t.decode(data)
 
     def on_legs(ch, data):
         state["legs"] = leg_readings_t.decode(data)
@@ -150,6 +171,7 @@ def main():
     lc.subscribe("STEWART_SCHEDULE_STATUS", on_status)
     lc.subscribe("STEWART_KINEMATIC_PARAMS", on_params)
     lc.subscribe("STEWART_DAEMON_STATUS", on_daemon)
+    lc.subscribe("STEWART_DETECT_STATUS", on_detect)
     lc.subscribe("STEWART_LEGS", on_legs)
     lc.subscribe("STEWART_MEASURED_POSE", on_pose)
 
@@ -175,8 +197,21 @@ def main():
     if not a.log_images:
         logger_args[1:1] = ["-v", "-c", IMAGE_CHANNELS]  # every channel but the images
     procs.start("lcm-logger", logger_args, os.path.join(out, "lcm-logger.log"))
+
+    def end_of_log():
+        time.sleep(0.2)  # quiet: every other process has stopped
+        m = daemon_status_t()
+        m.utime = int(time.time() * 1e6)
+        m.state = daemon_status_t.STATE_STOPPING
+        m.message = "scripts/demo: end of run.lcm"
+        lc.publish(END_CHANNEL, m.encode())
+        time.sleep(0.3)  # lcm-logger writes it (and everything before it) out
+
+    procs.before_last = end_of_log
     session = os.path.join(out, "session")
-    daemon = procs.start("stewart-calibd", [os.path.join(build, "bin", "stewart-calibd"), "--config", cfg, "--start",
+    detect = procs.start("stewart-calibd-detect", [os.path.join(build, "bin", "stewart-calibd"), "--config", cfg,
+                                                          "--role", "detect"], os.path.join(out, "stewart-calibd-detect.log"))
+    daemon = procs.start("stewart-calibd", [os.path.join(build, "bin", "stewart-calibd"), "--config", cfg,
                                             "--session", session], os.path.join(out, "stewart-calibd.log"))
     time.sleep(0.5)
     sim = procs.start("stewart-sim", [os.path.join(build, "bin", "stewart-sim"), "--config", cfg, "--truth", truth,
@@ -191,7 +226,7 @@ def main():
         if interrupted["sig"]:
             procs.stop_all()
             fail("interrupted; partial results in " + out)
-        for name, p in (("stewart-calibd", daemon), ("stewart-sim", sim)):
+        for name, p in (("stewart-calibd", daemon), ("stewart-calibd-detect", detect), ("stewart-sim", sim)):
             if p.poll() is not None:
                 procs.stop_all()
                 fail(f"{name} exited with {p.returncode}; see {out}/{name}.log")
@@ -294,6 +329,10 @@ def main():
                             "frames_measured": d.frames_measured, "frames_invalid": d.frames_invalid,
                             "decode_errors": d.decode_errors,
                             "reasons": {d.reason[i]: d.reason_count[i] for i in range(d.n_reasons) if d.reason_count[i]}}
+    t = state["detect"]
+    if t is not None:
+        phases["detect"] = {"frames_in": t.frames_in, "frames_dropped": t.frames_dropped,
+                            "frames_detected": t.frames_measured, "decode_errors": t.decode_errors}
     codes = procs.stop_all()
     if os.path.exists(os.path.join(session, "geometry.yaml")):
         shutil.copy(os.path.join(session, "geometry.yaml"), os.path.join(out, "geometry.yaml"))

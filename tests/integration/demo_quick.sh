@@ -7,12 +7,21 @@
 # and [E2] item 2: the true accuracy over >= 400 workspace poses in report.json, after < 0.1 x before.
 # --quick has 16 calibration + 8 validation poses and 5 repeatability visits; the bounds are those of the
 # full demo (the quick schedule meets them: see the numbers this test prints).
+# [D4] item 2 on the same run: its log (every channel but the images: legs, detections, commands …) ends on a
+# whole event and decodes, and the one-command replay `stewart-calibd --config RUN/rig.yaml --replay RUN/run.lcm
+# --out DIR` gives the live run's parameters within 1e-9 mm.
 set -euo pipefail
 src="$1"
 out="$(mktemp -d /tmp/stewart-demo-quick-XXXX)"
 cd "$src"
 scripts/netns-run .venv/bin/python scripts/demo_rig.py --quick --out "$out" --seed 1
 .venv/bin/python scripts/demo_report.py "$out" > "$out/report.txt"
+PYTHONPATH=build/lcmtypes/python .venv/bin/python tests/integration/check_log.py "$out/run.lcm" --whole \
+  --require STEWART_LEGS STEWART_DETECTIONS STEWART_MEASURED_POSE STEWART_SCHEDULE_STATUS STEWART_KINEMATIC_PARAMS
+start=$(date +%s%N)
+build/bin/stewart-calibd --config "$out/rig.yaml" --replay "$out/run.lcm" --out "$out/replay" --no-progress \
+  | tee "$out/replay.txt"
+echo "replay: $(( ($(date +%s%N) - start) / 1000000 )) ms"
 .venv/bin/python - "$out" <<'PY'
 import json, os, sys
 d = sys.argv[1]
@@ -32,6 +41,12 @@ checks = [
 for f in ("fig2_pose_set.png", "fig3a_parameters.png", "fig3b_convergence.png", "fig5_validation_errors.png",
           "workspace_map.png", "true_accuracy.json", "report.md", "run.lcm", "session/geometry.yaml"):
     checks.append((f"{f} written", os.path.getsize(os.path.join(d, f)) > 0, os.path.getsize(os.path.join(d, f))))
+live = json.load(open(os.path.join(d, "session", "report.json")))
+replayed = json.load(open(os.path.join(d, "replay", "report.json")))
+lp = [live["identified_params"][n] for n in live["parameter_order"]]
+rp = [replayed["identified_params"][n] for n in replayed["parameter_order"]]
+diff = max(abs(a - b) for a, b in zip(lp, rp)) if len(lp) == len(rp) == 42 else float("inf")
+checks.append(("one-command replay of run.lcm: the live parameters within 1e-9 mm", diff <= 1e-9, diff))
 bad = 0
 for name, ok, value in checks:
     print(f"{'ok  ' if ok else 'FAIL'} {name}: {value}")
