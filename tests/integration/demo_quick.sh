@@ -20,6 +20,7 @@ PYTHONPATH=build/lcmtypes/python .venv/bin/python tests/integration/check_log.py
   --require STEWART_LEGS STEWART_DETECTIONS STEWART_MEASURED_POSE STEWART_SCHEDULE_STATUS STEWART_KINEMATIC_PARAMS
 start=$(date +%s%N)
 build/bin/stewart-calibd --config "$out/rig.yaml" --replay "$out/run.lcm" --out "$out/replay" --no-progress \
+  --log-level warn \
   | tee "$out/replay.txt"
 echo "replay: $(( ($(date +%s%N) - start) / 1000000 )) ms"
 .venv/bin/python - "$out" <<'PY'
