@@ -19,7 +19,9 @@ channels:
   right: STEWART_CAM_RIGHT          # in:  bot_core.image_t                       (input.mode: image_pair)
   legs: STEWART_LEGS                # in:  stewart.leg_readings_t
   pose: STEWART_MEASURED_POSE       # out: stewart.measured_pose_t, one per stereo pair
-  detections: STEWART_DETECTIONS    # out: stewart.target_detections_t (publish_detections: true)
+  detections: STEWART_DETECTIONS    # stewart.stereo_detections_t: out of --role detect (and publish_detections: true),
+                                    #   in with input.mode: detections
+  detect_status: STEWART_DETECT_STATUS  # out: stewart.daemon_status_t of --role detect at 1 Hz
   status: STEWART_DAEMON_STATUS     # out: stewart.daemon_status_t at 1 Hz
   pose_request: STEWART_POSE_REQUEST        # out: stewart.pose_request_t, the next pose of the schedule
   schedule_status: STEWART_SCHEDULE_STATUS  # out: stewart.schedule_status_t, on every transition and at 1 Hz
@@ -27,7 +29,9 @@ channels:
   command: STEWART_COMMAND                  # in:  stewart.command_t (start, abort, reset, identify now, skip pose)
 
 input:
-  mode: images_t                    # images_t | image_pair
+  mode: images_t                    # images_t | image_pair | detections (the calibration daemon measures the pairs
+                                    # of a `stewart-calibd --role detect` on the camera host: daemon/README.md, "Roles")
+  # images: images_t                # with mode: detections, how the cameras send (images_t | image_pair)
   pair_tolerance_us: 2000           # image_pair: largest utime difference of a pair
   width_px: 2048                    # of both cameras; every image is checked against it
   height_px: 1536
@@ -46,7 +50,7 @@ timeouts:
   leg_hold_ms: 50                   # newest leg reading may be this much older than a pair (else LEGS_UNAVAILABLE)
 
 status_period_ms: 1000
-publish_detections: false
+publish_detections: false           # true: a daemon reading images also publishes stewart.stereo_detections_t
 
 realtime:                           # SCHED_FIFO priorities (0 = normal scheduling; needs CAP_SYS_NICE or root)
   receive_priority: 0               # the LCM receive thread: a 6.3 MB pair must be read before the next fills the socket buffer

@@ -196,7 +196,7 @@ TEST_CASE("detections boundary: a detect role's detections give the images' pose
   CHECK(from_detections.counters().frames_in.load() == static_cast<std::int64_t>(utimes.size()));
 }
 
-TEST_CASE("detections boundary: the settings digest follows every detector setting; one ulp moves the pose",
+TEST_CASE("detections boundary: the settings digest follows every detector setting, and one ulp moves the pose",
           "[daemon][D4]") {
   DaemonConfig cfg = test::memqConfig();
   const DetectorSettings ours = detectorSettings(cfg);
