@@ -1,5 +1,6 @@
 #include "daemon/calibration_loop.hpp"
 
+#include "common/fnv1a.hpp"
 #include "daemon/calibration/session_files.hpp"
 #include "daemon/schedule/passive_capture.hpp"
 #include "daemon/schedule/schedule_runner.hpp"
@@ -16,17 +17,9 @@ namespace stewart::daemon {
 
 namespace {
 
-/// FNV-1a 64: a stable fingerprint of the schedule for the journal header.
-std::string fingerprint(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (const unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
+/// The schedule's fingerprint in the journal header. Its basis is not FNV-1a's own (a digit short): journals
+/// carry fingerprints made with this one, and --resume compares them.
+std::string fingerprint(const std::string& text) { return fnv1a64Hex(text, 1469598103934665603ull); }
 
 }  // namespace
 

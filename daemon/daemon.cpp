@@ -257,14 +257,7 @@ void Daemon::onStereo(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   StereoFrame* f = queue_->acquire();
   std::int64_t utime = 0;
   const Reason r = assembler_->images(rbuf->data, rbuf->data_size, f->left, f->right, utime);
-  if (r != Reason::None) {
-    queue_->release(f);
-    counters_.decode_errors.fetch_add(1);
-    count(r, cfg_.channels.stereo + ": " + assembler_->detail());
-    return;
-  }
-  f->exposure_utime = assembler_->exposureUtimes();
-  enqueue(f, utime, t0);
+  admit(f, r, cfg_.channels.stereo.c_str(), utime, t0);
 }
 
 void Daemon::onDetections(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -273,14 +266,18 @@ void Daemon::onDetections(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   StereoFrame* f = queue_->acquire();
   std::int64_t utime = 0;
   const Reason r = assembler_->detections(rbuf->data, rbuf->data_size, f->detections, f->counts, utime);
+  admit(f, r, nullptr, utime, t0);
+}
+
+void Daemon::admit(StereoFrame* f, Reason r, const char* channel, std::int64_t utime, std::int64_t received_us) {
   if (r != Reason::None) {
     queue_->release(f);
     counters_.decode_errors.fetch_add(1);
-    count(r, assembler_->detail());
+    count(r, channel ? std::string(channel) + ": " + assembler_->detail() : assembler_->detail());
     return;
   }
   f->exposure_utime = assembler_->exposureUtimes();
-  enqueue(f, utime, t0);
+  enqueue(f, utime, received_us);
 }
 
 void Daemon::onLeft(const lcm::ReceiveBuffer* rbuf, const std::string&) { onHalf(0, rbuf); }

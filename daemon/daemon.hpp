@@ -107,6 +107,9 @@ class Daemon {
   void onPoseRequest(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void onScheduleStatus(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us);
+  /// The assembled frame `f` into the queue, or back to the pool with the refusal `r` counted (its detail
+  /// prefixed with `channel` when given).
+  void admit(StereoFrame* f, Reason r, const char* channel, std::int64_t utime, std::int64_t received_us);
   void count(Reason r, const std::string& detail);
   /// Runs a thread's body; an exception stops the daemon with the reason (never std::terminate).
   template <class F>

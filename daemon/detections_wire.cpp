@@ -1,5 +1,6 @@
 #include "daemon/detections_wire.hpp"
 
+#include "common/fnv1a.hpp"
 #include "vision/stereo/stereo_pose.hpp"
 #include "vision/stereo/target_layout.hpp"
 
@@ -9,17 +10,6 @@
 namespace stewart::daemon {
 
 namespace {
-
-std::string fnv1a64(const std::string& s) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 void put(std::string& s, const char* key, double v) {
   char buf[64];
@@ -33,7 +23,7 @@ void put(std::string& s, const char* key, const char* v) {
 
 DetectorSettings settingsOf(std::string text) {
   DetectorSettings d;
-  d.digest = fnv1a64(text);
+  d.digest = "fnv1a64:" + fnv1a64Hex(text);
   d.text = std::move(text);
   return d;
 }
