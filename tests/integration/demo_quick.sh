@@ -16,8 +16,10 @@ out="$(mktemp -d /tmp/stewart-demo-quick-XXXX)"
 cd "$src"
 scripts/netns-run .venv/bin/python scripts/demo_rig.py --quick --out "$out" --seed 1
 .venv/bin/python scripts/demo_report.py "$out" > "$out/report.txt"
+start=$(date +%s%N)
 PYTHONPATH=build/lcmtypes/python .venv/bin/python tests/integration/check_log.py "$out/run.lcm" --whole \
   --require STEWART_LEGS STEWART_DETECTIONS STEWART_MEASURED_POSE STEWART_SCHEDULE_STATUS STEWART_KINEMATIC_PARAMS
+echo "check_log: $(( ($(date +%s%N) - start) / 1000000 )) ms"
 start=$(date +%s%N)
 build/bin/stewart-calibd --config "$out/rig.yaml" --replay "$out/run.lcm" --out "$out/replay" --no-progress \
   --log-level warn \
