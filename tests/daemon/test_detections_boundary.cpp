@@ -255,3 +255,49 @@ TEST_CASE("detections boundary: the settings digest follows every detector setti
   CHECK(readStereoDetections(back, {ours.digest, ours.text, cfg.width, cfg.height}, dets, counts, exposure, detail) ==
         Reason::DetectionsInvalid);
 }
+
+TEST_CASE("detections boundary: 20000 seeded mutations of a detections message are refused by name, never thrown",
+          "[daemon][D4][bad-input]") {
+  DaemonConfig cfg = test::memqConfig();
+  cfg.input_mode = InputMode::Detections;
+  FrameAssembler assembler(cfg);
+  Measurement m;
+  for (std::size_t c = 0; c < 2; ++c)
+    for (int i = 0; i < 12; ++i) {
+      vision::TargetDetection t;
+      t.id = i + 1;
+      t.centre = {100.0 + 50 * i, 200.0 + 7 * static_cast<double>(c)};
+      t.has_ellipse = true;
+      t.ellipse_centre = t.centre;
+      m.detections[c].push_back(t);
+    }
+  stewart::stereo_detections_t msg;
+  fillStereoDetections(m, 5, 1, {5, 6}, cameraSources(cfg), cfg.width, cfg.height, "coded_targets",
+                       detectorSettings(cfg).digest, msg);
+  std::vector<std::uint8_t> good(static_cast<std::size_t>(msg.getEncodedSize()));
+  msg.encode(good.data(), 0, static_cast<int>(good.size()));
+  std::array<vision::Detections, 2> out;
+  std::array<DetectionCounts, 2> counts;
+  std::int64_t utime = 0;
+  REQUIRE(assembler.detections(good.data(), good.size(), out, counts, utime) == Reason::None);
+  CHECK(utime == 5);
+  CHECK(out[1].size() == 12);
+  CHECK(assembler.exposureUtimes()[1] == 6);
+
+  std::mt19937_64 rng(20261218);
+  std::map<Reason, int> seen;
+  for (int k = 0; k < 20000; ++k) {
+    std::vector<std::uint8_t> b = good;
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f) b[rng() % b.size()] = static_cast<std::uint8_t>(rng());
+    if (rng() % 4 == 0) b.resize(rng() % b.size());
+    Reason r = Reason::None;
+    REQUIRE_NOTHROW(r = assembler.detections(b.data(), b.size(), out, counts, utime));
+    ++seen[r];
+    CHECK((r == Reason::None || r == Reason::DetectionsBadFingerprint || r == Reason::DetectionsTruncated ||
+           r == Reason::DetectionsInvalid || r == Reason::DetectionsCalibrationMismatch ||
+           r == Reason::DetectionsSettingsMismatch));
+  }
+  CHECK(seen[Reason::DetectionsTruncated] > 0);
+  CHECK(seen[Reason::DetectionsBadFingerprint] > 0);
+}
