@@ -136,7 +136,8 @@ class LogReplay {
     }
     std::string why = loop_->lastMessage();
     if (why.empty() && loop_->state() == ScheduleState::Idle)
-      why = res_.pairs == 0 ? "no stereo pair in the log on " + inputChannels() + " (input.mode " + inputModeName() + ")"
+      why = res_.pairs == 0 ? "no stereo pair in the log on " + inputChannels() + " (input.mode " + inputModeName() + ")" +
+                                  detectionsHint()
                             : "the schedule was never started: give --start (as the live run had it) or log a START "
                               "command on " + cfg_.channels.command;
     if (why.empty() && !done)  // every FAILED line names its reason
@@ -235,6 +236,8 @@ class LogReplay {
       PendingPair& p = claimPair();
       if (refuse(assembler_.detections(ev.data, size, p.detections, p.counts, p.utime))) return;
       queuePair();
+    } else if (ev.channel == ch.detections) {
+      ++detections_seen_;  // not our input (input.mode names images): only for the hint when no pair was found
     } else if (ev.channel == ch.command) {
       stewart::command_t c;
       if (refuse(decodeInto(c, ev.data, size, Reason::CommandInvalid, Reason::CommandInvalid))) return;
@@ -244,6 +247,13 @@ class LogReplay {
       }
       loop_->onCommand(c.command, c.argument, c.sender, last_pair_utime_ >= 0 ? last_pair_utime_ : ev.timestamp);
     }
+  }
+
+  /// A log without images but with detections, replayed with an image input.mode: what to set.
+  std::string detectionsHint() const {
+    if (detections_seen_ == 0) return "";
+    return "; the log holds " + std::to_string(detections_seen_) + " stewart.stereo_detections_t on " +
+           cfg_.channels.detections + ": replay it with input.mode: detections (as scripts/demo's RUN/rig.yaml)";
   }
 
   std::string inputChannels() const {
@@ -357,6 +367,7 @@ class LogReplay {
   Measurement m_;
   FrameRecord rec_;
   std::int64_t last_pair_utime_ = -1;
+  std::int64_t detections_seen_ = 0;
   LogReader* reader_ = nullptr;  ///< the log being read (run())
 };
 

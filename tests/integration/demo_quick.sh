@@ -25,6 +25,15 @@ build/bin/stewart-calibd --config "$out/rig.yaml" --replay "$out/run.lcm" --out 
   --log-level warn \
   | tee "$out/replay.txt"
 echo "replay: $(( ($(date +%s%N) - start) / 1000000 )) ms"
+# The same log with an image input.mode: a FAILED line that names its reason and what to set.
+sed 's/^  mode: detections/  mode: images_t/' "$out/rig.yaml" > "$out/rig-images.yaml"
+if build/bin/stewart-calibd --config "$out/rig-images.yaml" --replay "$out/run.lcm" --out "$out/replay-images" \
+     --no-progress --log-level error > "$out/replay-images.txt"; then
+  echo "FAIL: a log without images replayed with input.mode images_t did not fail"; exit 1
+fi
+cat "$out/replay-images.txt"
+grep -q "FAILED .*no stereo pair in the log on STEWART_STEREO.*replay it with input.mode: detections" \
+  "$out/replay-images.txt" || { echo "FAIL: the FAILED line does not say why and what to set"; exit 1; }
 .venv/bin/python - "$out" <<'PY'
 import json, os, sys
 d = sys.argv[1]
