@@ -11,8 +11,8 @@ bad-inputs:  stewart-calibd-testrig + checker + stewart-synth-rig --bad-inputs (
              stop on SIGTERM within 1 s with exit code 0.
 stewart-calibd-testrig is stewart-calibd with the stand-in rig's dots stage (tests/fixtures/dots_rig), the
 stage stewart-synth-rig renders for; its configuration build/tests/fixtures/dots_rig/rig.yaml.
-Also checks stewart-calibd itself: `--help` (exit 0), a configuration error (exit 2 naming file:line:key) and
-an unusable LCM URL (exit 3).
+Also checks stewart-calibd itself: `--help` (exit 0), a configuration error (exit 2 naming file:line:key),
+an unusable LCM URL (exit 3) and `--role detect` with `--replay` (exit 2 with the reason).
 """
 import argparse
 import json
@@ -92,6 +92,11 @@ def main():
     if u.returncode != 3 or "cannot open LCM" not in u.stderr + u.stdout:
         fail(f"unusable LCM URL: exit {u.returncode}, expected 3")
     print("unusable LCM URL exit 3")
+    d = subprocess.run([product_bin, "--config", product_cfg, "--role", "detect", "--replay",
+                        os.path.join(tmp, "none.lcm"), "--out", tmp], capture_output=True, text=True, timeout=30)
+    if d.returncode != 2 or "--role detect only detects live images" not in d.stderr + d.stdout:
+        fail(f"--role detect --replay: exit {d.returncode}, expected 2 with the reason; output {d.stderr + d.stdout!r}")
+    print("--role detect with --replay exit 2")
 
     procs = []
     log = os.path.join(tmp, "session.lcm")
