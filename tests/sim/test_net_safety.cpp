@@ -18,7 +18,7 @@ NetFacts testNamespace() {
 }
 }  // namespace
 
-TEST_CASE("network safety: ttl=0 needs scripts/netns-run or --allow-host-network; other providers are free") {
+TEST_CASE("network safety: ttl=0 needs scripts/netns-run or --allow-host-network, other providers are free") {
   NetFacts host;
   CHECK(networkRefusal(kTtl0, false, host).find("outside a private network namespace") != std::string::npos);
   CHECK(networkRefusal(kTtl0, true, host).empty());
