@@ -46,7 +46,7 @@ constexpr int kStopped = exit_code::kOk, kLcmFailed = exit_code::kFailed, kConfi
 
 /// The command line.
 struct Options {
-  std::string config_path, lcm_url, legs_url, log_level = "info", role = "calibrate";
+  std::string config_path, lcm_url, legs_url, out_url, log_level = "info", role = "calibrate";
   int rt_priority = -1;
   bool start = false, no_progress = false, measure_all = false, confirm_each = false, dry_run = false;
   std::string session_dir, resume_dir, params_path, schedule_path, out_dir, out_log;
@@ -68,6 +68,9 @@ std::optional<int> parseCommandLine(int argc, char** argv, Options& o) {
       ->check(CLI::IsMember({"calibrate", "detect"}));
   app.add_option("--lcm-url", o.lcm_url, "LCM URL; overrides lcm_url of the config "
                                          "(default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304)");
+  app.add_option("--out-lcm-url", o.out_url, "--role detect: publish the detections and the detect status on this "
+                                              "LCM URL (e.g. ttl=1 towards the calibration host) while the images "
+                                              "come on --lcm-url (ttl=0: they stay on the camera host)");
   app.add_option("--lcm-url-legs", o.legs_url, "separate LCM URL (another port) for the leg readings; overrides "
                                                "lcm_url_legs of the config");
   app.add_option("--realtime-priority", o.rt_priority,
@@ -141,6 +144,10 @@ bool modesPossible(const Options& o, const DaemonConfig& cfg) {
   if (o.detect() && (o.replay() || o.start || !o.resume_dir.empty() || !o.session_dir.empty())) {
     spdlog::error("--role detect only detects live images: --replay, --start, --session and --resume are the "
                   "calibration daemon's");
+    return false;
+  }
+  if (!o.out_url.empty() && !o.detect()) {
+    spdlog::error("--out-lcm-url is the detect role's (--role detect): the calibration daemon publishes on --lcm-url");
     return false;
   }
   if (o.replay() && o.out_dir.empty()) {
@@ -218,7 +225,7 @@ std::unique_ptr<lcm::LCM> openLcm(const std::string& url, const char* what) {
 
 /// The live daemon until SIGINT/SIGTERM or a fault.
 int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setup, const StageFactory& factory,
-            Role role) {
+            Role role, const std::string& out_url) {
   struct sigaction sa {};
   sa.sa_handler = calibdOnSignal;
   sigemptyset(&sa.sa_mask);
@@ -242,7 +249,13 @@ int runLive(const DaemonConfig& cfg, const std::optional<CalibrationSetup>& setu
       return kConfig;
     }
   }
+  std::unique_ptr<lcm::LCM> out_lcm;
+  if (!out_url.empty()) {
+    if (!(out_lcm = openLcm(out_url, "the output URL"))) return kLcmOpen;
+    spdlog::info("detections and status out on {}", out_url);
+  }
   Daemon daemon(cfg, *lcm, factory, role == Role::Detect ? nullptr : legs_lcm.get(), loop.get(), role);
+  daemon.setOutput(out_lcm.get());
   daemon.start();
   const bool ok = daemon.receiveLoop(g_stop);
   daemon.shutdown();
@@ -279,7 +292,7 @@ int run(const Options& o, const StageRegistry& stages) {
   const std::optional<CalibrationSetup> setup = calibrationSetup(cfg, o);
   const StageFactory factory = makeStageFactory(cfg, stageSession(setup, o));
   return o.replay() ? replayLogs(cfg, *setup, factory, o)
-                    : runLive(cfg, setup, factory, o.detect() ? Role::Detect : Role::Calibrate);
+                    : runLive(cfg, setup, factory, o.detect() ? Role::Detect : Role::Calibrate, o.out_url);
 }
 
 }  // namespace

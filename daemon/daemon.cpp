@@ -228,7 +228,7 @@ void Daemon::shutdown() {
   stewart::daemon_status_t st = makeStatus();
   st.state = stewart::daemon_status_t::STATE_STOPPING;
   st.message = faulted_.load() ? "stopping after a fault: " + fault() : "stopping";
-  lcm_.publish(role_ == Role::Detect ? cfg_.channels.detect_status : cfg_.channels.status, &st);
+  statusLcm().publish(role_ == Role::Detect ? cfg_.channels.detect_status : cfg_.channels.status, &st);
 }
 
 void Daemon::enqueue(StereoFrame* f, std::int64_t utime, std::int64_t received_us) {
@@ -462,7 +462,7 @@ void Daemon::publishDetections(Worker& w, std::int64_t utime, std::int64_t seq,
                                const std::array<std::int64_t, 2>& exposure) {
   fillStereoDetections(w.m, utime, seq, exposure, sources_, cfg_.width, cfg_.height, w.stage->name(),
                        detector_.digest, w.det);
-  w.publish(lcm_, cfg_.channels.detections, w.det);
+  w.publish(statusLcm(), cfg_.channels.detections, w.det);
 }
 
 // The detect role's pair: its detections published (or why the images were refused), the counters.
@@ -549,7 +549,7 @@ void Daemon::statusLoop() {
     lock.unlock();
     inject("status");
     const S st = makeStatus();
-    lcm_.publish(role_ == Role::Detect ? cfg_.channels.detect_status : cfg_.channels.status, &st);
+    statusLcm().publish(role_ == Role::Detect ? cfg_.channels.detect_status : cfg_.channels.status, &st);
     if (st.state != last_state_ || st.cameras != last_cameras_ || st.legs != last_legs_) {
       if (st.state == S::STATE_RUNNING) spdlog::info(role_ == Role::Detect ? "running: cameras alive" : "running: cameras and legs alive");
       else spdlog::warn("{}", st.message);

@@ -73,6 +73,10 @@ class Daemon {
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
 
+  /// The detect role's output ([D4], `--out-lcm-url`): the detections and the detect status are published on
+  /// `out` (e.g. ttl=1 to the calibration host) while the images come on the input LCM (ttl=0, the camera
+  /// host only). Before start().
+  void setOutput(lcm::LCM* out) { out_ = out; }
   /// Subscribes, allocates the frame path and starts the workers and the status thread.
   void start();
   /// Runs the LCM receive loop on the calling thread until `stop` becomes true
@@ -135,6 +139,8 @@ class Daemon {
   lcm::LCM* legs_lcm_ = nullptr;
   StageFactory factory_;
   Role role_ = Role::Calibrate;
+  lcm::LCM* out_ = nullptr;  ///< setOutput(): the detections and the status go there
+  lcm::LCM& statusLcm() { return out_ ? *out_ : lcm_; }
   DetectorSettings detector_;  ///< the digest our detections carry
   std::array<std::string, 2> sources_;  ///< camera identities in our detections (cameraSources)
   std::unique_ptr<FrameQueue> queue_;

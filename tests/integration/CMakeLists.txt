@@ -51,7 +51,9 @@ add_test(NAME integration_bringup
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/bringup_netns.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} 2)
 set_tests_properties(integration_bringup PROPERTIES LABELS integration TIMEOUT 180 RUN_SERIAL TRUE)
 # [D4] item 3: the rig on three hosts (network namespaces joined by veth links and a bridge, ttl=1): the same
-# schedule as on one host, parameters within the run-to-run spread (multihost_netns.py; ≈ 75 s).
+# schedule as on one host, with images over the link, split at the detections (--role detect on the rig host), and
+# split with 1 % loss + 5 ms delay + reordering (tc netem, or impair_relay.py without it); parameters within the
+# run-to-run spread (multihost_netns.py; ≈ 125 s).
 add_test(NAME integration_multihost
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/netns-run unshare -m --propagation private
                  ${_py} ${CMAKE_CURRENT_SOURCE_DIR}/multihost_netns.py

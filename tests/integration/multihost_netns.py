@@ -15,6 +15,7 @@ difference, σ from the runs' standard deviations), and both runs must reach the
 --truth) within a factor 1.5 + 2 µm. Reports the bytes per second each host sent on its link.
 """
 import argparse
+import concurrent.futures
 import json
 import math
 import os
@@ -28,8 +29,12 @@ import time
 from children import fail, spawn, stop, test_paths  # tests/integration/children.py
 
 HOSTS = {"rig": "10.77.0.1", "controller": "10.77.0.2", "calibration": "10.77.0.3"}
+RELAY = ("10.77.0.254", "10.77.1.254")  # the impairing relay's addresses on br0 and br1
+CAL_BEHIND_RELAY = "10.77.1.3"          # the calibration host's second link, on br1
 URL_ONE = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 URL_LINK = "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304"
+URL_LOCAL = URL_ONE                                                   # the camera host's images: ttl=0, never on a link
+LEGS_LINK = "udpm://239.255.76.67:7668?ttl=1&recv_buf_size=4194304"  # legs and the controller's traffic, own port
 
 
 def sh(*args, check=True):
@@ -39,25 +44,43 @@ def sh(*args, check=True):
     return r.stdout
 
 
+def link_up(host, link, addr):
+    for cmd in (["ip", "addr", "add", f"{addr}/24", "dev", link], ["ip", "link", "set", link, "up", "multicast", "on"]):
+        sh("ip", "netns", "exec", host, *cmd)
+
+
 def make_network():
-    """The three hosts, their veth links on br0, addresses and the multicast route on the link."""
+    """The three hosts on br0 (veth pairs), the calibration host also on br1 behind the relay's two addresses;
+    224.0.0.0/4 routed on each host's br0 link."""
     os.makedirs("/run/netns", exist_ok=True)
     r = subprocess.run(["mount", "-t", "tmpfs", "stewart-netns", "/run/netns"], capture_output=True, text=True)
     if r.returncode != 0:
         fail(f"cannot mount a tmpfs on /run/netns ({r.stderr.strip()}): run me under `unshare -m --propagation "
              "private` inside scripts/netns-run (tests/integration/CMakeLists.txt does)")
-    sh("ip", "link", "add", "br0", "type", "bridge", "mcast_snooping", "0")
-    sh("ip", "link", "set", "br0", "up")
+    for br, addr in (("br0", RELAY[0]), ("br1", RELAY[1])):
+        sh("ip", "link", "add", br, "type", "bridge", "mcast_snooping", "0")
+        sh("ip", "addr", "add", f"{addr}/24", "dev", br)
+        sh("ip", "link", "set", br, "up", "multicast", "on")
     for host, addr in HOSTS.items():
-        link, peer = f"e-{host[:3]}", f"b-{host[:3]}"
         sh("ip", "netns", "add", host)
-        sh("ip", "link", "add", peer, "type", "veth", "peer", "name", link)
-        sh("ip", "link", "set", peer, "master", "br0", "up")
-        sh("ip", "link", "set", link, "netns", host)
-        for cmd in (["ip", "link", "set", "lo", "up"], ["ip", "addr", "add", f"{addr}/24", "dev", link],
-                    ["ip", "link", "set", link, "up", "multicast", "on"],
-                    ["ip", "route", "add", "224.0.0.0/4", "dev", link]):
-            sh("ip", "netns", "exec", host, *cmd)
+        sh("ip", "netns", "exec", host, "ip", "link", "set", "lo", "up")
+        links = [("br0", f"e-{host[:3]}", addr)]
+        if host == "calibration":
+            links.append(("br1", "f-cal", CAL_BEHIND_RELAY))
+        for br, link, a in links:
+            peer = "b" + link
+            sh("ip", "link", "add", peer, "type", "veth", "peer", "name", link)
+            sh("ip", "link", "set", peer, "master", br, "up")
+            sh("ip", "link", "set", link, "netns", host)
+            link_up(host, link, a)
+        sh("ip", "netns", "exec", host, "ip", "route", "add", "224.0.0.0/4", "dev", f"e-{host[:3]}")
+
+
+def netem(host, link):
+    """tc netem on the link where the kernel has it: 1 % loss, 5 ms delay, reordering. False where it has not."""
+    r = subprocess.run(["ip", "netns", "exec", host, "tc", "qdisc", "add", "dev", link, "root", "netem", "delay",
+                        "5ms", "loss", "1%", "reorder", "25%", "50%"], capture_output=True, text=True)
+    return r.returncode == 0, r.stderr.strip()
 
 
 def in_host(host, args):
@@ -83,40 +106,93 @@ def wait_report(session, seconds, procs):
     fail(f"no report.json in {session} after {seconds} s")
 
 
-def run(label, tmp, bin_, cfg, truth, url, hosts, venv_bin):
-    """One schedule: sim on hosts['rig'], daemon on hosts['calibration'], START from hosts['controller']."""
+def last_status(log_path, channel, env, venv_bin):
+    """The last stewart.daemon_status_t on `channel` of an LCM log: (frames_in, leg_messages_in, reasons)."""
+    out = subprocess.run([os.path.join(venv_bin, "python"), "-c", f"""
+import lcm
+from stewart import daemon_status_t
+last = None
+for ev in lcm.EventLog({log_path!r}, "r"):
+    if ev.channel == {channel!r}:
+        last = daemon_status_t.decode(ev.data)
+print(last.frames_in if last else -1, last.leg_messages_in if last else -1)
+"""], env=env, capture_output=True, text=True)
+    parts = out.stdout.split()
+    return (int(parts[0]), int(parts[1])) if len(parts) == 2 else (-1, -1)
+
+
+def run(label, mode, tmp, bin_, cfgs, truth, venv_bin):
+    """One schedule. mode: one-host (loopback, ttl=0) | images (three hosts, the images cross the link) |
+    split (the detect role on the rig host, only detections and the controller's traffic cross)."""
+    hosts = mode != "one-host"
+    split = mode == "split"
+    link = URL_LINK if hosts else URL_ONE
     session = os.path.join(tmp, f"session-{label}")
-    logs = {n: open(os.path.join(tmp, f"{label}-{n}.log"), "w") for n in ("sim", "calibd", "logger", "command")}
+    logs = {n: open(os.path.join(tmp, f"{label}-{n}.log"), "w") for n in ("sim", "detect", "calibd", "logger", "command")}
     wrap = (lambda h, a: in_host(h, a)) if hosts else (lambda h, a: a)
     before = {h: tx_bytes(h) for h in HOSTS} if hosts else {}
-    logger = spawn(wrap("controller", [os.path.join(venv_bin, "lcm-logger"), "-f", "-q", f"--lcm-url={url}", "-v",
-                                       "-c", "STEWART_STEREO|STEWART_CAM_.*", os.path.join(tmp, f"{label}.lcm")]),
+    cfg_rig, cfg_cal = (cfgs["split"], cfgs["split"]) if split else (cfgs["images"], cfgs["images"])
+    lcm_log = os.path.join(tmp, f"{label}.lcm")
+    logger = spawn(wrap("controller", [os.path.join(venv_bin, "lcm-logger"), "-f", "-q", f"--lcm-url={link}", "-v",
+                                       "-c", "STEWART_STEREO|STEWART_CAM_.*", lcm_log]),
                    stdout=logs["logger"], stderr=subprocess.STDOUT)
-    daemon = spawn(wrap("calibration", [os.path.join(bin_, "stewart-calibd"), "--config", cfg, "--lcm-url", url,
+    daemon = spawn(wrap("calibration", [os.path.join(bin_, "stewart-calibd"), "--config", cfg_cal, "--lcm-url", link,
                                         "--session", session]), stdout=logs["calibd"], stderr=subprocess.STDOUT)
-    sim = spawn(wrap("rig", [os.path.join(bin_, "stewart-sim"), "--config", cfg, "--truth", truth, "--seed", "5",
-                             "--lcm-url", url, "--images-hz", "10", "--survey-s", "2", "--quiet"]),
+    procs = [("stewart-calibd", daemon)]
+    if split:
+        detect = spawn(in_host("rig", [os.path.join(bin_, "stewart-calibd"), "--config", cfg_rig, "--role", "detect",
+                                       "--lcm-url", URL_LOCAL, "--out-lcm-url", URL_LINK]),
+                       stdout=logs["detect"], stderr=subprocess.STDOUT)
+        procs.append(("stewart-calibd --role detect", detect))
+    # Split: the simulator's images on its config's lcm_url (ttl=0: the rig host only), its legs and pose requests
+    # on lcm_url_legs (ttl=1); otherwise everything on the one URL.
+    url_args = [] if split else ["--lcm-url", link]
+    sim = spawn(wrap("rig", [os.path.join(bin_, "stewart-sim"), "--config", cfg_rig, "--truth", truth, "--seed", "5",
+                             "--images-hz", "10", "--survey-s", "4", "--quiet"] + url_args),
                 stdout=logs["sim"], stderr=subprocess.STDOUT)
+    procs.append(("stewart-sim", sim))
+    # --survey-s 4: the daemon averages bb_T_ee over the first 20 pairs that see {bb} and {ee} (bb_T_ee_frames); a 2 s
+    # survey at 10 pairs/s is exactly 20, and a pair the detect role misses while it starts leaves bb_T_ee unknown.
     # The operator's START from the controller host, once the daemon hears the rig (its status answers).
     t0 = time.monotonic()
-    start = subprocess.run(wrap("controller", [os.path.join(bin_, "stewart-command"), "--config", cfg, "--lcm-url", url,
-                                               "status", "--until", "IDLE", "--wait", "20"]),
-                           stdout=logs["command"], stderr=subprocess.STDOUT)
-    if start.returncode != 0:
+    command = [os.path.join(bin_, "stewart-command"), "--config", cfg_cal, "--lcm-url", link]
+    if subprocess.run(wrap("controller", command + ["status", "--until", "IDLE", "--wait", "20"]),
+                      stdout=logs["command"], stderr=subprocess.STDOUT).returncode != 0:
         fail(f"{label}: the daemon's status did not reach the controller host; see {logs['command'].name}")
-    subprocess.run(wrap("controller", [os.path.join(bin_, "stewart-command"), "--config", cfg, "--lcm-url", url, "start",
-                                       "--sender", "multihost-test"]),
-                   stdout=logs["command"], stderr=subprocess.STDOUT, check=True)
-    report = wait_report(session, 150, [("stewart-calibd", daemon), ("stewart-sim", sim)])
+    subprocess.run(wrap("controller", command + ["start", "--sender", "multihost-test"]), stdout=logs["command"],
+                   stderr=subprocess.STDOUT, check=True)
+    report = wait_report(session, 150, procs)
     seconds = time.monotonic() - t0
     sent = {h: (tx_bytes(h) - before[h]) / seconds for h in HOSTS} if hosts else {}
-    for name, p in (("stewart-sim", sim), ("stewart-calibd", daemon), ("lcm-logger", logger)):
+    time.sleep(1.2)  # one more status period into the log
+    for name, p in procs + [("lcm-logger", logger)]:
         rc = stop(p)
         if rc != 0:
             fail(f"{label}: {name} exit code {rc} on SIGINT")
     if not report.get("accepted"):
         fail(f"{label}: parameters not accepted: {report.get('reason')}")
-    return report, session, seconds, sent
+    return report, session, seconds, sent, lcm_log
+
+
+def compare(ref, other, label):
+    """Largest |δζ difference| / σ over the 42 parameters (σ: both runs' standard deviations)."""
+    worst, worst_name = 0.0, ""
+    for n in ref["parameter_order"]:
+        d = abs(ref["identified_params"][n] - other["identified_params"][n])
+        s = math.hypot(ref["std_dev_mm"][n], other["std_dev_mm"][n])
+        if s > 0 and d / s > worst:
+            worst, worst_name = d / s, n
+    print(f"   parameters vs one host: largest |difference| / sigma = {worst:.2f} ({worst_name})", flush=True)
+    if worst > 5:
+        fail(f"{label}: {worst_name} differs from the one-host run's by {worst:.1f} sigma")
+
+
+def summary(label, r, seconds, sent):
+    line = (f"{label}: {seconds:.0f} s, held-out {r['before_mean_mm']:.4f} -> {r['after_mean_mm']:.4f} mm, "
+            f"{r['frames']} pairs, {r['frames_dropped']} dropped, {r['poses_skipped']} poses skipped")
+    if sent:
+        line += "; sent per host: " + ", ".join(f"{h} {b / 1e6:.3f} MB/s" for h, b in sent.items())
+    print(line, flush=True)
 
 
 def main():
@@ -126,6 +202,7 @@ def main():
     ap.add_argument("--keep", action="store_true")
     a = ap.parse_args()
     build, src, bin_, venv_bin = test_paths(a, "the hosts' namespaces are made inside its private namespace")
+    env = dict(os.environ, PYTHONPATH=os.path.join(build, "lcmtypes", "python"))
     tmp = tempfile.mkdtemp(prefix="stewart-multihost-")
     cfgdir = os.path.join(src, "config")
     t_all = time.monotonic()
@@ -137,44 +214,94 @@ def main():
     rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
                  lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
     rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + sched, rig, flags=re.M)
-    cfg = os.path.join(tmp, "rig.yaml")
-    open(cfg, "w").write(rig)
+    cfgs = {"images": os.path.join(tmp, "rig.yaml"), "split": os.path.join(tmp, "rig-split.yaml")}
+    open(cfgs["images"], "w").write(rig)
+    # Split at the detections: the calibration daemon reads stewart.stereo_detections_t, the cameras send images_t;
+    # the legs and the controller's traffic on their own port (lcm_url_legs), as on a real rig.
+    split = re.sub(r"^  mode: images_t", "  mode: detections\n  images: images_t", rig, count=1, flags=re.M)
+    split = re.sub(r"^(lcm_url: .*)$", lambda m: m.group(1) + f'\nlcm_url_legs: "{LEGS_LINK}"', split, count=1,
+                   flags=re.M)
+    if "mode: detections" not in split or "lcm_url_legs" not in split:
+        fail("config/rig.yaml: input.mode / lcm_url lines not found to make the split configuration")
+    open(cfgs["split"], "w").write(split)
     truth = os.path.join(tmp, "truth.yaml")
-    sh(os.path.join(bin_, "stewart-sim"), "--config", cfg, "--write-truth", truth, "--seed", "5")
+    sh(os.path.join(bin_, "stewart-sim"), "--config", cfgs["images"], "--write-truth", truth, "--seed", "5")
 
-    # One host: the private namespace's loopback, ttl=0 (as every other test).
-    one, s_one, t_one, _ = run("one-host", tmp, bin_, cfg, truth, URL_ONE, False, venv_bin)
-    print(f"one host: {t_one:.0f} s, held-out {one['before_mean_mm']:.4f} -> {one['after_mean_mm']:.4f} mm, "
-          f"{one['frames']} pairs, {one['frames_dropped']} dropped", flush=True)
-
+    # One host (the private namespace's loopback, ttl=0, as every other test) and, at the same time, three hosts
+    # with the images across the link: two network namespaces apart, so the two runs do not hear each other
+    # (two runs at 10 pairs/s fit the 2 cores; done one after the other they took 75 s instead of 40).
     make_network()
-    multi, s_multi, t_multi, sent = run("three-hosts", tmp, bin_, cfg, truth, URL_LINK, True, venv_bin)
-    print(f"three hosts (ttl=1, veth + bridge): {t_multi:.0f} s, held-out {multi['before_mean_mm']:.4f} -> "
-          f"{multi['after_mean_mm']:.4f} mm, {multi['frames']} pairs, {multi['frames_dropped']} dropped; sent per host: "
-          + ", ".join(f"{h} {b / 1e6:.2f} MB/s" for h, b in sent.items()), flush=True)
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        f_one = pool.submit(run, "one-host", "one-host", tmp, bin_, cfgs, truth, venv_bin)
+        f_img = pool.submit(run, "images", "images", tmp, bin_, cfgs, truth, venv_bin)
+        one, s_one, t, _, _ = f_one.result()
+        r, s_img, t_img, sent, _ = f_img.result()
+    summary("one host (loopback, ttl=0)", one, t, {})
+    sessions = [s_one]
+    t = t_img
+    summary("three hosts, images over the link (ttl=1)", r, t, sent)
     if sent["rig"] < 10e6:
         fail(f"the rig host sent {sent['rig'] / 1e6:.2f} MB/s on its link: the images did not cross it")
+    compare(one, r, "images over the link")
+    sessions.append(s_img)
+    images_rate = sent["rig"]
 
-    # Same parameters within the run-to-run spread.
-    names = one["parameter_order"]
-    worst, worst_name = 0.0, ""
-    for n in names:
-        d = abs(one["identified_params"][n] - multi["identified_params"][n])
-        s = math.hypot(one["std_dev_mm"][n], multi["std_dev_mm"][n])
-        if s > 0 and d / s > worst:
-            worst, worst_name = d / s, n
-    print(f"parameters: largest |difference| / sigma = {worst:.2f} ({worst_name}) over {len(names)} parameters",
-          flush=True)
-    if worst > 5:
-        fail(f"the three-host run's {worst_name} differs from the one-host run's by {worst:.1f} sigma")
+    # Three hosts split at the detections: the images stay on the rig host.
+    r, s_split, t, sent, _ = run("split", "split", tmp, bin_, cfgs, truth, venv_bin)
+    summary("three hosts, detect role on the rig host (detections over the link)", r, t, sent)
+    print(f"   the rig host's link: {sent['rig'] / 1e3:.1f} kB/s split vs {images_rate / 1e6:.2f} MB/s with the images "
+          f"({100 * sent['rig'] / images_rate:.2f} %)", flush=True)
+    if sent["rig"] > 0.01 * images_rate:
+        fail(f"split mode: the rig host sent {sent['rig'] / 1e3:.0f} kB/s, more than 1 % of the image mode's")
+    compare(one, r, "split")
+    sessions.append(s_split)
+
+    # The network's faults between the hosts: 1 % loss, 5 ms delay, reordering. tc netem where the kernel has it;
+    # else the calibration host reaches the others through a relay that does the same (impair_relay.py).
+    ok, why = netem("calibration", "e-cal")
+    if ok:
+        ok2, why2 = netem("rig", "e-rig")
+        ok3, why3 = netem("controller", "e-con")
+        if not (ok2 and ok3):
+            fail(f"tc netem on the calibration link but not on the others: {why2 or why3}")
+        relay = None
+        how = "tc netem on every link (delay 5ms loss 1% reorder 25% 50%)"
+    else:
+        sh("ip", "netns", "exec", "calibration", "ip", "route", "replace", "224.0.0.0/4", "dev", "f-cal")
+        relay_out = open(os.path.join(tmp, "relay.json"), "w")
+        relay = spawn([os.path.join(venv_bin, "python"), os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                                                      "impair_relay.py"),
+                       "--side", RELAY[0], "--side", RELAY[1], "--port", "7667", "--port", "7668", "--loss", "0.01",
+                       "--delay-ms", "5", "--jitter-ms", "3", "--seed", "7"], stdout=relay_out)
+        how = (f"no netem in this kernel ({why}): the calibration host behind a relay — 1 % loss, 5 ms + 0-3 ms "
+               "delay (reordering)")
+    print(f"faults: {how}", flush=True)
+    r, s_bad, t, _, log = run("faults", "split", tmp, bin_, cfgs, truth, venv_bin)
+    summary("three hosts, split, with the faults", r, t, {})
+    frames_in, legs_in = last_status(log, "STEWART_DAEMON_STATUS", env, venv_bin)
+    print(f"   the calibration daemon counted {frames_in} detections messages and {legs_in} leg readings received; "
+          f"held-out error {r['after_mean_mm']:.4f} mm", flush=True)
+    if relay is not None:
+        stop(relay)
+        relay_out.close()
+        stats = json.loads(open(os.path.join(tmp, "relay.json")).read().strip().splitlines()[-1])
+        print("   relay: " + "; ".join(f"{d}: {c['in']} in, {c['dropped']} dropped, {c['reordered']} reordered"
+                                      for d, c in stats.items()), flush=True)
+        down = stats["a->b"]
+        if down["dropped"] == 0 or down["reordered"] == 0:
+            fail(f"the relay neither dropped nor reordered: {stats}")
+    compare(one, r, "split with the faults")
+    sessions.append(s_bad)
+
     ev_path = os.path.join(tmp, "evaluate.json")
-    sh(os.path.join(bin_, "stewart"), "evaluate", "--truth", truth, "--geometry", os.path.join(s_one, "geometry.yaml"),
-       "--geometry", os.path.join(s_multi, "geometry.yaml"), "--out", ev_path)
-    acc = [r["stats"]["mean_mm"] for r in json.load(open(ev_path))["results"]]
-    print(f"true accuracy over the workspace: one host {acc[0] * 1000:.1f} um, three hosts {acc[1] * 1000:.1f} um "
-          f"(mean)", flush=True)
-    lo, hi = min(acc), max(acc)
-    if hi > 1.5 * lo + 0.002:
+    args = [os.path.join(bin_, "stewart"), "evaluate", "--truth", truth, "--out", ev_path]
+    for s in sessions:
+        args += ["--geometry", os.path.join(s, "geometry.yaml")]
+    sh(*args)
+    acc = [x["stats"]["mean_mm"] for x in json.load(open(ev_path))["results"]]
+    print("true accuracy over the workspace (mean): " + ", ".join(
+        f"{n} {v * 1000:.1f} um" for n, v in zip(("one host", "images", "split", "faults"), acc)), flush=True)
+    if max(acc) > 1.5 * acc[0] + 0.002:
         fail(f"true accuracy differs beyond the run-to-run spread: {acc}")
     print(f"multi-host test passed in {time.monotonic() - t_all:.0f} s ({tmp})", flush=True)
     if not a.keep:
