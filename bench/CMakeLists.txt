@@ -34,3 +34,8 @@ add_executable(make_dataset make_dataset.cpp)
 target_link_libraries(make_dataset PRIVATE stewart_kinematics)
 target_compile_definitions(make_dataset PRIVATE STEWART_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 stewart_target_defaults(make_dataset)
+# [V3] foreign targets: every N_true under every other N_read, 0-80 deg, both polarities, auto polarity, JPEG.
+add_executable(sweep_foreign_targets sweep_foreign_targets.cpp)
+target_include_directories(sweep_foreign_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/targets)
+target_link_libraries(sweep_foreign_targets PRIVATE stewart_vision)
+stewart_target_defaults(sweep_foreign_targets)

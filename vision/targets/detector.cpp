@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,33 @@
 namespace stewart::vision::targets {
 namespace {
 
+
+// Fraction of its ink level the code band (2r … 3r) keeps at the decoding radii
+// 2.3/2.5/2.7 under a Gaussian edge blur s (px), from the band's width across its
+// edges in the image at angle φ (≥ 0.25: a band lost in the blur reads as ground).
+double bandAttenuation(const RingMap& map, double phi, double s) {
+  Eigen::Vector2d t = map.at(2.5, phi + 0.02) - map.at(2.5, phi - 0.02);
+  const double tn = t.norm();
+  if (!(tn > 0) || !(s > 0)) return 1.0;
+  t /= tn;
+  const Eigen::Vector2d w = map.at(3.0, phi) - map.at(2.0, phi);
+  const double W = std::abs(w.x() * t.y() - w.y() * t.x());
+  auto Phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  double a = 0;
+  for (const double f : {0.3, 0.5, 0.7}) a += Phi(f * W / s) + Phi((1 - f) * W / s) - 1.0;
+  return std::max(0.25, a / 3);
+}
+
+// Axis ratio a/b beyond which (60° of tilt) an affine read of the ring must be
+// confirmed through the full homography (the ring's geometry checked there).
+constexpr double kSteepAxisRatio = 2.0;
+// TargetDetection::id of a dot whose ring did not read, between collect() and resolve().
+constexpr int kUnreadRing = 0;
+// Edge blur (px) assumed for bandAttenuation() when the grey-level dot fit gives none.
+constexpr double kDefaultEdgeBlurPx = 0.9;
+// Band width (px per unit of r, at its thinnest) over the edge blur beyond which the
+// band keeps its ink level within 0.5 % wherever it is sampled (bandAttenuation()).
+constexpr double kThickBand = 8.0;
 
 Eigen::Vector2d unit(double phi) { return {std::cos(phi), std::sin(phi)}; }
 
@@ -363,7 +391,26 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   }
   // The ring's own geometry: its arcs must begin and end on the boundaries of N
   // equal segments (a target of another N can read as a valid N-bit code).
-  profileTransitions(profile_.data(), M, 0.0, 0.5 * (best_lo + best_hi), transitions_);
+  // Measured on the profile divided by the band's blur attenuation (where a steep
+  // view makes the band a few pixels thin, its ink level drops and the arcs' ends
+  // would cross a common mid level inside the arcs), at the mid level between the
+  // two groups of that profile.
+  // (Not needed where the band is thick against the blur all around.)
+  const Eigen::Matrix2d Gl = map.G.topLeftCorner<2, 2>() / map.G(2, 2);
+  const bool thin = Eigen::JacobiSVD<Eigen::Matrix2d>(Gl).singularValues()(1) < kThickBand * edge_blur_px_;
+  corrected_.resize(static_cast<std::size_t>(M));
+  double lo = 0, hi = 0;
+  int nlo = 0, nhi = 0;
+  for (int j = 0; j < M; ++j) {
+    const double v = thin ? profile_[static_cast<std::size_t>(j)] / bandAttenuation(map, kTwoPi * j / M, edge_blur_px_)
+                          : profile_[static_cast<std::size_t>(j)];
+    corrected_[static_cast<std::size_t>(j)] = static_cast<float>(v);
+    const int k = ((j - best_p + M) % M) / S, i = ((j - best_p + M) % M) % S;
+    if (i < 2 || i >= S - 2) continue;
+    if ((seg >> k) & 1u) { hi += v; ++nhi; } else { lo += v; ++nlo; }
+  }
+  const double level = 0.5 * ((nlo ? lo / nlo : 0.0) + (nhi ? hi / nhi : 1.0));
+  profileTransitions(corrected_.data(), M, 0.0, level, transitions_);
   if (const char* why = checkSegmentGeometry(transitions_, N)) {
     reason = why;
     geometry_failed_ = true;
@@ -570,9 +617,11 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
   Eigen::Matrix2d dot_cov = dot_var * Eigen::Matrix2d::Identity();
   bool fit_fallback = false;
+  edge_blur_px_ = kDefaultEdgeBlurPx;
   if (options_.intensity_fit && !fast) {  // tracking (fast) keeps its 1 ms per frame: edge points only
     const DotFit f = fitDotIntensity(grey, e, ground, dot, dot_pixels_);
     if (f.ok) {
+      edge_blur_px_ = f.blur_px;
       e = f.ellipse;
       dot_cov = f.centre_covariance;
       dot_var = 0.5 * dot_cov.trace();
@@ -618,16 +667,34 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
       return true;
     };
     bool read = readRing(map);
-    if (!read && !fast) {
+    const std::uint32_t affine_seg = seg;
+    const bool steep = e.a > kSteepAxisRatio * e.b;
+    if ((!read || steep) && !fast) {
       if (const auto m = pencilFromRays(grey, e, 0.5 * (dot + ground), sign)) {
         if (const auto hm = RingMap::fromPencil(e, *m)) {
+          const bool affine_read = read;
           const char* first_why = why;
           const double first_margin = margin;
           const bool first_geometry = geometry_failed_;
+          const std::optional<int> first_id = id;
           read = readRing(*hm);
-          if (read) {
+          if (read && affine_read &&
+              smallestRotation(book_.wordOf(seg), options_.bits) !=
+                  smallestRotation(book_.wordOf(affine_seg), options_.bits)) {
+            read = false;
+            why = "ring reads as another code through the homography";
+          } else if (read) {
             map = *hm;
             m0 = *m;
+          } else if (affine_read && geometry_failed_) {
+            // Seen steeply, the affine frame bends the arcs: an arc of another N can
+            // pass there; its geometry through the full homography decides.
+          } else if (affine_read) {  // the homography's read failed otherwise: the affine one stands
+            seg = affine_seg;
+            id = first_id;
+            margin = first_margin;
+            geometry_failed_ = false;
+            read = readRing(map);
           } else {  // report the affine frame's reason
             why = first_why;
             margin = first_margin;
@@ -637,6 +704,8 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
       }
     }
     if (!read) {
+      r.ring_unread = true;
+      r.dot = e;
       if (geometry_failed_) ++rejects_.geometry;
       else if (std::string_view(why) == "ring reads as an invalid code") ++rejects_.invalid_code;
       else if (margin < options_.min_code_margin) ++rejects_.ambiguous;
@@ -700,6 +769,16 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
       same = (found[k].ellipse_centre - c).norm() < 0.5 * found[k].semi_minor;
     if (same) { ++rejects_.duplicate; continue; }
     RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
+    if (!r.ok && r.ring_unread) {  // kept for resolve() only (id kUnreadRing)
+      TargetDetection u;
+      u.id = kUnreadRing;
+      u.quality = -1;
+      u.centre = u.ellipse_centre = r.dot.centre + Eigen::Vector2d(roi.x, roi.y);
+      u.semi_major = r.dot.a;
+      u.semi_minor = r.dot.b;
+      u.angle = r.dot.theta;
+      found.push_back(u);
+    }
     if (!r.ok) continue;
     r.detection.centre += Eigen::Vector2d(roi.x, roi.y);
     r.detection.ellipse_centre += Eigen::Vector2d(roi.x, roi.y);
@@ -710,6 +789,16 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
 const Detections& RingTargetDetector::resolve(Detections& found) {
   out_.clear();
   duplicates_.clear();
+  // Dots whose rings did not read (e.g. targets of another N) stand where no
+  // other target can: a detection inside such a dot's ring, smaller than that
+  // dot, is a piece of its ring (a code segment taken for a dot, its "ring" read
+  // from the real dot beside it) and is withheld. (A target's own segments
+  // beside it are smaller than its dot: they never withhold it.)
+  unread_.clear();
+  for (const TargetDetection& d : found)
+    if (d.id == kUnreadRing) unread_.push_back(d);
+  found.erase(std::remove_if(found.begin(), found.end(), [](const TargetDetection& d) { return d.id == kUnreadRing; }),
+              found.end());
   // Duplicates (one target found from several candidates): keep the best.
   std::sort(found.begin(), found.end(), [](const TargetDetection& a, const TargetDetection& b) {
     return a.quality > b.quality;
@@ -736,6 +825,10 @@ const Detections& RingTargetDetector::resolve(Detections& found) {
       const TargetDetection& o = found[j];
       if (options_.decode && (withinRing(o, d) || withinRing(d, o))) conflict_[i] = conflict_[j] = 1;
     }
+    for (const TargetDetection& u : unread_)
+      if ((u.ellipse_centre - d.ellipse_centre).norm() >= 0.5 * std::max(u.semi_minor, d.semi_minor) &&
+          u.semi_major * u.semi_minor > d.semi_major * d.semi_minor && withinRing(u, d))
+        conflict_[i] = 1;
     out_.push_back(d);
   }
   if (std::find(conflict_.begin(), conflict_.end(), 1) != conflict_.end()) {

@@ -88,6 +88,9 @@ struct RefineResult {
   Ellipse dot;                    ///< fitted dot ellipse (uncorrected centre)
   Polarity polarity = Polarity::Light;
   double dot_level = 0, ground_level = 0;
+  /// !ok: the dot and its gap passed, its ring did not read (`dot` is set). Such a
+  /// dot still tells resolve() where a target of another kind stands.
+  bool ring_unread = false;
 };
 
 class RingTargetDetector {
@@ -147,10 +150,11 @@ class RingTargetDetector {
   std::vector<Ellipse> cand_;
   std::vector<Polarity> cand_pol_;
   std::vector<Eigen::Vector2d> pts_;
-  std::vector<float> profile_;
+  std::vector<float> profile_, corrected_;
+  double edge_blur_px_ = 0;  ///< this target's dot edge blur (dot_fit.hpp), for the ring's geometry
   std::vector<double> pencil_k_, plane_r_;
   std::vector<DotPixel> dot_pixels_;
-  Detections found_, out_, duplicates_;
+  Detections found_, out_, duplicates_, unread_;
   std::vector<double> transitions_;
   std::vector<char> conflict_;
   bool geometry_failed_ = false;

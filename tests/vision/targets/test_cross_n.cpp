@@ -2,6 +2,7 @@
 // never be returned as a valid ID (its ring's geometry rejects it), and one ID
 // read at two places in one image is reported, never returned silently.
 #include "random_view.hpp"
+#include "ring_alias.hpp"
 #include "vision/targets/detector.hpp"
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/ring_geometry.hpp"
@@ -12,37 +13,14 @@
 #include <random>
 
 using namespace stewart::vision::targets;
+using stewart::vision::targets::test::isGeometricAlias;
+using stewart::vision::targets::test::patternTransitions;
 using stewart::vision::targets::test::renderView;
 using stewart::vision::targets::test::ViewSpec;
 
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
-
-// Exact transition angles of a segment pattern of N segments.
-std::vector<double> patternTransitions(std::uint32_t segments, int n) {
-  std::vector<double> a;
-  for (int k = 0; k < n; ++k)
-    if (((segments >> k) & 1u) != ((segments >> ((k + n - 1) % n)) & 1u)) a.push_back(kTwoPi * k / n);
-  return a;
-}
-
-// The same physical ring under both N: every transition on the other grid too.
-bool isGeometricAlias(std::uint32_t segments, int n_true, int n_read) {
-  const auto a = patternTransitions(segments, n_true);
-  return static_cast<int>(a.size()) <= n_read && fitSegmentGrid(a, n_read).max_abs < 1e-9;
-}
-
-// The pattern of an alias as read with n_read segments (grid phase from its transitions).
-std::uint32_t resampled(std::uint32_t segments, int n_true, int n_read) {
-  const double phase = fitSegmentGrid(patternTransitions(segments, n_true), n_read).phase;
-  std::uint32_t out = 0;
-  for (int k = 0; k < n_read; ++k) {
-    const double a = std::fmod(phase + kTwoPi * (k + 0.5) / n_read + 2 * kTwoPi, kTwoPi);
-    out |= ((segments >> static_cast<int>(a / kTwoPi * n_true)) & 1u) << k;
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -102,7 +80,7 @@ TEST_CASE("8-bit targets are never returned under --bits 12, in either scheme, a
           alias_views += alias;
           for (const auto& d : det.detect(v.image)) {
             if (alias) {  // the same ring as a 12-bit code: only that code may be read
-              const std::uint32_t want = smallestRotation(b12.wordOf(resampled(seg, 8, 12)), 12);
+              const std::uint32_t want = test::aliasCode(b12, seg, 8);
               alias_returned_other += d.code != want;
               continue;
             }
