@@ -8,7 +8,7 @@
 // that code; anything else returned is a failure. Exit status 1 when any.
 //   sweep_foreign_targets [renders=20000] [threads=2] [only=-1: one render, written to foreign_<i>.png]
 #include "ring_alias.hpp"
-#include "sweep_view.hpp"
+#include "foreign_view.hpp"
 #include "vision/targets/detector.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -29,7 +29,6 @@ using namespace stewart::vision::targets;
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-constexpr int kBits[5] = {8, 10, 12, 14, 16};
 constexpr double kViewEdges[] = {0, 45, 60, 66, 72, 76, 80.0001};
 constexpr int kViewBins = 6;
 
@@ -58,33 +57,12 @@ int main(int argc, char** argv) {
     std::vector<std::string> fails;
     for (int i = first; i < renders; i += threads) {
       if (only >= 0 && i != only) continue;
-      std::mt19937_64 rng(9000011ULL * static_cast<unsigned>(i) + 77);
-      std::uniform_real_distribution<double> U(0.0, 1.0);
-      const RingScheme scheme = U(rng) < 0.5 ? RingScheme::Schneider : RingScheme::CctDecode;
-      int n_true = 8, n_read = 12;
-      if (U(rng) >= 0.5) {
-        n_true = kBits[static_cast<int>(5 * U(rng))];
-        do n_read = kBits[static_cast<int>(5 * U(rng))]; while (n_read == n_true);
-      }
-      if (own) n_read = n_true;
+      const test::ForeignView f = test::foreignView(i, own);
+      const RingScheme scheme = f.scheme;
+      const int n_true = f.n_true, n_read = f.n_read;
+      const test::SweepSpec& s = f.spec;
+      const test::SweepView& v = f.view;
       const RingCodebook book(n_true, scheme), read_book(n_read, scheme);
-      test::SweepSpec s;
-      s.id = book.ids()[static_cast<std::size_t>(U(rng) * book.size())];
-      s.light = U(rng) < 0.5;
-      s.view_rad = (U(rng) < 0.5 ? 60 * U(rng) : 60 + 20 * U(rng)) * kDeg;
-      s.focal_px = U(rng) < 0.5 ? 900 : 2400;
-      const double max_off = s.focal_px < 1000 ? std::atan(600.0 / 900.0) : std::atan(1280.0 / 2400.0);
-      s.off_axis_rad = std::atan(std::sqrt(U(rng)) * std::tan(max_off));
-      s.dot_major_px = 8 * std::pow(60.0 / 8, U(rng));
-      s.blur_sigma_px = 0.4 + 1.1 * U(rng);
-      s.noise_sigma = 1 + 3 * U(rng);
-      s.seed = static_cast<std::uint64_t>(i) + 1;
-      test::SweepView v = test::renderSweepView(book, s);
-      if (U(rng) < 0.3) {  // JPEG, quality 70–95
-        std::vector<uchar> buf;
-        cv::imencode(".jpg", v.image, buf, {cv::IMWRITE_JPEG_QUALITY, 70 + static_cast<int>(25 * U(rng))});
-        v.image = cv::imdecode(buf, cv::IMREAD_GRAYSCALE);
-      }
       if (only >= 0) cv::imwrite("foreign_" + std::to_string(i) + ".png", v.image);
       if (only >= 0) {
         cv::Mat big;
@@ -95,7 +73,7 @@ int main(int argc, char** argv) {
       o.bits = n_read;
       o.scheme = scheme;
       o.min_dot_diameter_px = 6;
-      o.polarity = U(rng) < 0.5 ? Polarity::Auto : s.light ? Polarity::Light : Polarity::Dark;
+      o.polarity = f.polarity;
       RingTargetDetector det(o);
       const std::uint32_t seg = book.segmentsOf(book.codeOf(s.id).value());
       const bool alias = own || test::isGeometricAlias(seg, n_true, n_read);

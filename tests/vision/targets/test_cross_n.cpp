@@ -1,6 +1,7 @@
 // [V3] foreign targets: a target printed with another number of segments must
 // never be returned as a valid ID (its ring's geometry rejects it), and one ID
 // read at two places in one image is reported, never returned silently.
+#include "foreign_view.hpp"
 #include "random_view.hpp"
 #include "ring_alias.hpp"
 #include "vision/targets/detector.hpp"
@@ -134,6 +135,39 @@ TEST_CASE("targets of every other N are rejected by their geometry (all scheme a
   }
   std::printf("  other-N targets: %d views, %d returned (%d sampled codes skipped as geometric aliases)\n", views,
               returned, aliases);
+  CHECK(returned == 0);
+}
+
+TEST_CASE("foreign targets of the seeded sweep: ring pieces beside a foreign dot, steep and blurred views") {
+  // Views of bench/sweep_foreign_targets (foreign_view.hpp) that returned a foreign
+  // ID before: code segments of 16-bit targets read as N = 12 IDs 1 and 9 (one
+  // seen at 0.7°), 8-bit targets at 57–75° read as N = 12 (cctdecode 8-bit ID 7 as
+  // ID 15, the issue's case) and N = 14 — then 400 further views of the sweep.
+  std::vector<int> views = {43, 976, 1446, 2147, 3071, 3555, 4933, 6383, 7837, 9075,
+                            9220, 9339, 9879, 10149, 12499, 12817, 16108, 16594, 19238};
+  for (int i = 20000; i < 20400; ++i) views.push_back(i);
+  int returned = 0, checked = 0;
+  for (const int i : views) {
+    const test::ForeignView f = test::foreignView(i);
+    const RingCodebook book(f.n_true, f.scheme), read_book(f.n_read, f.scheme);
+    const std::uint32_t seg = book.segmentsOf(book.codeOf(f.spec.id).value());
+    const bool alias = isGeometricAlias(seg, f.n_true, f.n_read);
+    DetectorOptions o;
+    o.bits = f.n_read;
+    o.scheme = f.scheme;
+    o.polarity = f.polarity;
+    o.min_dot_diameter_px = 6;
+    RingTargetDetector det(o);
+    ++checked;
+    for (const auto& d : det.detect(f.view.image)) {
+      if (alias && d.code == test::aliasCode(read_book, seg, f.n_true)) continue;
+      ++returned;
+      UNSCOPED_INFO("view " << i << ": " << toString(f.scheme) << " N=" << f.n_true << " ID " << f.spec.id
+                            << " read as N=" << f.n_read << " ID " << d.id << " at " << f.spec.view_rad * 180 / M_PI
+                            << " deg");
+    }
+  }
+  std::printf("  foreign sweep views: %d checked, %d returned a foreign ID\n", checked, returned);
   CHECK(returned == 0);
 }
 
