@@ -3,6 +3,7 @@
 // steep camera views, then optics and sensor effects — defocus (disc), motion
 // blur, vignetting, uneven light, Bayer mosaic + demosaic, JPEG — and detected.
 // Viewing angle as in sweep_view.hpp (plane normal vs the line of sight to the sheet centre).
+#include "ring_alias.hpp"
 #include "vision/targets/detector.hpp"
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/sheet.hpp"
@@ -112,6 +113,7 @@ TEST_CASE("rsvg-rasterised sheets, OpenCV-warped to 0-72 deg with optics and sen
   const cv::Size image(1280, 960);
   const double focal = 1000;
   int expected_le60 = 0, found_le60 = 0, expected_gt60 = 0, found_gt60 = 0, wrong = 0;
+  int foreign_reads = 0, foreign_returned = 0, alias_returned = 0;
   std::uint64_t seed = 11;
   for (const int bits : {8, 12, 14, 16}) {
     for (const RingScheme scheme : {RingScheme::Schneider, RingScheme::CctDecode}) {
@@ -189,6 +191,30 @@ TEST_CASE("rsvg-rasterised sheets, OpenCV-warped to 0-72 deg with optics and sen
               ++found;
             }
           }
+          // The same image read with every other N: a printed target may come back
+          // only as the identical ring of that N (ring_alias.hpp), never as another ID.
+          for (const int n_read : {8, 10, 12, 14, 16}) {
+            if (n_read == bits) continue;
+            const RingCodebook read_book(n_read, scheme);
+            DetectorOptions ox = o;
+            ox.bits = n_read;
+            RingTargetDetector other(ox);
+            ++foreign_reads;
+            for (const auto& d : other.detect(img)) {
+              int printed = -1;
+              for (const auto& [id, p] : truth)
+                if ((p - d.centre).norm() < 1.5) printed = id;
+              const std::uint32_t seg = printed > 0 ? book.segmentsOf(book.codeOf(printed).value()) : 0;
+              if (printed > 0 && test::isGeometricAlias(seg, bits, n_read) &&
+                  d.code == test::aliasCode(read_book, seg, bits)) {
+                ++alias_returned;
+                continue;
+              }
+              ++foreign_returned;
+              std::printf("  FOREIGN: N=%d %s %s view %.0f deg read with N=%d: ID %d at (%.1f, %.1f)\n", bits,
+                          toString(scheme), toString(pol), view_deg, n_read, d.id, d.centre.x(), d.centre.y());
+            }
+          }
           (view_deg <= 60 ? expected_le60 : expected_gt60) += static_cast<int>(truth.size());
           (view_deg <= 60 ? found_le60 : found_gt60) += found;
           if (found < static_cast<int>(truth.size()))
@@ -202,6 +228,9 @@ TEST_CASE("rsvg-rasterised sheets, OpenCV-warped to 0-72 deg with optics and sen
   std::printf("\n  rsvg sheets: <= 60 deg %d of %d decoded (%.2f %%), 66-72 deg %d of %d (%.2f %%), wrong IDs %d\n",
               found_le60, expected_le60, 100.0 * found_le60 / std::max(1, expected_le60), found_gt60, expected_gt60,
               100.0 * found_gt60 / std::max(1, expected_gt60), wrong);
+  std::printf("  the same images read with every other N: %d reads, %d foreign IDs returned (%d identical alias rings)\n",
+              foreign_reads, foreign_returned, alias_returned);
   CHECK(wrong == 0);
+  CHECK(foreign_returned == 0);
   CHECK(found_le60 >= 0.99 * expected_le60);
 }
