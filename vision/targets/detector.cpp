@@ -40,6 +40,8 @@ double bandAttenuation(const RingMap& map, double phi, double s) {
 constexpr double kSteepAxisRatio = 2.0;
 // TargetDetection::id of a dot whose ring did not read, between collect() and resolve().
 constexpr int kUnreadRing = 0;
+// Radius (units of r) of the circle outside the code ring that must be ground.
+constexpr double kOutsideRing = 3.55;
 // Edge blur (px) assumed for bandAttenuation() when the grey-level dot fit gives none.
 constexpr double kDefaultEdgeBlurPx = 0.9;
 // Band width (px per unit of r, at its thinnest) over the edge blur beyond which the
@@ -382,7 +384,7 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   int ok = 0;
   const int nout = 48;
   for (int i = 0; i < nout; ++i) {
-    const Eigen::Vector2d p = map.at(3.55, kTwoPi * (i + 0.5) / nout);
+    const Eigen::Vector2d p = map.at(kOutsideRing, kTwoPi * (i + 0.5) / nout);
     if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) < 0.3) ++ok;
   }
   if (ok < 0.8 * nout) {
@@ -592,7 +594,10 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
     }
   }
   if (rms > options_.max_edge_rms_px + 0.03 * e.b) { ++rejects_.edge_fit; r.reason = "dot edge is not an ellipse"; return r; }
-  if (2 * e.a < 0.9 * options_.min_dot_diameter_px || 2 * e.a > 1.2 * options_.max_dot_diameter_px) {
+  // A coded dot below the size range goes on through the concentric test: when it
+  // passes, it is a dot that stands there (ring_unread), though never a detection.
+  const bool too_small = 2 * e.a < 0.9 * options_.min_dot_diameter_px;
+  if ((too_small && !coded) || 2 * e.a > 1.2 * options_.max_dot_diameter_px) {
     ++rejects_.edge_fit; r.reason = "dot size out of range"; return r;
   }
   if (!inside(e)) { ++rejects_.border; r.reason = "target cut by the image border"; return r; }
@@ -613,6 +618,13 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
         ++rejects_.gap; r.reason = "gap around the dot is not uniform"; return r;
       }
     }
+  }
+  if (too_small) {
+    ++rejects_.edge_fit;
+    r.reason = "dot size out of range";
+    r.ring_unread = !fast;
+    r.dot = e;
+    return r;
   }
   double dot_var = 2.0 * std::max(rms * rms, 1e-6) / n;
   Eigen::Matrix2d dot_cov = dot_var * Eigen::Matrix2d::Identity();
@@ -806,13 +818,13 @@ const Detections& RingTargetDetector::resolve(Detections& found) {
   // Two detections whose rings overlap cannot both be targets (e.g. a code
   // segment of a steeply seen target taken for a dot): both are withheld.
   // (Plain dots have no ring: their neighbours may be close.)
-  auto withinRing = [](const TargetDetection& o, const TargetDetection& d) {
+  auto withinRing = [](const TargetDetection& o, const TargetDetection& d, double rho = 3.0) {
     Ellipse e;
     e.centre = o.ellipse_centre;
     e.a = o.semi_major;
     e.b = o.semi_minor;
     e.theta = o.angle;
-    return (e.A().inverse() * (d.ellipse_centre - o.ellipse_centre)).norm() < 3.0;
+    return (e.A().inverse() * (d.ellipse_centre - o.ellipse_centre)).norm() < rho;
   };
   conflict_.assign(found.size(), 0);
   for (std::size_t i = 0; i < found.size(); ++i) {
@@ -827,41 +839,34 @@ const Detections& RingTargetDetector::resolve(Detections& found) {
     }
     for (const TargetDetection& u : unread_)
       if ((u.ellipse_centre - d.ellipse_centre).norm() >= 0.5 * std::max(u.semi_minor, d.semi_minor) &&
-          u.semi_major * u.semi_minor > d.semi_major * d.semi_minor && withinRing(u, d))
+          u.semi_major * u.semi_minor > d.semi_major * d.semi_minor && withinRing(u, d, kOutsideRing))
         conflict_[i] = 1;
     out_.push_back(d);
   }
-  if (std::find(conflict_.begin(), conflict_.end(), 1) != conflict_.end()) {
-    std::size_t w = 0;
-    for (const TargetDetection& d : out_) {
-      bool bad = false;
-      for (std::size_t i = 0; i < found.size(); ++i)
-        bad |= conflict_[i] && found[i].ellipse_centre == d.ellipse_centre && found[i].id == d.id;
-      if (bad) { ++rejects_.overlap; continue; }
-      out_[w++] = d;
-    }
-    out_.resize(w);
-  }
   // One ID at two places in one image: neither can be trusted (e.g. a foreign
-  // target misread, or two printed copies). Both leave the result for duplicateIds().
+  // target misread, or two printed copies). Both leave the result for duplicateIds(),
+  // also when one of them is withheld below (a ring piece still read that ID).
   duplicates_.clear();
   for (const TargetDetection& d : out_) {
     int same = 0;
     for (const TargetDetection& o : out_) same += o.id == d.id;
     if (d.id >= 1 && same > 1) duplicates_.push_back(d);
   }
-  if (!duplicates_.empty()) {
-    rejects_.duplicate_id += static_cast<int>(duplicates_.size());
-    out_.erase(std::remove_if(out_.begin(), out_.end(),
-                              [&](const TargetDetection& d) {
-                                return std::any_of(duplicates_.begin(), duplicates_.end(),
-                                                   [&](const TargetDetection& x) { return x.id == d.id; });
-                              }),
-               out_.end());
-    std::sort(duplicates_.begin(), duplicates_.end(), [](const TargetDetection& a, const TargetDetection& b) {
-      return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
-    });
+  rejects_.duplicate_id += static_cast<int>(duplicates_.size());
+  std::sort(duplicates_.begin(), duplicates_.end(), [](const TargetDetection& a, const TargetDetection& b) {
+    return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
+  });
+  std::size_t w = 0;
+  for (const TargetDetection& d : out_) {
+    if (std::any_of(duplicates_.begin(), duplicates_.end(), [&](const TargetDetection& x) { return x.id == d.id; }))
+      continue;
+    bool bad = false;
+    for (std::size_t i = 0; i < found.size() && !bad; ++i)
+      bad = conflict_[i] && found[i].ellipse_centre == d.ellipse_centre && found[i].id == d.id;
+    if (bad) { ++rejects_.overlap; continue; }
+    out_[w++] = d;
   }
+  out_.resize(w);
   std::sort(out_.begin(), out_.end(), [](const TargetDetection& a, const TargetDetection& b) {
     return a.id != b.id ? a.id < b.id : a.centre.x() < b.centre.x();
   });
