@@ -22,6 +22,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 using namespace stewart::vision::targets;
@@ -40,6 +41,34 @@ int viewBin(double deg) {
   for (int i = 0; i < kViewBins; ++i)
     if (deg < kViewEdges[i + 1]) return i;
   return kViewBins - 1;
+}
+
+// The table by scheme and N pair and by viewing angle; returns (renders, foreign IDs returned).
+std::pair<int, int> printTable(const std::map<std::string, Tally>& tally) {
+  std::printf("foreign targets: returned IDs / views (other codes), by viewing angle; [alias rings read as their "
+              "identical code / alias views]\n%-18s", "scheme N -> N'");
+  for (int b = 0; b < kViewBins; ++b) std::printf("  %4.0f-%-4.0f", kViewEdges[b], std::floor(kViewEdges[b + 1]));
+  std::printf("\n");
+  Tally all;
+  for (const auto& [k, t] : tally) {
+    std::printf("%-18s", k.c_str());
+    for (int b = 0; b < kViewBins; ++b) {
+      std::printf("  %3d/%-5d", t.returned[b], t.views[b]);
+      all.views[b] += t.views[b]; all.returned[b] += t.returned[b];
+      all.alias_views[b] += t.alias_views[b]; all.alias_read[b] += t.alias_read[b];
+    }
+    std::printf("\n");
+  }
+  std::printf("%-18s", "all");
+  int total_views = 0, total_returned = 0;
+  for (int b = 0; b < kViewBins; ++b) {
+    std::printf("  %3d/%-5d", all.returned[b], all.views[b]);
+    total_views += all.views[b] + all.alias_views[b];
+    total_returned += all.returned[b];
+  }
+  std::printf("\n%-18s", "aliases");
+  for (int b = 0; b < kViewBins; ++b) std::printf("  [%3d/%-4d]", all.alias_read[b], all.alias_views[b]);
+  return {total_views, total_returned};
 }
 
 }  // namespace
@@ -110,29 +139,7 @@ int main(int argc, char** argv) {
   for (auto& th : pool) th.join();
 
   for (const auto& f : failures) std::printf("RETURNED %s\n", f.c_str());
-  std::printf("foreign targets: returned IDs / views (other codes), by viewing angle; [alias rings read as their "
-              "identical code / alias views]\n%-18s", "scheme N -> N'");
-  for (int b = 0; b < kViewBins; ++b) std::printf("  %4.0f-%-4.0f", kViewEdges[b], std::floor(kViewEdges[b + 1]));
-  std::printf("\n");
-  Tally all;
-  for (const auto& [k, t] : tally) {
-    std::printf("%-18s", k.c_str());
-    for (int b = 0; b < kViewBins; ++b) {
-      std::printf("  %3d/%-5d", t.returned[b], t.views[b]);
-      all.views[b] += t.views[b]; all.returned[b] += t.returned[b];
-      all.alias_views[b] += t.alias_views[b]; all.alias_read[b] += t.alias_read[b];
-    }
-    std::printf("\n");
-  }
-  std::printf("%-18s", "all");
-  int total_views = 0, total_returned = 0;
-  for (int b = 0; b < kViewBins; ++b) {
-    std::printf("  %3d/%-5d", all.returned[b], all.views[b]);
-    total_views += all.views[b] + all.alias_views[b];
-    total_returned += all.returned[b];
-  }
-  std::printf("\n%-18s", "aliases");
-  for (int b = 0; b < kViewBins; ++b) std::printf("  [%3d/%-4d]", all.alias_read[b], all.alias_views[b]);
+  const auto [total_views, total_returned] = printTable(tally);
   std::printf("\n%d renders, %d foreign IDs returned\n", total_views, total_returned);
   return total_returned ? 1 : 0;
 }

@@ -393,11 +393,22 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   }
   // The ring's own geometry: its arcs must begin and end on the boundaries of N
   // equal segments (a target of another N can read as a valid N-bit code).
+  ringTransitions(map, best_p, seg);
+  if (const char* why = checkSegmentGeometry(transitions_, N)) {
+    reason = why;
+    geometry_failed_ = true;
+    return false;
+  }
+  return true;
+}
+
+void RingTargetDetector::ringTransitions(const RingMap& map, int phase_sample, std::uint32_t segments) {
   // Measured on the profile divided by the band's blur attenuation (where a steep
   // view makes the band a few pixels thin, its ink level drops and the arcs' ends
   // would cross a common mid level inside the arcs), at the mid level between the
   // two groups of that profile.
   // (Not needed where the band is thick against the blur all around.)
+  const int S = 8, M = options_.bits * S;
   const Eigen::Matrix2d Gl = map.G.topLeftCorner<2, 2>() / map.G(2, 2);
   const bool thin = Eigen::JacobiSVD<Eigen::Matrix2d>(Gl).singularValues()(1) < kThickBand * edge_blur_px_;
   corrected_.resize(static_cast<std::size_t>(M));
@@ -407,18 +418,12 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
     const double v = thin ? profile_[static_cast<std::size_t>(j)] / bandAttenuation(map, kTwoPi * j / M, edge_blur_px_)
                           : profile_[static_cast<std::size_t>(j)];
     corrected_[static_cast<std::size_t>(j)] = static_cast<float>(v);
-    const int k = ((j - best_p + M) % M) / S, i = ((j - best_p + M) % M) % S;
+    const int k = ((j - phase_sample + M) % M) / S, i = ((j - phase_sample + M) % M) % S;
     if (i < 2 || i >= S - 2) continue;
-    if ((seg >> k) & 1u) { hi += v; ++nhi; } else { lo += v; ++nlo; }
+    if ((segments >> k) & 1u) { hi += v; ++nhi; } else { lo += v; ++nlo; }
   }
   const double level = 0.5 * ((nlo ? lo / nlo : 0.0) + (nhi ? hi / nhi : 1.0));
   profileTransitions(corrected_.data(), M, 0.0, level, transitions_);
-  if (const char* why = checkSegmentGeometry(transitions_, N)) {
-    reason = why;
-    geometry_failed_ = true;
-    return false;
-  }
-  return true;
 }
 
 bool RingTargetDetector::ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level,

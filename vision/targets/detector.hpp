@@ -132,6 +132,9 @@ class RingTargetDetector {
               double step_px = 0.35, double window = 0);
   bool decodeRing(const cv::Mat& grey, const RingMap& map, double ground, double contrast, double sign,
                   std::uint32_t& segments_out, double& phase_out, double& margin_out, const char*& reason);
+  /// The transitions of the ring's angular profile (profile_, read with `segments`
+  /// from sample `phase_sample` on) into transitions_, corrected for the band's blur.
+  void ringTransitions(const RingMap& map, int phase_sample, std::uint32_t segments);
   bool ringEdges(const cv::Mat& grey, const Ellipse& e, const RingMap& map, double level, double sign,
                  std::uint32_t segments, double phase);
   std::optional<Eigen::Vector3d> pencilFromRays(const cv::Mat& grey, const Ellipse& e, double level, double sign);
