@@ -1,7 +1,9 @@
 // [V3] foreign targets: a target printed with another number of segments must
 // never be returned as a valid ID (its ring's geometry rejects it), and one ID
 // read at two places in one image is reported, never returned silently.
+#include "foreign_view.hpp"
 #include "random_view.hpp"
+#include "ring_alias.hpp"
 #include "vision/targets/detector.hpp"
 #include "vision/targets/renderer.hpp"
 #include "vision/targets/ring_geometry.hpp"
@@ -12,37 +14,14 @@
 #include <random>
 
 using namespace stewart::vision::targets;
+using stewart::vision::targets::test::isGeometricAlias;
+using stewart::vision::targets::test::patternTransitions;
 using stewart::vision::targets::test::renderView;
 using stewart::vision::targets::test::ViewSpec;
 
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
-
-// Exact transition angles of a segment pattern of N segments.
-std::vector<double> patternTransitions(std::uint32_t segments, int n) {
-  std::vector<double> a;
-  for (int k = 0; k < n; ++k)
-    if (((segments >> k) & 1u) != ((segments >> ((k + n - 1) % n)) & 1u)) a.push_back(kTwoPi * k / n);
-  return a;
-}
-
-// The same physical ring under both N: every transition on the other grid too.
-bool isGeometricAlias(std::uint32_t segments, int n_true, int n_read) {
-  const auto a = patternTransitions(segments, n_true);
-  return static_cast<int>(a.size()) <= n_read && fitSegmentGrid(a, n_read).max_abs < 1e-9;
-}
-
-// The pattern of an alias as read with n_read segments (grid phase from its transitions).
-std::uint32_t resampled(std::uint32_t segments, int n_true, int n_read) {
-  const double phase = fitSegmentGrid(patternTransitions(segments, n_true), n_read).phase;
-  std::uint32_t out = 0;
-  for (int k = 0; k < n_read; ++k) {
-    const double a = std::fmod(phase + kTwoPi * (k + 0.5) / n_read + 2 * kTwoPi, kTwoPi);
-    out |= ((segments >> static_cast<int>(a / kTwoPi * n_true)) & 1u) << k;
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -102,7 +81,7 @@ TEST_CASE("8-bit targets are never returned under --bits 12, in either scheme, a
           alias_views += alias;
           for (const auto& d : det.detect(v.image)) {
             if (alias) {  // the same ring as a 12-bit code: only that code may be read
-              const std::uint32_t want = smallestRotation(b12.wordOf(resampled(seg, 8, 12)), 12);
+              const std::uint32_t want = test::aliasCode(b12, seg, 8);
               alias_returned_other += d.code != want;
               continue;
             }
@@ -156,6 +135,39 @@ TEST_CASE("targets of every other N are rejected by their geometry (all scheme a
   }
   std::printf("  other-N targets: %d views, %d returned (%d sampled codes skipped as geometric aliases)\n", views,
               returned, aliases);
+  CHECK(returned == 0);
+}
+
+TEST_CASE("foreign targets of the seeded sweep: ring pieces beside a foreign dot, steep and blurred views") {
+  // Views of bench/sweep_foreign_targets (foreign_view.hpp) that returned a foreign
+  // ID before: code segments of 16-bit targets read as N = 12 IDs 1 and 9 (one
+  // seen at 0.7°), 8-bit targets at 57–75° read as N = 12 (cctdecode 8-bit ID 7 as
+  // ID 15, the issue's case) and N = 14 — then 400 further views of the sweep.
+  std::vector<int> views = {43, 976, 1446, 2147, 3071, 3555, 4933, 6383, 7837, 9075,
+                            9220, 9339, 9879, 10149, 12499, 12817, 16108, 16594, 19238};
+  for (int i = 20000; i < 20400; ++i) views.push_back(i);
+  int returned = 0, checked = 0;
+  for (const int i : views) {
+    const test::ForeignView f = test::foreignView(i);
+    const RingCodebook book(f.n_true, f.scheme), read_book(f.n_read, f.scheme);
+    const std::uint32_t seg = book.segmentsOf(book.codeOf(f.spec.id).value());
+    const bool alias = isGeometricAlias(seg, f.n_true, f.n_read);
+    DetectorOptions o;
+    o.bits = f.n_read;
+    o.scheme = f.scheme;
+    o.polarity = f.polarity;
+    o.min_dot_diameter_px = 6;
+    RingTargetDetector det(o);
+    ++checked;
+    for (const auto& d : det.detect(f.view.image)) {
+      if (alias && d.code == test::aliasCode(read_book, seg, f.n_true)) continue;
+      ++returned;
+      UNSCOPED_INFO("view " << i << ": " << toString(f.scheme) << " N=" << f.n_true << " ID " << f.spec.id
+                            << " read as N=" << f.n_read << " ID " << d.id << " at " << f.spec.view_rad * 180 / M_PI
+                            << " deg");
+    }
+  }
+  std::printf("  foreign sweep views: %d checked, %d returned a foreign ID\n", checked, returned);
   CHECK(returned == 0);
 }
 
