@@ -138,6 +138,8 @@ sim:
     noise_sigma: 2.0                # sensor noise (grey levels)
     ink: 230                        # grey level of the (retro-reflective) targets
     supersample: 8                  # sub-samples per axis at target edges
+    dot_supersample: 16             # at the centre dots' edges (what the centres are measured on)
+    optical_oversample: 2           # targets blurred at 2x2 sub-pixels before pixel integration (0: blur their pixels)
     occlusion: true                 # draw plate and legs; they hide base targets
     clutter: true                   # boxes and bright screw heads in the background
     threads: 2                      # 2: left and right camera render in parallel (same images as 1)

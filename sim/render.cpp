@@ -71,11 +71,12 @@ struct FastRing {
   int bits;
   std::uint32_t segments;
   bool ring;
-  double seg;  // 2π / bits
+  double seg;        // 2π / bits
+  bool dot = true;   // false: the code ring alone (the dot is painted through its own homography)
 
   bool inside(double x, double y) const {
     const double rho2 = x * x + y * y;
-    if (rho2 <= r * r) return true;
+    if (rho2 <= r * r) return dot;
     if (!ring || rho2 < 4 * r * r || rho2 >= 9 * r * r) return false;
     double phi = fastAtan2(y, x);
     if (phi < 0) phi += kTwoPi;
@@ -87,7 +88,7 @@ struct FastRing {
     const double rho = std::sqrt(x * x + y * y);
     double d = std::abs(rho - r);
     if (!ring) return d;
-    d = std::min({d, std::abs(rho - 2 * r), std::abs(rho - 3 * r)});
+    d = dot ? std::min({d, std::abs(rho - 2 * r), std::abs(rho - 3 * r)}) : std::min(std::abs(rho - 2 * r), std::abs(rho - 3 * r));
     if (rho > 2 * r - d && rho < 3 * r + d) {
       double phi = fastAtan2(y, x);
       if (phi < 0) phi += kTwoPi;
@@ -101,6 +102,17 @@ struct FastRing {
 
 void paintFast(cv::Mat& canvas, const FastRing& shape, const Eigen::Matrix3d& H, double ink, int ss) {
   vision::targets::paintCoverage(canvas, shape, (shape.ring ? 3.0 : 1.0) * shape.r * 1.02 * 1.002, H, ink, ss, 64);
+}
+
+// A target's code ring and dot through the optics, to be added to the pixel-blurred image (CameraView::paintOptics).
+struct OpticalPatch {
+  cv::Rect box;
+  cv::Mat add;  // CV_32FC1 of box's size
+};
+
+void addPatch(const OpticalPatch& p, cv::Mat& image, const cv::Rect& region) {
+  const cv::Rect i = p.box & region;
+  if (i.area() > 0) image(i) += p.add(i - p.box.tl());
 }
 
 }  // namespace
@@ -154,11 +166,15 @@ class CameraView {
     bool behind_tool = false;  // partly covered by the tool bar (static)
     std::array<Vector3d, 9> samples;  // centre and 8 points just outside the backing disc, in {B}
     cv::Rect box, box_q;              // painted pixels; plus the blur's reach
+    OpticalPatch optics;
   };
 
-  // Paints a target (backing disc, then the coded target) through the camera model.
+  // Paints a target (backing disc, then the coded target) through the camera model; with `optics` and
+  // optics-first rendering on, the coded target goes into *optics instead (paintOptics).
   bool paintTarget(cv::Mat& canvas, const cv::Point& origin, const Isometry3d& cam_T_target, int id,
-                   cv::Rect* box, int ss) const;
+                   cv::Rect* box, int ss, OpticalPatch* optics = nullptr) const;
+  bool paintOptics(const Isometry3d& T, const tg::RingTarget& t, OpticalPatch& out) const;
+  void addOptics(cv::Mat& blurred, const cv::Rect& region, bool base, bool platform) const;
   std::vector<cv::Point2f> projectCircle(const Isometry3d& cam_T_frame, double radius, double z, int n) const;
   // Does the tool (static, in front of everything) cover part of the target's code ring?
   bool behindTool(const Isometry3d& cam_T_target) const;
@@ -174,6 +190,7 @@ class CameraView {
   double r_;  // dot radius (mm)
   cv::Mat bg_f_, all_f_, bg_q_, all_q_, tool_mask_, plate_tex_;
   std::vector<BaseTarget> base_;
+  std::vector<OpticalPatch> ee_optics_, aa_optics_;  // the tool's (static), the platform's (this frame)
   cv::Mat noise_;  // CV_16S, 16 × σ × N(0, 1), 2 × W × H values
   cv::Mat frame_q_, work_f_, blur_f_, warp8_, mask_;
   // Cache of the last dynamic region (reused while the platform stands still).
@@ -235,7 +252,7 @@ bool CameraView::behindTool(const Isometry3d& cam_T_target) const {
 }
 
 bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Isometry3d& cam_T_target, int id,
-                             cv::Rect* box, int ss) const {
+                             cv::Rect* box, int ss, OpticalPatch* optics) const {
   const Isometry3d T = vision::facingCamera(cam_T_target);
   Eigen::Matrix3d H;
   const double rb = o_.backing_radius_factor * r_;
@@ -246,7 +263,9 @@ bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Iso
   const Eigen::Matrix3d Hc = shift * H;
   const tg::RingTarget t = tg::ringTarget(book_, id, r_);
   paintFast(canvas, FastRing{rb, 8, 0, false, kTwoPi / 8}, Hc, o_.backing, 2);
-  paintFast(canvas, FastRing{r_, t.bits, t.segments, true, kTwoPi / t.bits}, Hc, o_.ink, ss);
+  if (optics) *optics = {};
+  const bool optical = optics && o_.blur_sigma_px > 0 && o_.optical_oversample > 0 && paintOptics(T, t, *optics);
+  if (!optical) paintFast(canvas, FastRing{r_, t.bits, t.segments, true, kTwoPi / t.bits}, Hc, o_.ink, ss);
   if (box) {
     const Eigen::Vector4d b = tg::homographyBounds(H, 1.05 * rb, 32);
     *box = cv::Rect(cv::Point(static_cast<int>(std::floor(b(0))) - 2, static_cast<int>(std::floor(b(1))) - 2),
@@ -254,6 +273,44 @@ bool CameraView::paintTarget(cv::Mat& canvas, const cv::Point& origin, const Iso
            cv::Rect(0, 0, W_, H_);
   }
   return true;
+}
+
+// Optics before pixels, as vision::paintView: the ring through its homography over 3.2 r, the dot through its
+// own over r (the distortion's non-projective part), both s times finer with ink − backing on zero, blurred
+// there with σ·s, area-averaged onto the pixels. Under them the backing disc is uniform, and coverage and blur
+// are linear, so this added to the pixel-blurred backing is the target's lens-then-sensor image.
+bool CameraView::paintOptics(const Isometry3d& T, const tg::RingTarget& t, OpticalPatch& out) const {
+  Eigen::Matrix3d H_ring, H_dot;
+  if (!vision::targetHomography(cam_, T, 3.2 * r_, H_ring) || !vision::targetHomography(cam_, T, r_, H_dot))
+    return false;
+  const int s = o_.optical_oversample;
+  const double margin = 2 + 4 * o_.blur_sigma_px;
+  const Eigen::Vector4d b = tg::homographyBounds(H_ring, 3.2 * r_, 64);
+  out.box = cv::Rect(cv::Point(static_cast<int>(std::floor(b(0) - margin)), static_cast<int>(std::floor(b(1) - margin))),
+                     cv::Point(static_cast<int>(std::ceil(b(2) + margin)) + 1, static_cast<int>(std::ceil(b(3) + margin)) + 1)) &
+            cv::Rect(0, 0, W_, H_);
+  if (out.box.area() <= 0) return false;
+  const Eigen::Matrix3d S = vision::canvasToPatch(out.box.x, out.box.y, s);
+  cv::Mat fine(out.box.height * s, out.box.width * s, CV_32FC1, cv::Scalar(0)), blurred;
+  const double ink = o_.ink - o_.backing;
+  FastRing ring{r_, t.bits, t.segments, true, kTwoPi / t.bits};
+  ring.dot = false;
+  paintFast(fine, ring, S * H_ring, ink, std::max(1, o_.supersample / s));
+  paintFast(fine, FastRing{r_, 8, 0, false, kTwoPi / 8}, S * H_dot, ink, std::max(1, o_.dot_supersample / s));
+  cv::GaussianBlur(fine, blurred, cv::Size(0, 0), o_.blur_sigma_px * s, o_.blur_sigma_px * s, cv::BORDER_CONSTANT);
+  cv::resize(blurred, out.add, out.box.size(), 0, 0, cv::INTER_AREA);
+  return true;
+}
+
+// The targets' optical patches over `region` of the blurred image: the tool's always, the visible base
+// targets' and the platform's of this frame when asked.
+void CameraView::addOptics(cv::Mat& blurred, const cv::Rect& region, bool base, bool platform) const {
+  for (const OpticalPatch& p : ee_optics_) addPatch(p, blurred, region);
+  if (base)
+    for (std::size_t k = 0; k < base_.size(); ++k)
+      if (visible_[k]) addPatch(base_[k].optics, blurred, region);
+  if (platform)
+    for (const OpticalPatch& p : aa_optics_) addPatch(p, blurred, region);
 }
 
 void CameraView::makeBackground() {
@@ -355,7 +412,11 @@ void CameraView::makeBackground() {
       Isometry3d T = cam_T_ee;
       T.translate(s_.trueInCluster(Scene::Cluster::ee, k));
       cv::Rect box;
-      if (paintTarget(bg_f_, {0, 0}, T, s_.layout.ee.ids[k], &box, o_.supersample)) tool_mask_(box).setTo(255);
+      OpticalPatch optics;
+      if (paintTarget(bg_f_, {0, 0}, T, s_.layout.ee.ids[k], &box, o_.supersample, &optics)) {
+        tool_mask_(box).setTo(255);
+        if (optics.box.area() > 0) ee_optics_.push_back(std::move(optics));
+      }
     }
   }
 
@@ -373,22 +434,26 @@ void CameraView::makeBackground() {
       b.samples[static_cast<std::size_t>(j + 1)] =
           B_T_t * Vector3d(rs * std::cos(M_PI * j / 4), rs * std::sin(M_PI * j / 4), 0);
     b.behind_tool = behindTool(cam_T_B_ * B_T_t);
-    b.inside = paintTarget(all_f_, {0, 0}, cam_T_B_ * B_T_t, b.id, &b.box, o_.supersample);
-    if (b.inside)
-      b.box_q = cv::Rect(b.box.x - margin_, b.box.y - margin_, b.box.width + 2 * margin_, b.box.height + 2 * margin_) &
-                cv::Rect(0, 0, W_, H_);
+    b.inside = paintTarget(all_f_, {0, 0}, cam_T_B_ * B_T_t, b.id, &b.box, o_.supersample, &b.optics);
+    if (b.inside) {
+      const cv::Rect u = b.optics.box.area() > 0 ? (b.box | b.optics.box) : b.box;
+      b.box_q = cv::Rect(u.x - margin_, u.y - margin_, u.width + 2 * margin_, u.height + 2 * margin_) & cv::Rect(0, 0, W_, H_);
+    }
     base_.push_back(b);
   }
 
-  // 5. Blurred, 12.4 fixed point.
-  auto finish = [&](const cv::Mat& f, cv::Mat& qout) {
+  // 5. Blurred, the targets' optical patches added (all base targets in all_q_), 12.4 fixed point.
+  auto finish = [&](const cv::Mat& f, cv::Mat& qout, bool base) {
     cv::Mat b;
     if (o_.blur_sigma_px > 0) cv::GaussianBlur(f, b, cv::Size(ksize_, ksize_), o_.blur_sigma_px, o_.blur_sigma_px, cv::BORDER_REPLICATE);
-    else b = f;
+    else b = f.clone();
+    visible_.fill(base);
+    addOptics(b, cv::Rect(0, 0, W_, H_), base, false);
     b.convertTo(qout, CV_16UC1, 16.0);
   };
-  finish(bg_f_, bg_q_);
-  finish(all_f_, all_q_);
+  finish(bg_f_, bg_q_, false);
+  finish(all_f_, all_q_, true);
+  visible_.fill(false);
 
   // 6. The platform plate's top: brushed metal, bolt heads, a centre bore (texture 1 px = 1 mm).
   const int n = static_cast<int>(std::ceil(2 * s_.plate_radius_mm)) + 2;
@@ -637,6 +702,7 @@ void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::s
       }
     }
     // Platform targets.
+    aa_optics_.clear();
     for (std::size_t k = 0; k < (present ? s_.layout.aa.ids.size() : 0); ++k) {
       Isometry3d T = cam_T_A * s_.layout.A_T_aa * s_.aa_offset;
       T.translate(s_.trueInCluster(Scene::Cluster::aa, k));
@@ -644,7 +710,9 @@ void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::s
         if (info) info->hidden.push_back(s_.layout.aa.ids[k]);
         continue;
       }
-      const bool ok = paintTarget(roi, F.tl(), T, s_.layout.aa.ids[k], nullptr, o_.supersample);
+      OpticalPatch optics;
+      const bool ok = paintTarget(roi, F.tl(), T, s_.layout.aa.ids[k], nullptr, o_.supersample, &optics);
+      if (optics.box.area() > 0) aa_optics_.push_back(std::move(optics));
       if (info) (ok ? info->painted : info->outside).push_back(s_.layout.aa.ids[k]);
     }
     // The tool stands in front of all of it.
@@ -657,6 +725,7 @@ void CameraView::paintDynamic(const Pose& platform, bool present, std::chrono::s
                          cv::BORDER_REPLICATE);
       else
         work_f_(r).copyTo(blur_f_(r));
+      addOptics(blur_f_, r, true, true);
       blur_f_(r).convertTo(frame_q_(r), CV_16UC1, 16.0);
     }
   } else if (info && present) {

@@ -11,6 +11,15 @@
 // even partly, is not painted), defocus blur (Gaussian σ) and sensor noise
 // (Gaussian σ, 8-bit quantisation).
 //
+// Optics before pixels for the coded targets (what the centres are measured
+// on), as the [V2] test renderer (vision/stereo/render_view.hpp): each target's
+// code ring and dot are painted optical_oversample × finer, blurred there and
+// area-averaged onto the pixels, then added to the image whose rest (backing
+// disc, background, plate, legs) is blurred as finished pixels. Blurring the
+// target's finished pixels with the sampled σ 0.8 px kernel instead biases a
+// dot's fitted centre by its sub-pixel phase (the kernel aliases: its spectrum
+// is still 4 % at Nyquist; at 2 × it is 3e-6).
+//
 // How it is fast: everything static is rendered once per camera, blurred, and
 // kept in 12.4 fixed point; per frame the visible base targets' blurred patches
 // are pasted over it, and only the 64-px tiles touched by the platform body,
@@ -39,6 +48,10 @@ struct RenderOptions {
   double backing = 22.0;       ///< grey level of the black disc behind each target
   double backing_radius_factor = 3.6;  ///< backing disc radius / dot radius
   int supersample = 8;         ///< sub-samples per axis at target edges
+  int dot_supersample = 16;    ///< at the centre dot's edge (per pixel; per fine pixel: / optical_oversample)
+  /// Targets blurred at this many sub-pixels per axis before pixel integration; 0: their finished pixels are
+  /// blurred with the rest of the image.
+  int optical_oversample = 2;
   bool occlusion = true;       ///< plate and legs hide base targets (and are drawn)
   bool clutter = true;         ///< boxes and bright screw heads in the background
   std::uint64_t seed = 1;      ///< background texture and noise table

@@ -89,6 +89,9 @@ SimConfig loadSimConfig(const std::string& path) {
     cfg.render.noise_sigma = numberIn(r, "noise_sigma", cfg.render.noise_sigma, 0, 50, "grey levels");
     cfg.render.ink = numberIn(r, "ink", cfg.render.ink, 0, 255, "grey levels");
     cfg.render.supersample = static_cast<int>(numberIn(r, "supersample", cfg.render.supersample, 1, 16, ""));
+    cfg.render.dot_supersample = static_cast<int>(numberIn(r, "dot_supersample", cfg.render.dot_supersample, 1, 64, ""));
+    cfg.render.optical_oversample =
+        static_cast<int>(numberIn(r, "optical_oversample", cfg.render.optical_oversample, 0, 4, ""));
     cfg.render.occlusion = boolOr(r, "occlusion", cfg.render.occlusion);
     cfg.render.clutter = boolOr(r, "clutter", cfg.render.clutter);
     cfg.render.threads = static_cast<int>(numberIn(r, "threads", cfg.render.threads, 1, 2, ""));

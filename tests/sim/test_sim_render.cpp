@@ -88,6 +88,61 @@ TEST_CASE("sim cameras: detector finds every visible target and the pose measure
   WARN("sim pose measurement: worst " << worst_mm << " mm, " << worst_deg << " deg over " << poses.size() << " poses");
 }
 
+// Optics before pixels (render.hpp): without noise, the detected centres against the projections of the true
+// target centres, over home and 5 random poses, every painted target in both cameras. Blurring the finished
+// pixels instead (optical_oversample 0) leaves the sub-pixel-phase bias of the sampled kernel; the default
+// (2 x 2, dots at 16) is as good as 4 x 4 with every edge sampled finer: what is left (measured 0.0057 px,
+// blurred pixels 0.0080 px) is the detector's and the 8-bit quantisation's, not the renderer's.
+TEST_CASE("sim cameras: optics-first rendering leaves no sub-pixel bias in the dot centres") {
+  Rig r;
+  std::mt19937_64 rng(3);
+  std::vector<Pose> poses{r.scene.home};
+  PoseSetSpec box;
+  box.position_half_range = Vec3(30, 30, 30);
+  box.orientation_half_range = Vec3::Constant(deg2rad(5.0));
+  for (const Pose& p : randomWorkspacePoses(r.nominal, box, 5, rng)) poses.push_back(p);
+  vision::targets::RingTargetDetector det(detectorOptions(r.scene));
+  auto centreRms = [&](int oversample, int& n) {
+    RenderOptions o = r.cfg.render;
+    o.noise_sigma = 0;
+    o.optical_oversample = oversample;
+    if (oversample > 2) {  // the reference: finer everywhere
+      o.supersample = 16;
+      o.dot_supersample = 64;
+    }
+    StereoRenderer renderer(r.scene, o);
+    cv::Mat img[2];
+    double sum = 0;
+    n = 0;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      renderer.render(poses[k], k, img[0], img[1]);
+      for (int c = 0; c < 2; ++c) {
+        const vision::CameraIntrinsics& cam = c == 0 ? r.scene.rig.left : r.scene.rig.right;
+        const Eigen::Isometry3d cam_T_left = c == 0 ? Eigen::Isometry3d::Identity() : r.scene.right_T_left();
+        const vision::Detections d = det.detect(img[c]);
+        for (const auto& t : r.scene.targets(poses[k]))
+          for (const auto& x : d)
+            if (x.id == t.id) {
+              sum += (x.centre - vision::projectPoint(cam, cam_T_left * t.X)).squaredNorm();
+              ++n;
+            }
+      }
+    }
+    return std::sqrt(sum / std::max(1, n));
+  };
+  int n_optics = 0, n_pixels = 0, n_fine = 0;
+  const double optics = centreRms(r.cfg.render.optical_oversample, n_optics), pixels = centreRms(0, n_pixels),
+               fine = centreRms(4, n_fine);
+  WARN("centre error RMS without noise: optics first " << optics << " px (" << n_optics << " centres), 4 x 4 and finer "
+       << fine << " px, blurred pixels " << pixels << " px (" << n_pixels << ")");
+  CHECK(r.cfg.render.optical_oversample == 2);
+  CHECK(n_optics == n_pixels);
+  CHECK(n_optics == n_fine);
+  CHECK(n_optics > 100);
+  CHECK(optics < 0.8 * pixels);
+  CHECK(optics < 1.05 * fine);
+}
+
 TEST_CASE("sim cameras: the platform body hides base targets in some poses - and they are not detected") {
   Rig r;
   StereoRenderer renderer(r.scene, r.cfg.render);

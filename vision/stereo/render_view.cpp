@@ -36,17 +36,11 @@ Eigen::Isometry3d facingCamera(const Eigen::Isometry3d& cam_T_target) {
   return cam_T_target * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
 }
 
-namespace {
-
-// Translation by (dx, dy) then scale by s about pixel centres: pixel x of the
-// canvas ↔ pixel s·(x − x0) + (s − 1)/2 of a patch starting at x0, s times finer.
-Eigen::Matrix3d toPatch(int x0, int y0, int s) {
+Eigen::Matrix3d canvasToPatch(int x0, int y0, int s) {
   Eigen::Matrix3d S;
   S << s, 0, s * (-x0) + 0.5 * (s - 1), 0, s, s * (-y0) + 0.5 * (s - 1), 0, 0, 1;
   return S;
 }
-
-}  // namespace
 
 void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::RingCodebook& book, double r,
                const std::vector<PlacedTarget>& list, const ViewRenderOptions& opt,
@@ -74,7 +68,7 @@ void paintView(cv::Mat& canvas, const CameraIntrinsics& cam, const targets::Ring
                                       cv::Point(static_cast<int>(std::ceil(b(2) + margin)) + 1, static_cast<int>(std::ceil(b(3) + margin)) + 1)) &
                              cv::Rect(0, 0, canvas.cols, canvas.rows);
         if (box.width > 0 && box.height > 0) {
-          const Eigen::Matrix3d S = toPatch(box.x, box.y, s);
+          const Eigen::Matrix3d S = canvasToPatch(box.x, box.y, s);
           cv::Mat fine = targets::makeCanvas(cv::Size(box.width * s, box.height * s), 0.0), blurred, coarse;
           targets::paintCodeRing(fine, target, S * H, opt.ink - opt.ground, std::max(1, opt.supersample / s));
           targets::paintDisc(fine, r, S * H_dot, opt.ink - opt.ground, std::max(1, dot_ss / s));

@@ -59,6 +59,11 @@ struct RenderedTarget {
 bool targetHomography(const CameraIntrinsics& cam, const Eigen::Isometry3d& cam_T_target, double extent_mm,
                       Eigen::Matrix3d& H);
 
+/// Pixel x of a canvas ↔ pixel s·(x − x0) + (s − 1)/2 of a patch that starts at (x0, y0) and is s times finer
+/// (translation, then scale about pixel centres): the homography of a canvas-plane map into the patch is
+/// canvasToPatch · H.
+Eigen::Matrix3d canvasToPatch(int x0, int y0, int s);
+
 /// Flips a target frame (180° about its x axis) when its printed side would
 /// face away from the camera, so the camera always sees the front.
 Eigen::Isometry3d facingCamera(const Eigen::Isometry3d& cam_T_target);
