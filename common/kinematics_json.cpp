@@ -66,6 +66,15 @@ nlohmann::json toJson(const IdentificationSummary& s, const std::vector<int>* ro
                    {"parameter_order", parameterOrder()},
                    {"excluded", s.excluded}};
   if (s.has_std_dev) j["std_dev_mm"] = paramsToJson(s.std_dev);
+  if (s.covariance_params.size() > 0) {  // rows and columns in parameter_order, then the extension parameters
+    nlohmann::json cov = nlohmann::json::array();
+    for (Eigen::Index r = 0; r < s.covariance_params.rows(); ++r) {
+      std::vector<double> row(static_cast<std::size_t>(s.covariance_params.cols()));
+      for (Eigen::Index c = 0; c < s.covariance_params.cols(); ++c) row[static_cast<std::size_t>(c)] = s.covariance_params(r, c);
+      cov.push_back(row);
+    }
+    j["parameter_covariance"] = cov;
+  }
   std::vector<double> sv(s.singular_values.data(), s.singular_values.data() + s.singular_values.size());
   j["singular_values"] = sv;
   j["model"] = s.model;

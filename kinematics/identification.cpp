@@ -143,6 +143,7 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
       }
       cov = AtAinv * AtCA * AtAinv;
     }
+    sum.covariance_params = unit.asDiagonal() * cov * unit.asDiagonal();
     sum.std_dev_params = cov.diagonal().cwiseSqrt().cwiseProduct(unit);
     sum.std_dev = sum.std_dev_params.head<kParams>();
     sum.has_std_dev = true;

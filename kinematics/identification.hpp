@@ -173,6 +173,9 @@ struct IdentificationSummary {
   std::string model = "paper";                ///< the error model identified
   std::vector<std::string> parameter_names;   ///< of delta_params
   Eigen::VectorXd delta_params, std_dev_params;  ///< all parameters of the model (mm or dimensionless)
+  /// Covariance of delta_params (mm², mm and dimensionless), first order, with the prior; empty without
+  /// std_dev (no measurement σ or rank deficient).
+  Eigen::MatrixXd covariance_params;
   RobustLoss robust = RobustLoss::None;   ///< the loss used (None when there were too few poses for it)
   std::string robust_note;          ///< why robust estimation was not used although asked for
   double robust_scale = 0;          ///< s: robust scale of |W·δX_r| per component (σ units when σ known)

@@ -3,6 +3,12 @@
 #include "kinematics/forward_kinematics.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 namespace stewart {
 
 std::vector<Pose> accuracyGrid(const Geometry& g, const PoseSetSpec& spec, int min_poses) {
@@ -38,6 +44,67 @@ TrueAccuracy trueAccuracy(const Geometry& truth, const Geometry& model, const st
     r.difference.push_back(poseDifference(reached.pose, X));
   }
   r.stats = errorStats(r.errors);
+  return r;
+}
+
+PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometry& g, const Eigen::MatrixXd& covariance,
+                                    const std::vector<Pose>& grid, int draws, std::uint64_t seed) {
+  PredictedAccuracy r;
+  const Eigen::Index np = error_model.size();
+  if (covariance.rows() != np || covariance.cols() != np) {
+    r.failure = "the covariance is " + std::to_string(covariance.rows()) + " x " + std::to_string(covariance.cols()) +
+                ", the error model '" + error_model.name + "' has " + std::to_string(np) + " parameters";
+    return r;
+  }
+  // δp = L·z, L·Lᵀ = covariance (eigen-decomposition: semi-definite covariances of rank-deficient fits too).
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (covariance + covariance.transpose()));
+  if (eig.info() != Eigen::Success || eig.eigenvalues().minCoeff() < -1e-9 * std::max(1e-300, eig.eigenvalues().maxCoeff())) {
+    r.failure = "the covariance is not positive semi-definite";
+    return r;
+  }
+  const Eigen::MatrixXd L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  std::vector<Eigen::MatrixXd> GL;  // G·L per usable grid pose
+  std::vector<Pose> X;
+  Eigen::MatrixXd G(6, np);
+  for (const Pose& x : grid) {
+    const IkResult ik = inverseKinematics(g, x);
+    if (!ik.ok || !modelJacobian(error_model, g, x, ik.q, 1.0, G)) {
+      ++r.failures;
+      continue;
+    }
+    GL.push_back(G * L);
+    X.push_back(x);
+  }
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01;
+  Eigen::VectorXd z(np);
+  std::vector<PoseError> errors(X.size());
+  std::vector<double> means;
+  for (int d = 0; d < draws; ++d) {
+    for (Eigen::Index k = 0; k < np; ++k) z[k] = n01(rng);
+    for (std::size_t j = 0; j < X.size(); ++j) {
+      const Vec6 dX = GL[j] * z;
+      Pose reached = X[j];
+      reached.t += dX.head<3>();
+      reached.angles += dX.tail<3>();
+      errors[j] = poseError(reached, X[j]);
+    }
+    const ErrorStats s = errorStats(errors);
+    means.push_back(s.mean_mm);
+    r.stats.mean_mm += s.mean_mm / draws;
+    r.stats.max_mm += s.max_mm / draws;
+    r.stats.rms_mm += s.rms_mm / draws;
+    r.stats.mean_deg += s.mean_deg / draws;
+    r.stats.max_deg += s.max_deg / draws;
+    r.stats.rms_deg += s.rms_deg / draws;
+  }
+  r.stats.n = static_cast<int>(X.size());
+  r.draws = draws;
+  if (!means.empty()) {
+    std::sort(means.begin(), means.end());
+    r.mean_mm_p10 = means[means.size() / 10];
+    r.mean_mm_p90 = means[means.size() * 9 / 10];
+  }
   return r;
 }
 

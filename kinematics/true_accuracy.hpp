@@ -7,8 +7,10 @@
 #pragma once
 
 #include "kinematics/accuracy.hpp"
+#include "kinematics/error_model.hpp"
 #include "kinematics/pose_set.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,5 +31,20 @@ struct TrueAccuracy {
 
 /// Command X → q = IK_model(X) → FK_truth(q) → error, for every X of `grid`.
 TrueAccuracy trueAccuracy(const Geometry& truth, const Geometry& model, const std::vector<Pose>& grid);
+
+/// The noise floor of the true accuracy: what trueAccuracy of an identified geometry is expected to be when
+/// its only error is the identification's own, δp ~ N(0, `covariance`) (the parameter covariance of the
+/// identification: the measured poses' covariances through its normal equations, with the prior). At each
+/// grid pose X the compensated pose misses by δX = G·δp, G = J_Sr⁻¹·J_Pr of `error_model` at `g` (Eq. 12,
+/// mm / rad); `draws` seeded draws of δp give per draw the grid's mean / max / RMS, averaged over the draws.
+struct PredictedAccuracy {
+  ErrorStats stats;        ///< expected over the draws (n: grid poses used)
+  double mean_mm_p10 = 0, mean_mm_p90 = 0;  ///< 10 % / 90 % quantiles of the draws' grid mean dP (one calibration's spread)
+  int draws = 0;
+  int failures = 0;        ///< grid poses without IK or with singular J_Sr (left out)
+  std::string failure;     ///< non-empty when the covariance is not usable (size, not positive semi-definite)
+};
+PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometry& g, const Eigen::MatrixXd& covariance,
+                                    const std::vector<Pose>& grid, int draws = 200, std::uint64_t seed = 1);
 
 }  // namespace stewart

@@ -23,6 +23,21 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 PLAUSIBILITY_BOUND = 3.0  # [K2] item 4: no identified parameter beyond 3 sigma of the prior
+# --realistic ([E2] item 3): why each magnitude (scripts/demo_rig.py REALISTIC) is a lab hexapod's.
+REALISTIC_SOURCES = {
+    "actuator_scale_ppm": "encoder / ball-screw lead scale error: 0.05-0.2 % for ground screws with rotary encoders "
+                          "(lead accuracy classes C3-C5 over the stroke), 1000 ppm = 0.1 % drawn uniform per leg",
+    "backlash_mm": "lost motion of a preloaded ball screw and joint play: a few um; 3 um per actuator",
+    "base_target_sigma_mm": "target installation on the base plate (adhesive targets / drilled seats without a "
+                            "survey of their coordinates): 10-50 um; 20 um per axis",
+    "platform_target_sigma_mm": "the same on the platform: 20 um per axis",
+    "bb_offset": "{bb} relative to the kinematic base frame, from a CMM survey of the target plate: ~10 um, ~0.001 deg",
+    "aa_offset": "{aa} relative to the platform frame: ~10 um, ~0.001 deg",
+    "model": "identified with calibration.model paper+scale ([K2]: 42 parameters + the 6 k_i)",
+}
+# The paper's experiment (§5, the real prototype; Tables 2 and 4 and the ASME figure).
+PAPER = {"before_mean_mm": 2.539, "after_mean_mm": 0.261, "before_mean_deg": 0.228, "after_mean_deg": 0.022,
+         "asme_um": 44.136, "repeatability_um": 64.252, "repeatability_arcsec": 51.888}
 
 
 def pct_of(before, after):
@@ -52,6 +67,20 @@ def read_truth(path):
     return np.array([float(x) for x in m.group(1).split(",")])
 
 
+def kinematic_truth(path, d):
+    """The truth as a geometry `stewart evaluate` can use: stewart-sim keeps its actuator scale errors under
+    truth.actuator_scale (true extension = scale * reading), a geometry's leg length is S_i + q_i (1 + k_i) with
+    top-level actuator_scale k_i = scale - 1 (kinematics/geometry_yaml). Backlash has no kinematic counterpart."""
+    text = open(path).read()
+    m = re.search(r"^  actuator_scale:\s*\[([^\]]*)\]", text, re.M)
+    scales = [float(x) for x in m.group(1).split(",")] if m else []
+    if not any(abs(v - 1) > 0 for v in scales) or re.search(r"^actuator_scale:", text, re.M):
+        return path
+    out = os.path.join(d, "truth_kinematic.yaml")
+    open(out, "w").write(text.rstrip("\n") + "\nactuator_scale: [" + ", ".join(repr(v - 1) for v in scales) + "]\n")
+    return out
+
+
 def run_evaluate(stewart, source, geometries, out):
     """`stewart evaluate SOURCE --geometry G … --out OUT` (SOURCE: ["--data", CSV] or ["--truth", YAML]) -> its JSON."""
     r = subprocess.run([stewart, "evaluate"] + source + ["--out", out] +
@@ -66,12 +95,63 @@ def evaluate(stewart, samples, geometries, out):
     return run_evaluate(stewart, ["--data", samples], geometries, out)
 
 
-def true_accuracy(stewart, truth, geometries, out):
+def sample_error_ratio(stewart, samples, truth, out):
+    """How the measured poses' own covariances compare with their true errors: every sample's position against
+    FK_truth(q) of its legs (the pose the simulated rig really held), RMS of dP over sqrt(mean(sigma_x^2 +
+    sigma_y^2 + sigma_z^2)) of the daemon's per-axis sigma columns (samples.csv). ~1: the covariances are right."""
+    ev = run_evaluate(stewart, ["--data", samples, "--all"], [truth], out)
+    rows = {}
+    import csv
+    for r in csv.DictReader(open(samples)):
+        rows.setdefault(r["set"], []).append(r)
+    ordered = rows.get("validation", []) + rows.get("calibration", [])  # stewart evaluate --all: validation first
+    dp = np.array(ev["results"][0]["dP_mm"])
+    var = np.array([sum(float(r[f"sigma_{c}_mm"]) ** 2 for c in "xyz") for r in ordered])
+    if len(dp) != len(var) or not len(dp):
+        return None
+    return {"n": int(len(dp)), "rms_dP_mm": float(np.sqrt((dp ** 2).mean())),
+            "rms_predicted_mm": float(np.sqrt(var.mean())), "ratio": float(np.sqrt((dp ** 2).mean() / var.mean()))}
+
+
+def true_accuracy(stewart, truth, geometries, out, covariance=None):
     """[E2] item 2, the accuracy a platform owner sees, judged by the simulator's truth (not by the measured poses of
     Table 4): over the dense workspace grid of `stewart evaluate --truth` (>= 400 poses in its default box, +-50 /
     +-50 / +-30 mm and +-10 deg about home, each checked against the workspace), command X, legs q = IK_G(X) of each
     geometry G, the pose FK_truth(q) the simulated rig really reaches; dP, dPhi as in Eq. 20."""
-    return run_evaluate(stewart, ["--truth", truth], geometries, out)
+    return run_evaluate(stewart, ["--truth", truth] + (["--covariance", covariance] if covariance else []), geometries,
+                        out)
+
+
+def in_target_frames(result):
+    """The true accuracy of one geometry with the frames the targets define instead of the truth's kinematic frames:
+    a rigid error of {B} (tau_b, omega_b) and of {A} (tau_a, omega_a) — target installation errors and frame offsets
+    move the frames the measurement defines, and no calibration from those targets can see it — fitted by least
+    squares over the grid to first order (position: tau_b + omega_b x t + R tau_a; orientation: omega_b + R omega_a,
+    the Euler-angle differences taken as a rotation vector), and removed. Returns the rest's statistics and the
+    fitted frame error."""
+    rows_p, rhs_p, rows_o, rhs_o = [], [], [], []
+    for p in result["poses"]:
+        t = np.array(p["t_mm"])
+        a = np.radians(p["angles_deg"])
+        ca, sa, cb, sb, cg, sg = np.cos(a[0]), np.sin(a[0]), np.cos(a[1]), np.sin(a[1]), np.cos(a[2]), np.sin(a[2])
+        R = (np.array([[cg, -sg, 0], [sg, cg, 0], [0, 0, 1]]) @ np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]]) @
+             np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]))  # Rz(gamma) Ry(beta) Rx(alpha), as kinematics/pose
+        tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+        rows_p.append(np.hstack([np.eye(3), -tx, R]))
+        rows_o.append(np.hstack([np.eye(3), R]))
+        d = np.array(p["reached_minus_commanded"])
+        rhs_p.append(d[:3])
+        rhs_o.append(d[3:])
+    A, b = np.vstack(rows_p), np.concatenate(rhs_p)
+    xp = np.linalg.lstsq(A, b, rcond=None)[0]
+    ep = np.linalg.norm((b - A @ xp).reshape(-1, 3), axis=1)
+    Ao, bo = np.vstack(rows_o), np.concatenate(rhs_o)
+    xo = np.linalg.lstsq(Ao, bo, rcond=None)[0]
+    eo = np.degrees(np.linalg.norm((bo - Ao @ xo).reshape(-1, 3), axis=1))
+    return {"mean_mm": float(ep.mean()), "max_mm": float(ep.max()), "rms_mm": float(np.sqrt((ep ** 2).mean())),
+            "mean_deg": float(eo.mean()), "max_deg": float(eo.max()),
+            "frame_error": {"tau_b_mm": xp[:3].tolist(), "omega_b_deg": np.degrees(xp[3:6]).tolist(),
+                            "tau_a_mm": xp[6:].tolist()}}
 
 
 def workspace_map(src, ta, index, d):
@@ -203,13 +283,23 @@ def main():
     truth = read_truth(os.path.join(d, "truth.yaml"))
     cal, val = read_schedule(phases["schedule_file"])
     platform = re.search(r"^platform: (\S+)", open(os.path.join(d, "rig.yaml")).read(), re.M).group(1)
+    truth_geo = kinematic_truth(os.path.join(d, "truth.yaml"), d)
     ev = evaluate(stewart, os.path.join(d, "session", "samples.csv"),
-                  [platform, os.path.join(d, "session", "geometry.yaml"), os.path.join(d, "truth.yaml")],
+                  [platform, os.path.join(d, "session", "geometry.yaml"), truth_geo],
                   os.path.join(d, "validation_errors.json"))
     before, after, oracle = ev["results"]
-    ta = true_accuracy(stewart, os.path.join(d, "truth.yaml"), [platform, os.path.join(d, "session", "geometry.yaml")],
-                       os.path.join(d, "true_accuracy.json"))
+    has_cov = "parameter_covariance" in rep
+    ta = true_accuracy(stewart, truth_geo, [platform, os.path.join(d, "session", "geometry.yaml")],
+                       os.path.join(d, "true_accuracy.json"),
+                       os.path.join(d, "session", "report.json") if has_cov else None)
     ta_before, ta_after = (r["stats"] for r in ta["results"])
+    floor = ta.get("predicted_floor")
+    ta_frames = in_target_frames(ta["results"][1])
+    ta_frames["before_mean_mm"] = in_target_frames(ta["results"][0])["mean_mm"]
+    ta_frames["improvement_position_pct"] = pct_of(ta_frames["before_mean_mm"], ta_frames["mean_mm"])
+    cov_check = sample_error_ratio(stewart, os.path.join(d, "session", "samples.csv"), truth_geo,
+                                   os.path.join(d, "sample_errors.json"))
+    realistic = phases.get("realistic")
     workspace_map(src, ta, 1, d)
 
     # Table 2: repeatability (mean of 10 pairs per visit; spread over the visits).
@@ -224,6 +314,11 @@ def main():
     # daemon's own non-repeatability.
     expected_sd = frame_sd / math.sqrt(frames)
     ratio = rep_sd / np.maximum(expected_sd, 1e-12)
+
+    # The paper's repeatability figure (§5): the largest dP, dPhi (Eq. 20) of a visit from the visits' mean.
+    centre = means.mean(axis=0)
+    rep_max_um = float(1e3 * np.linalg.norm(means[:, :3] - centre[:3], axis=1).max())
+    rep_max_arcsec = float(3600 * np.linalg.norm(means[:, 3:] - centre[3:], axis=1).max())
 
     # Table 4 and the oracle.
     t4 = {k: rep[k] for k in ("before_mean_mm", "before_max_mm", "after_mean_mm", "after_max_mm", "before_mean_deg",
@@ -247,7 +342,15 @@ def main():
                           "improvement_position_pct": pct_of(ta_before["mean_mm"], ta_after["mean_mm"]),
                           "improvement_orientation_pct": pct_of(ta_before["mean_deg"], ta_after["mean_deg"]),
                           "after_over_table4_after": ta_after["mean_mm"] / rep["after_mean_mm"]
-                          if rep["after_mean_mm"] > 0 else None},
+                          if rep["after_mean_mm"] > 0 else None,
+                          "after_in_target_frames": ta_frames,
+                          "predicted_floor_mm": floor["stats"]["mean_mm"] if floor else None,
+                          "predicted_floor": floor,
+                          "after_over_predicted_floor": ta_after["mean_mm"] / floor["stats"]["mean_mm"]
+                          if floor and floor["stats"]["mean_mm"] > 0 else None},
+        "sample_error_vs_covariance": cov_check,
+        "realistic": realistic, "model": rep.get("model"), "model_check": rep.get("model_check"),
+        "extension_params": rep.get("extension_params"),
         "identified_params": rep["identified_params"], "iterations": rep["iterations"],
         "condition_number": rep["condition_number"], "n_poses": rep["n_poses"], "n_validation": rep["n_validation"],
         "true_params": {n: float(v) for n, v in zip(names, truth)},
@@ -261,6 +364,7 @@ def main():
         "repeatability_sd": rep_sd.tolist(), "repeatability_range": rep_range.tolist(),
         "repeatability_frame_sd": frame_sd.tolist(), "repeatability_expected_sd": expected_sd.tolist(),
         "repeatability_ratio": ratio.tolist(), "repeatability_visits": len(means),
+        "repeatability_max_dP_um": rep_max_um, "repeatability_max_dPhi_arcsec": rep_max_arcsec,
         "schedule_s": rep.get("schedule_s"), "identification_s": rep.get("identification_s"),
         "frames": rep.get("frames"), "frames_dropped": rep.get("frames_dropped"), "poses_skipped": rep.get("poses_skipped"),
         "daemon": phases.get("daemon"), "calibration_wall_s": phases.get("calibration_wall_s"),
@@ -290,7 +394,74 @@ def main():
 | max dPhi (deg) | {t4['before_max_deg']:.4f} | {t4['after_max_deg']:.4f} | {pct(t4['before_max_deg'], t4['after_max_deg']):.2f} % | {oracle['stats']['max_deg']:.4f} |
 | mean dPhi (deg) | {t4['before_mean_deg']:.4f} | {t4['after_mean_deg']:.4f} | {t4['improvement_orientation_pct']:.2f} % | {oracle_mean_deg:.4f} |"""
     dm = phases.get("daemon") or {}
-    md = f"""# stewart-calib demo on the simulated rig{' (--quick)' if phases.get('quick') else ''}
+    if floor:
+        fs = floor["stats"]
+        floor_md = (f"**Noise floor predicted from the measurement covariances**: {fs['mean_mm']:.4f} mm mean, "
+                    f"{fs['max_mm']:.4f} mm max, {fs['mean_deg']:.5f} deg mean (model {floor['model']}). How: the "
+                    "identification's parameter covariance — the measured poses' 6x6 covariances through its whitened "
+                    f"normal equations with the prior, (A^T A)^-1 — drawn {floor['draws']} times (seeded), each draw's "
+                    "parameter error pushed through G = J_Sr^-1 J_Pr (Eq. 12) at every grid pose above; the mean over "
+                    "the grid, averaged over the draws (`stewart evaluate --truth ... --covariance report.json`). "
+                    f"One calibration's grid mean spreads over the draws from {floor['mean_mm_p10']:.4f} (10 %) to "
+                    f"{floor['mean_mm_p90']:.4f} mm (90 %). True after / predicted floor: "
+                    f"**{ta_after['mean_mm'] / fs['mean_mm']:.2f}**.")
+    else:
+        floor_md = "No noise floor: the identification's report has no parameter covariance (no measurement sigmas)."
+    if cov_check:
+        cov_md = (f"The covariances against the truth: over the {cov_check['n']} captured poses, RMS position error of "
+                  f"the measured pose against the pose the simulated rig held (FK of the truth at the legs) "
+                  f"{1e3 * cov_check['rms_dP_mm']:.2f} um, predicted by the poses' own covariances "
+                  f"{1e3 * cov_check['rms_predicted_mm']:.2f} um: ratio **{cov_check['ratio']:.2f}** (1: the "
+                  "covariances are right; the floor above scales with it).")
+    else:
+        cov_md = ""
+    mc = rep.get("model_check") or {}
+    mc_line = (f"Model check of the daemon ([K2]): chi2/dof {mc.get('chi2_per_dof', float('nan')):.2f}, p "
+               f"{mc.get('p_value', float('nan')):.3g}: {mc.get('note', '')}"
+               + (f"; largest systematic: {mc['largest_systematic']}" if mc.get("largest_systematic") else "") + ".")
+    if realistic:
+        ext = rep.get("extension_params") or {}
+        rows = ["| effect | value | why this magnitude |", "|---|---|---|"]
+        for k, why in REALISTIC_SOURCES.items():
+            rows.append(f"| {k} | {realistic.get(k)} | {why} |")
+        realistic_md = f"""
+## Effects outside the paper's model (--realistic)
+
+{chr(10).join(rows)}
+
+Not simulated: bad frames (a covered target, motion during exposure, a dropped camera image) — stewart-sim has no such
+effect yet, and the demo's bad frames are only those of the live run (pairs dropped while rendering: see Run).
+
+What the calibration absorbed and what it could not:
+- actuator scale: identified k_i {', '.join(f'{v * 1e6:+.0f} ppm' for v in ext.values()) if ext else '(model has no k_i)'}
+  (truth drawn uniform in +-{realistic['actuator_scale_ppm']} ppm, truth.yaml);
+- frame offsets and installation errors: a rigid offset of {{bb}} or {{aa}} is absorbed by the base / platform joint
+  parameters (it is in the 42), so Table 4 (against the measured poses) does not see it; the true accuracy above is
+  in the truth's kinematic frames and contains it in full — no calibration from these targets can observe it;
+- backlash: not in either model; the true accuracy (IK / FK, no backlash) does not contain it, Table 4 and the
+  repeatability do.
+- {mc_line}
+"""
+    else:
+        realistic_md = f"\n{mc_line}\n"
+    paper_md = "\n".join([
+        "| procedure | paper §5 | this run |", "|---|---|---|",
+        f"| Table 4, mean dP before -> after (held-out poses, against the measured pose) | {PAPER['before_mean_mm']} -> "
+        f"{PAPER['after_mean_mm']} mm | {t4['before_mean_mm']:.4f} -> {t4['after_mean_mm']:.4f} mm |",
+        f"| Table 4, mean dPhi before -> after | {PAPER['before_mean_deg']} -> {PAPER['after_mean_deg']} deg | "
+        f"{t4['before_mean_deg']:.4f} -> {t4['after_mean_deg']:.5f} deg |",
+        f"| improvement of the mean dP / dPhi | {pct(PAPER['before_mean_mm'], PAPER['after_mean_mm']):.1f} % / "
+        f"{pct(PAPER['before_mean_deg'], PAPER['after_mean_deg']):.1f} % | {t4['improvement_position_pct']:.2f} % / "
+        f"{t4['improvement_orientation_pct']:.2f} % |",
+        f"| Table 2, repeatability: largest dP / dPhi (Eq. 20) of a visit from the visits' mean | "
+        f"{PAPER['repeatability_um']} um / {PAPER['repeatability_arcsec']}\" (15 visits) | {rep_max_um:.2f} um / "
+        f"{rep_max_arcsec:.2f}\" ({len(means)} visits, each the mean of {frames} pairs) |",
+        f"| ASME B89.4.22 single-point accuracy of the stereo system (30 measurements of one target) | "
+        f"{PAPER['asme_um']} um | not measured by the demo (it logs no detections) |",
+        f"| true accuracy over the workspace after calibration (no counterpart in the paper) | - | "
+        f"{ta_after['mean_mm']:.4f} mm mean, {ta_after['max_mm']:.4f} mm max (kinematic frames); "
+        f"{ta_frames['mean_mm']:.4f} mm mean (target frames) |"])
+    md = f"""# stewart-calib demo on the simulated rig{' (--quick)' if phases.get('quick') else ''}{' (--realistic)' if realistic else ''}
 
 Seed {phases.get('seed')}; schedule `{os.path.basename(phases['schedule_file'])}` ({len(cal)} calibration + {len(val)} validation
 poses); {phases.get('images_hz')} stereo pairs/s of 2 x 2048x1536 GRAY, leg readings at 500 Hz.
@@ -330,6 +501,24 @@ to FK_truth(q); dP, dPhi between X and that pose (Eq. 20). No measurement is inv
 
 After-calibration true mean dP / Table 4's after mean dP: {ta_after['mean_mm'] / rep['after_mean_mm'] if rep['after_mean_mm'] > 0 else float('nan'):.3f}.
 Map of the after-calibration error: workspace_map.png (`true_accuracy.json` has every pose).
+
+In the frames the targets define (a rigid error of {{B}} and of {{A}} fitted over the grid and removed: what target
+installation errors and frame offsets do, and what no calibration from these targets can observe): after
+**{ta_frames['mean_mm']:.4f} mm mean** (before {ta_frames['before_mean_mm']:.4f} mm: {ta_frames['improvement_position_pct']:.2f} %),
+{ta_frames['max_mm']:.4f} mm max, {ta_frames['mean_deg']:.5f} deg mean; the fitted
+frame error: {{B}} {', '.join(f'{v * 1e3:+.1f}' for v in ta_frames['frame_error']['tau_b_mm'])} um,
+{', '.join(f'{v:+.5f}' for v in ta_frames['frame_error']['omega_b_deg'])} deg; {{A}}
+{', '.join(f'{v * 1e3:+.1f}' for v in ta_frames['frame_error']['tau_a_mm'])} um.
+
+{floor_md}
+
+{cov_md}
+{realistic_md}
+## The paper's experiment side by side
+
+Same procedures; the paper's figures are of its real prototype (§5), ours of this run on the simulated rig.
+
+{paper_md}
 
 ## Run
 

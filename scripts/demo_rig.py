@@ -34,6 +34,11 @@ IMAGE_CHANNELS = "STEWART_STEREO|STEWART_CAM_LEFT|STEWART_CAM_RIGHT"
 # (just under a) is 0.65-1.66 mm over seeds 1-10 (1.66 for seed 1), so the draw's standard deviation a / sqrt(3) is
 # 0.38-0.96 mm. The prior's sigma is the largest of these, rounded up.
 PRIOR_MM = 1.0
+# --realistic ([E2] item 3): effects outside the paper's 42-parameter model, at a lab hexapod's magnitudes (the
+# sources are in scripts/demo_report.py REALISTIC_SOURCES, which the report prints). Identified with paper+scale.
+REALISTIC = {"actuator_scale_ppm": 1000, "backlash_mm": 0.003, "base_target_sigma_mm": 0.02,
+             "platform_target_sigma_mm": 0.02, "bb_offset": "0.010,-0.008,0.006,0.001,-0.001,0.0005",
+             "aa_offset": "-0.008,0.006,0.010,-0.0005,0.001,0.001", "model": "paper+scale"}
 
 
 def fail(msg):
@@ -67,7 +72,13 @@ class Procs:
         return codes
 
 
-def write_config(src, out, quick, prior_mm):
+def realistic_sim_args(r):
+    """stewart-sim's effect options of --realistic (the truth file carries scale and backlash)."""
+    return ["--base-target-sigma-mm", str(r["base_target_sigma_mm"]), "--platform-target-sigma-mm",
+            str(r["platform_target_sigma_mm"]), "--bb-offset", r["bb_offset"], "--aa-offset", r["aa_offset"]]
+
+
+def write_config(src, out, quick, prior_mm, model=None):
     text = open(os.path.join(src, "config", "rig.yaml")).read()
     cfgdir = os.path.join(src, "config")
     text = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
@@ -77,6 +88,10 @@ def write_config(src, out, quick, prior_mm):
     text, n = re.subn(r"^(  prior_mm: )\S+", lambda m: f"{m.group(1)}{prior_mm:g}", text, flags=re.M)
     if n != 1:
         fail("config/rig.yaml: no calibration.prior_mm line to set")
+    if model:
+        text, n = re.subn(r"^(  model: )\S+", lambda m: m.group(1) + model, text, flags=re.M)
+        if n != 1:
+            fail("config/rig.yaml: no calibration.model line to set")
     path = os.path.join(out, "rig.yaml")
     open(path, "w").write(text)
     return path, os.path.join(cfgdir, sched)
@@ -93,7 +108,12 @@ def main():
                     help=f"sigma of the identification's prior about nominal (default {PRIOR_MM:g}: the tolerance of "
                          "the simulated truth; 0: none)")
     ap.add_argument("--timeout-s", type=float, default=0, help="give up after this long (default 8 or 20 min)")
+    ap.add_argument("--realistic", action="store_true",
+                    help="effects outside the paper's model on (actuator scale 0.1 %%, backlash 3 um, target "
+                         "installation 20 um, target frame offsets ~10 um); identified with calibration.model "
+                         "paper+scale")
     a = ap.parse_args()
+    realistic = REALISTIC if a.realistic else None
     if os.environ.get("STEWART_IN_NETNS") != "1":
         fail("run me inside scripts/netns-run (udpm multicast must stay on a private loopback)")
     src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -108,17 +128,20 @@ def main():
     os.makedirs(out, exist_ok=True)
     if not a.prior_mm >= 0:
         fail("--prior-mm must be >= 0")
-    cfg, sched = write_config(src, out, a.quick, a.prior_mm)
+    cfg, sched = write_config(src, out, a.quick, a.prior_mm, realistic["model"] if realistic else None)
     images_hz = 10 if a.quick else 20
     repeats = 5 if a.quick else 15
     timeout = a.timeout_s or (8 * 60 if a.quick else 20 * 60)
-    phases = {"quick": a.quick, "seed": a.seed, "prior_mm": a.prior_mm, "images_hz": images_hz, "schedule_file": sched}
+    phases = {"quick": a.quick, "seed": a.seed, "prior_mm": a.prior_mm, "images_hz": images_hz, "schedule_file": sched,
+              "realistic": realistic}
     t_begin = time.monotonic()
 
     # 1. truth
     truth = os.path.join(out, "truth.yaml")
+    truth_effects = ["--actuator-scale-ppm", str(realistic["actuator_scale_ppm"]), "--backlash-mm",
+                     str(realistic["backlash_mm"])] if realistic else []
     r = subprocess.run([os.path.join(build, "bin", "stewart-sim"), "--config", cfg, "--write-truth", truth,
-                        "--seed", str(a.seed)], capture_output=True, text=True)
+                        "--seed", str(a.seed)] + truth_effects, capture_output=True, text=True)
     if r.returncode != 0:
         fail(f"stewart-sim --write-truth: {r.stderr.strip() or r.stdout.strip()}")
     print("== 1/4  truth:", (r.stdout.strip() or r.stderr.strip()).splitlines()[-1], flush=True)
@@ -180,7 +203,8 @@ def main():
                                             "--session", session], os.path.join(out, "stewart-calibd.log"))
     time.sleep(0.5)
     sim = procs.start("stewart-sim", [os.path.join(build, "bin", "stewart-sim"), "--config", cfg, "--truth", truth,
-                                      "--seed", str(a.seed), "--images-hz", str(images_hz), "--survey-s", "2"],
+                                      "--seed", str(a.seed), "--images-hz", str(images_hz), "--survey-s", "2"]
+                      + (realistic_sim_args(realistic) if realistic else []),
                       os.path.join(out, "stewart-sim.log"))
     print(f"== 2/4  calibrate: {os.path.basename(sched)}, {images_hz} pairs/s; logs in {out}", flush=True)
     t_cal = time.monotonic()

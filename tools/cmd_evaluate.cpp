@@ -6,7 +6,9 @@
 // With --truth TRUE.yaml: the true accuracy after compensation instead (issue K2):
 // over a dense workspace grid, command X, legs q = IK_G(X) from each --geometry G,
 // the pose FK_TRUE(q) the true platform reaches; mean / max / RMS of dP, dΦ, and
-// per pose (for scripts/plot_workspace_map.py).
+// per pose (for scripts/plot_workspace_map.py). With --covariance REPORT.json (an identification's report:
+// `stewart identify --out`, the daemon's SESSION/report.json) also the noise floor the identification's
+// parameter covariance predicts for that true accuracy (predictedAccuracy).
 #include "common.hpp"
 
 #include "common/config_error.hpp"
@@ -14,14 +16,46 @@
 #include "kinematics/true_accuracy.hpp"
 
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 
 namespace stewart::cli {
 
+namespace {
+
+nlohmann::json predictedFloor(const std::string& path, const Geometry& g, const std::vector<Pose>& grid) {
+  std::ifstream f(path);
+  if (!f) throw Exit{exit_code::kBadInput, path + ": cannot be read"};
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  if (!j.is_object() || !j.contains("parameter_covariance") || !j.contains("model"))
+    throw Exit{exit_code::kBadInput, path + ": no parameter_covariance and model (an identification with measurement "
+                                             "sigmas writes them)"};
+  ErrorModel model;
+  std::string why;
+  if (!makeErrorModel(j["model"].get<std::string>(), model, &why)) throw Exit{exit_code::kBadInput, path + ": " + why};
+  const auto& rows = j["parameter_covariance"];
+  Eigen::MatrixXd C(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (!rows[r].is_array() || rows[r].size() != rows.size())
+      throw Exit{exit_code::kBadInput, path + ": parameter_covariance is not square"};
+    for (std::size_t c = 0; c < rows.size(); ++c)
+      C(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c].get<double>();
+  }
+  const PredictedAccuracy p = predictedAccuracy(model, g, C, grid);
+  if (!p.failure.empty()) throw Exit{exit_code::kBadInput, path + ": " + p.failure};
+  std::fprintf(stderr, "predicted floor (%s, %d draws of its parameter covariance): mean %.4f / max %.4f / RMS %.4f mm, "
+               "mean %.5f deg\n", path.c_str(), p.draws, p.stats.mean_mm, p.stats.max_mm, p.stats.rms_mm, p.stats.mean_deg);
+  return {{"covariance", path},   {"model", model.name},          {"draws", p.draws},
+          {"failures", p.failures}, {"mean_mm_p10", p.mean_mm_p10}, {"mean_mm_p90", p.mean_mm_p90},
+          {"stats", toJson(p.stats)}};
+}
+
+}  // namespace
+
 void registerEvaluate(CLI::App& app) {
   struct Opts {
-    std::string data, out, truth;
+    std::string data, out, truth, covariance;
     std::vector<std::string> geometries;
     bool all = false;
     int grid_min = 400;
@@ -34,6 +68,9 @@ void registerEvaluate(CLI::App& app) {
   c->add_option("--truth", o->truth,
                 "true geometry YAML: report the true accuracy over a workspace grid instead (command X -> IK of "
                 "each --geometry -> FK of the truth)");
+  c->add_option("--covariance", o->covariance,
+                "with --truth: an identification's report JSON (parameter_covariance, model): add the true accuracy "
+                "its parameter covariance predicts (predicted_floor)");
   c->add_option("--grid-min", o->grid_min, "with --truth: at least this many grid poses")->capture_default_str();
   addRangeOptions(*c, o->prange, o->orange);  // with --truth: the grid's box
   c->add_option("--geometry", o->geometries, "geometry YAML files to evaluate (repeat the option)")->required();
@@ -54,6 +91,9 @@ void registerEvaluate(CLI::App& app) {
         nlohmann::json poses = nlohmann::json::array();
         for (std::size_t k = 0; k < a.commanded.size(); ++k)
           poses.push_back({{"t_mm", {a.commanded[k].t[0], a.commanded[k].t[1], a.commanded[k].t[2]}},
+                           {"angles_deg", {rad2deg(a.commanded[k].angles[0]), rad2deg(a.commanded[k].angles[1]),
+                                           rad2deg(a.commanded[k].angles[2])}},
+                           {"reached_minus_commanded", std::vector<double>(a.difference[k].data(), a.difference[k].data() + 6)},
                            {"dP_mm", a.errors[k].dP},
                            {"dPhi_deg", rad2deg(a.errors[k].dPhi)}});
         results.push_back({{"geometry", path}, {"failures", a.failures}, {"stats", toJson(a.stats)}, {"poses", poses}});
@@ -62,6 +102,7 @@ void registerEvaluate(CLI::App& app) {
                      a.stats.max_deg);
       }
       out["results"] = results;
+      if (!o->covariance.empty()) out["predicted_floor"] = predictedFloor(o->covariance, truth, grid);
       if (o->out.empty()) std::cout << out.dump(2) << "\n";
       else writeOutput(o->out, out.dump(2) + "\n");
       return;

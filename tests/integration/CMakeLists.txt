@@ -25,6 +25,10 @@ set_tests_properties(integration_netns_calibration PROPERTIES LABELS "integratio
 # [E1] scripts/demo --quick (without its setup) and its report.json against the issue's bounds.
 add_test(NAME integration_demo_quick COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/demo_quick.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(integration_demo_quick PROPERTIES LABELS "integration;slow" TIMEOUT 900 RUN_SERIAL TRUE)
+# [E2] item 3: the same with --realistic (effects outside the paper's model) against its bounds.
+add_test(NAME integration_demo_quick_realistic
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/demo_quick.sh ${PROJECT_SOURCE_DIR} realistic)
+set_tests_properties(integration_demo_quick_realistic PROPERTIES LABELS "integration;slow" TIMEOUT 900 RUN_SERIAL TRUE)
 # [D2] passive mode end to end: the simulator moves on its own (--log), the daemon's replay detects the dwells.
 add_test(NAME integration_passive_replay
          COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/passive_replay.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)

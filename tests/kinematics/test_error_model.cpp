@@ -7,6 +7,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <random>
+
 using namespace stewart;
 
 TEST_CASE("the paper block of the error model equals Eq. 12 (errorModel)") {
@@ -85,4 +87,39 @@ TEST_CASE("true accuracy: zero when the model is the truth, the commanded pose e
   CHECK(off.stats.mean_mm > 0.1);
   CHECK(off.stats.max_mm < 5.0);
   CHECK(off.stats.rms_mm >= off.stats.mean_mm);
+}
+
+TEST_CASE("predicted accuracy: the floor of a parameter covariance equals the true accuracy of geometries drawn from it") {
+  const Geometry g = test::reference();
+  ErrorModel m;
+  REQUIRE(makeErrorModel("paper", m));
+  const std::vector<Pose> grid = accuracyGrid(g);
+  // A covariance with correlations: C = B·Bᵀ, B random, scaled to ~10 um per parameter.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01;
+  Eigen::MatrixXd B(42, 42);
+  for (Eigen::Index k = 0; k < B.size(); ++k) B.data()[k] = 0.01 / std::sqrt(42.0) * n01(rng);
+  const Eigen::MatrixXd C = B * B.transpose();
+  const PredictedAccuracy p = predictedAccuracy(m, g, C, grid, 200, 1);
+  REQUIRE(p.failure.empty());
+  CHECK(p.stats.n == static_cast<int>(grid.size()));
+  CHECK(p.mean_mm_p10 < p.stats.mean_mm);
+  CHECK(p.mean_mm_p90 > p.stats.mean_mm);
+  // Monte Carlo with the full kinematics: identified = truth + δp, δp ~ N(0, C).
+  double mean = 0, rms_deg = 0;
+  const int draws = 40;
+  Eigen::VectorXd z(42);
+  for (int d = 0; d < draws; ++d) {
+    for (Eigen::Index k = 0; k < 42; ++k) z[k] = n01(rng);
+    const Geometry identified = m.withParameters(g, m.parameters(g) + B * z);
+    const TrueAccuracy a = trueAccuracy(g, identified, grid);
+    mean += a.stats.mean_mm / draws;
+    rms_deg += a.stats.rms_deg / draws;
+  }
+  INFO("predicted " << p.stats.mean_mm << " mm, drawn geometries " << mean << " mm");
+  CHECK(p.stats.mean_mm == Approx(mean).epsilon(0.15));
+  CHECK(p.stats.rms_deg == Approx(rms_deg).epsilon(0.15));
+  // Wrong sizes and indefinite matrices are refused with the reason.
+  CHECK_FALSE(predictedAccuracy(m, g, Eigen::MatrixXd::Identity(48, 48), grid).failure.empty());
+  CHECK_FALSE(predictedAccuracy(m, g, -C - Eigen::MatrixXd::Identity(42, 42), grid).failure.empty());
 }
