@@ -295,8 +295,10 @@ def main():
     ta_before, ta_after = (r["stats"] for r in ta["results"])
     floor = ta.get("predicted_floor")
     ta_frames = in_target_frames(ta["results"][1])
+    # Improvement against what the owner has before calibration (the nominal geometry in the kinematic frames; in
+    # the target frames the fit would also take the rigid part of the nominal's own error).
     ta_frames["before_mean_mm"] = in_target_frames(ta["results"][0])["mean_mm"]
-    ta_frames["improvement_position_pct"] = pct_of(ta_frames["before_mean_mm"], ta_frames["mean_mm"])
+    ta_frames["improvement_position_pct"] = pct_of(ta_before["mean_mm"], ta_frames["mean_mm"])
     cov_check = sample_error_ratio(stewart, os.path.join(d, "session", "samples.csv"), truth_geo,
                                    os.path.join(d, "sample_errors.json"))
     realistic = phases.get("realistic")
@@ -412,7 +414,9 @@ def main():
                   f"the measured pose against the pose the simulated rig held (FK of the truth at the legs) "
                   f"{1e3 * cov_check['rms_dP_mm']:.2f} um, predicted by the poses' own covariances "
                   f"{1e3 * cov_check['rms_predicted_mm']:.2f} um: ratio **{cov_check['ratio']:.2f}** (1: the "
-                  "covariances are right; the floor above scales with it).")
+                  "covariances are right; the floor above scales with it)."
+                  + (" With --realistic the truth is in its kinematic frames, so the frame error of the targets "
+                     "(above) dominates this ratio." if realistic else ""))
     else:
         cov_md = ""
     mc = rep.get("model_check") or {}
@@ -504,7 +508,8 @@ Map of the after-calibration error: workspace_map.png (`true_accuracy.json` has 
 
 In the frames the targets define (a rigid error of {{B}} and of {{A}} fitted over the grid and removed: what target
 installation errors and frame offsets do, and what no calibration from these targets can observe): after
-**{ta_frames['mean_mm']:.4f} mm mean** (before {ta_frames['before_mean_mm']:.4f} mm: {ta_frames['improvement_position_pct']:.2f} %),
+**{ta_frames['mean_mm']:.4f} mm mean** ({ta_frames['improvement_position_pct']:.2f} % of the {ta_before['mean_mm']:.4f} mm before;
+the nominal geometry in the target frames: {ta_frames['before_mean_mm']:.4f} mm),
 {ta_frames['max_mm']:.4f} mm max, {ta_frames['mean_deg']:.5f} deg mean; the fitted
 frame error: {{B}} {', '.join(f'{v * 1e3:+.1f}' for v in ta_frames['frame_error']['tau_b_mm'])} um,
 {', '.join(f'{v:+.5f}' for v in ta_frames['frame_error']['omega_b_deg'])} deg; {{A}}
