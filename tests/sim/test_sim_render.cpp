@@ -92,7 +92,8 @@ TEST_CASE("sim cameras: detector finds every visible target and the pose measure
 // target centres, over home and 5 random poses, every painted target in both cameras. Blurring the finished
 // pixels instead (optical_oversample 0) leaves the sub-pixel-phase bias of the sampled kernel; the default
 // (2 x 2, dots at 16) is as good as 4 x 4 with every edge sampled finer: what is left (measured 0.0057 px,
-// blurred pixels 0.0080 px) is the detector's and the 8-bit quantisation's, not the renderer's.
+// blurred pixels 0.0080 px) is the detector's and the 8-bit quantisation's, not the renderer's. The pose measured
+// from those centres (bb_T_ee exact) has a systematic error too.
 TEST_CASE("sim cameras: optics-first rendering leaves no sub-pixel bias in the dot centres") {
   Rig r;
   std::mt19937_64 rng(3);
@@ -102,6 +103,9 @@ TEST_CASE("sim cameras: optics-first rendering leaves no sub-pixel bias in the d
   box.orientation_half_range = Vec3::Constant(deg2rad(5.0));
   for (const Pose& p : randomWorkspacePoses(r.nominal, box, 5, rng)) poses.push_back(p);
   vision::targets::RingTargetDetector det(detectorOptions(r.scene));
+  const vision::StereoPoseModel model = modelOf(r.scene);
+  vision::StereoPoseData data(model);
+  double pose_rms_mm = 0;  // of the last call: the systematic pose error (no noise to average away)
   auto centreRms = [&](int oversample, int& n) {
     RenderOptions o = r.cfg.render;
     o.noise_sigma = 0;
@@ -112,10 +116,12 @@ TEST_CASE("sim cameras: optics-first rendering leaves no sub-pixel bias in the d
     }
     StereoRenderer renderer(r.scene, o);
     cv::Mat img[2];
-    double sum = 0;
+    double sum = 0, pose2 = 0;
     n = 0;
     for (std::size_t k = 0; k < poses.size(); ++k) {
       renderer.render(poses[k], k, img[0], img[1]);
+      const vision::StereoPoseResult& res = vision::measureStereoPose(model, data, img[0], img[1]);
+      if (res.measurement.ok()) pose2 += poseDifference(res.measurement.pose, poses[k]).head<3>().squaredNorm();
       for (int c = 0; c < 2; ++c) {
         const vision::CameraIntrinsics& cam = c == 0 ? r.scene.rig.left : r.scene.rig.right;
         const Eigen::Isometry3d cam_T_left = c == 0 ? Eigen::Isometry3d::Identity() : r.scene.right_T_left();
@@ -128,11 +134,17 @@ TEST_CASE("sim cameras: optics-first rendering leaves no sub-pixel bias in the d
             }
       }
     }
+    pose_rms_mm = std::sqrt(pose2 / static_cast<double>(poses.size()));
     return std::sqrt(sum / std::max(1, n));
   };
   int n_optics = 0, n_pixels = 0, n_fine = 0;
-  const double optics = centreRms(r.cfg.render.optical_oversample, n_optics), pixels = centreRms(0, n_pixels),
-               fine = centreRms(4, n_fine);
+  const double optics = centreRms(r.cfg.render.optical_oversample, n_optics);
+  const double optics_pose_mm = pose_rms_mm;
+  const double pixels = centreRms(0, n_pixels);
+  const double pixels_pose_mm = pose_rms_mm;
+  const double fine = centreRms(4, n_fine);
+  WARN("pose error RMS without noise (bb_T_ee exact): optics first " << optics_pose_mm << " mm, blurred pixels "
+       << pixels_pose_mm << " mm, 4 x 4 " << pose_rms_mm << " mm");
   WARN("centre error RMS without noise: optics first " << optics << " px (" << n_optics << " centres), 4 x 4 and finer "
        << fine << " px, blurred pixels " << pixels << " px (" << n_pixels << ")");
   CHECK(r.cfg.render.optical_oversample == 2);
@@ -141,6 +153,9 @@ TEST_CASE("sim cameras: optics-first rendering leaves no sub-pixel bias in the d
   CHECK(n_optics > 100);
   CHECK(optics < 0.8 * pixels);
   CHECK(optics < 1.05 * fine);
+  // The measured pose's systematic error (no noise; measured 1.8 um optics first, 1.4 um 4 x 4, 9.3 um blurring
+  // pixels): what a sample keeps however many frames are averaged.
+  CHECK(optics_pose_mm < 0.5 * pixels_pose_mm);
 }
 
 TEST_CASE("sim cameras: the platform body hides base targets in some poses - and they are not detected") {
