@@ -104,17 +104,21 @@ void paintFast(cv::Mat& canvas, const FastRing& shape, const Eigen::Matrix3d& H,
   vision::targets::paintCoverage(canvas, shape, (shape.ring ? 3.0 : 1.0) * shape.r * 1.02 * 1.002, H, ink, ss, 64);
 }
 
+}  // namespace
+
 // A target's code ring and dot through the optics, to be added to the pixel-blurred image (CameraView::paintOptics).
+// Outside the anonymous namespace: CameraView (declared in render.hpp) holds them, and in the unity build this file
+// is an included one, where a member of anonymous-namespace type is an error (-Wsubobject-linkage).
 struct OpticalPatch {
   cv::Rect box;
   cv::Mat add;  // CV_32FC1 of box's size
 };
 
+namespace {
 void addPatch(const OpticalPatch& p, cv::Mat& image, const cv::Rect& region) {
   const cv::Rect i = p.box & region;
   if (i.area() > 0) image(i) += p.add(i - p.box.tl());
 }
-
 }  // namespace
 
 bool segmentBlocked(const Scene& s, const Isometry3d& B_T_A, const Vector3d& from, const Vector3d& to) {
