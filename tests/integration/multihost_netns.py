@@ -301,7 +301,10 @@ def main():
     acc = [x["stats"]["mean_mm"] for x in json.load(open(ev_path))["results"]]
     print("true accuracy over the workspace (mean): " + ", ".join(
         f"{n} {v * 1000:.1f} um" for n, v in zip(("one host", "images", "split", "faults"), acc)), flush=True)
-    if max(acc) > 1.5 * acc[0] + 0.002:
+    # The parameters' agreement above is the test of "the same parameters"; this is a sanity bound: with 8 + 4
+    # poses the true accuracy of single runs scatters by about a factor 2 (measured: 8-15 um on one CI run, 25-33 um
+    # before the optics-first renderer), so each run within 2.5x the one-host run's + 5 um.
+    if max(acc) > 2.5 * acc[0] + 0.005:
         fail(f"true accuracy differs beyond the run-to-run spread: {acc}")
     print(f"multi-host test passed in {time.monotonic() - t_all:.0f} s ({tmp})", flush=True)
     if not a.keep:
