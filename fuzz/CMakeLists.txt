@@ -30,7 +30,8 @@ add_library(fuzz_kinematics_io STATIC
   ${src}/kinematics/dataset.cpp ${src}/kinematics/geometry.cpp ${src}/kinematics/geometry_yaml.cpp
   ${src}/common/yaml_util.cpp ${src}/kinematics/error_model.cpp ${src}/kinematics/robust_loss.cpp
   ${src}/kinematics/jacobians.cpp ${src}/kinematics/inverse_kinematics.cpp ${src}/kinematics/pose.cpp
-  ${src}/common/atomic_file.cpp ${src}/common/rig_wiring.cpp)
+  ${src}/common/atomic_file.cpp ${src}/common/rig_wiring.cpp
+  ${src}/kinematics/safety_envelope.cpp ${src}/kinematics/safety_envelope_yaml.cpp)
 target_include_directories(fuzz_kinematics_io PUBLIC ${src})
 target_link_libraries(fuzz_kinematics_io PUBLIC Eigen3::Eigen yaml-cpp)
 stewart_target_defaults(fuzz_kinematics_io)

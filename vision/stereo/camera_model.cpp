@@ -157,6 +157,10 @@ struct Reader {
     } catch (const cv::Exception& e) {
       throw ConfigError(path + ": not a readable OpenCV YAML file (" + e.msg +
                         ") — write it with `stewart stereo-calibrate` or OpenCV's cv::FileStorage");
+    } catch (const std::exception& e) {
+      // OpenCV's parser lets std::length_error out of some malformed files (found by fuzz_config_files).
+      throw ConfigError(path + ": not a readable OpenCV YAML file (" + e.what() +
+                        ") — write it with `stewart stereo-calibrate` or OpenCV's cv::FileStorage");
     }
     if (!fs.isOpened())
       throw ConfigError(path + ": not a readable OpenCV YAML file — it must start with %YAML:1.0");
