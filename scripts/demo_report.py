@@ -22,6 +22,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from fdist import f_isf  # noqa: E402
+
+REPEATABILITY_FALSE_ALARM = 1e-3  # Table 2's test: chance that a repeatable rig fails it
 PLAUSIBILITY_BOUND = 3.0  # [K2] item 4: no identified parameter beyond 3 sigma of the prior
 # --realistic ([E2] item 3): why each magnitude (scripts/demo_rig.py REALISTIC) is a lab hexapod's.
 REALISTIC_SOURCES = {
@@ -316,6 +319,12 @@ def main():
     # daemon's own non-repeatability.
     expected_sd = frame_sd / math.sqrt(frames)
     ratio = rep_sd / np.maximum(expected_sd, 1e-12)
+    # The bound a repeatable rig stays under: ratio² is an F(visits - 1, Σ(frames - 1)) variable when the visits
+    # differ by the frames' noise alone (one-way analysis of variance), so the bound is its upper quantile at a false
+    # alarm of 1e-3 over the six axes (Bonferroni). With 5 visits of 10 frames: 2.66; with 15: 1.81. A fixed bound of 2
+    # fails a repeatable rig in up to 4 % of quick runs (6 × P(F(4, 45) > 4)).
+    within_dof = sum(v["frames"] - 1 for v in rpt["visits"])
+    ratio_bound = math.sqrt(f_isf(REPEATABILITY_FALSE_ALARM / 6, len(means) - 1, within_dof))
 
     # The paper's repeatability figure (§5): the largest dP, dPhi (Eq. 20) of a visit from the visits' mean.
     centre = means.mean(axis=0)
@@ -366,6 +375,7 @@ def main():
         "repeatability_sd": rep_sd.tolist(), "repeatability_range": rep_range.tolist(),
         "repeatability_frame_sd": frame_sd.tolist(), "repeatability_expected_sd": expected_sd.tolist(),
         "repeatability_ratio": ratio.tolist(), "repeatability_visits": len(means),
+        "repeatability_ratio_bound": ratio_bound, "repeatability_false_alarm": REPEATABILITY_FALSE_ALARM,
         "repeatability_max_dP_um": rep_max_um, "repeatability_max_dPhi_arcsec": rep_max_arcsec,
         "schedule_s": rep.get("schedule_s"), "identification_s": rep.get("identification_s"),
         "frames": rep.get("frames"), "frames_dropped": rep.get("frames_dropped"), "poses_skipped": rep.get("poses_skipped"),
@@ -475,7 +485,9 @@ poses); {phases.get('images_hz')} stereo pairs/s of 2 x 2048x1536 GRAY, leg read
 {chr(10).join(t2)}
 
 Spread over the visits / expected from the per-frame measurement scatter (its std. dev. / sqrt(frames)):
-{', '.join(f'{a.split()[0]} {r:.2f}x' for a, r in zip(axes, ratio))}.
+{', '.join(f'{a.split()[0]} {r:.2f}x' for a, r in zip(axes, ratio))}; a rig whose visits differ by that scatter alone
+stays under {ratio_bound:.2f}x on every axis but once in {1 / REPEATABILITY_FALSE_ALARM:.0f} runs (F({len(means) - 1}, {within_dof}) quantile,
+six axes).
 
 ## Table 3 — identified parameters (mm, identified − nominal) against the truth and the prior
 

@@ -73,7 +73,10 @@ checks = [
     ("improvement_position_pct >= 97", r["improvement_position_pct"] >= 97, r["improvement_position_pct"]),
     ("improvement_orientation_pct >= 97", r["improvement_orientation_pct"] >= 97, r["improvement_orientation_pct"]),
     ("after_over_oracle_position <= 1.3", r["after_over_oracle_position"] <= 1.3, r["after_over_oracle_position"]),
-    ("repeatability ratio <= 2 on every axis", max(r["repeatability_ratio"]) <= 2.0, r["repeatability_ratio"]),
+    # The spread of the visits against the frames' noise: the bound is F's quantile at a 1e-3 false alarm (2.66 for
+    # 5 visits of 10 frames), not a fixed 2, which a repeatable rig fails in up to 4 % of runs.
+    (f"repeatability ratio <= {r['repeatability_ratio_bound']:.2f} on every axis",
+     max(r["repeatability_ratio"]) <= r["repeatability_ratio_bound"] <= 3.0, r["repeatability_ratio"]),
     # [E2] item 2: the true accuracy over the workspace grid (the simulator's truth), before and after.
     ("true_accuracy over >= 400 grid poses", r["true_accuracy"]["n_poses"] >= 400, r["true_accuracy"]["n_poses"]),
     ("true_accuracy.after.mean_mm < 0.1 x before", r["true_accuracy"]["after"]["mean_mm"]
