@@ -74,6 +74,7 @@ nlohmann::json toJson(const IdentificationSummary& s, const std::vector<int>* ro
       cov.push_back(row);
     }
     j["parameter_covariance"] = cov;
+    j["covariance_scale"] = s.covariance_scale;  // the measurements' covariances inflated by (Birge ratio)
   }
   std::vector<double> sv(s.singular_values.data(), s.singular_values.data() + s.singular_values.size());
   j["singular_values"] = sv;

@@ -86,6 +86,38 @@ Eigen::MatrixXd stackedErrorModel(const Geometry& g, const std::vector<Pose>& po
 
 namespace {
 
+/// σ of the prior's pseudo-observations in r-units (lengths over the scale, k_i as they are).
+Eigen::VectorXd priorSigmaR(const ErrorModel& model, const IdentificationOptions& opt, double scale) {
+  Eigen::VectorXd r(model.size());
+  for (int k = 0; k < model.size(); ++k) r[k] = model.isLength(k) ? opt.prior_sigma_mm / scale : opt.prior_sigma_scale;
+  return r;
+}
+
+/// Parameter covariance (r-units) with the measurements' covariances inflated by `s` (≥ 1; 1: as given).
+/// Whitened rows (and the prior) give (AᵀA)⁻¹ = V·Σ⁻²·Vᵀ, with the data rows' normal matrix divided by s when
+/// inflated (the prior rows stay); ordinary least squares with known noise the sandwich
+/// s·(AᵀA)⁻¹·Aᵀ·C·A·(AᵀA)⁻¹, C = blockdiag(W_j⁻¹·W_j⁻ᵀ).
+Eigen::MatrixXd parameterCovariance(const Eigen::MatrixXd& A_white, const Eigen::MatrixXd& A_plain,
+                                    const Eigen::MatrixXd& AtAinv, const std::vector<std::size_t>& acc,
+                                    bool whiten_rows, const Eigen::VectorXd& prior_sigma_r, double s,
+                                    IdentificationWorkspace& ws) {
+  const Eigen::Index np = AtAinv.rows();
+  if (whiten_rows) {
+    if (s == 1.0) return AtAinv;
+    if (prior_sigma_r.size() == 0) return s * AtAinv;
+    Eigen::MatrixXd N = A_white.transpose() * A_white / s;  // the data rows, inflated
+    N.diagonal() += prior_sigma_r.cwiseAbs2().cwiseInverse();  // the prior's rows p_k / σ_k
+    return N.ldlt().solve(Eigen::MatrixXd::Identity(np, np));
+  }
+  Eigen::MatrixXd AtCA = Eigen::MatrixXd::Zero(np, np);
+  for (std::size_t a = 0; a < acc.size(); ++a) {
+    const Eigen::MatrixXd LtG =
+        ws.W[acc[a]].transpose().partialPivLu().solve(A_plain.middleRows(6 * static_cast<Eigen::Index>(a), 6));
+    AtCA.noalias() += LtG.transpose() * LtG;
+  }
+  return s * (AtAinv * AtCA * AtAinv);
+}
+
 /// After the iteration: condition number, standard deviations, the model
 /// check, the observability report and the per-sample table. ws.A / ws.b /
 /// ws.A_plain / ws.svd hold the last linearisation (at the solution).
@@ -125,29 +157,9 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
   }
   const Eigen::MatrixXd& A_white = white_in_A ? ws.A : ws.A_white;
 
-  // Parameter covariance (r-units): whitened rows (and the prior) give
-  // (AᵀA)⁻¹ = V·Σ⁻²·Vᵀ; ordinary least squares with known noise the sandwich
-  // (AᵀA)⁻¹·Aᵀ·C·A·(AᵀA)⁻¹, C = blockdiag(W_j⁻¹·W_j⁻ᵀ).
+  // (AᵀA)⁻¹ = V·Σ⁻²·Vᵀ of the last linearisation: the hat matrix's trace and the parameter covariance.
   const Eigen::VectorXd& sv = ws.svd.singular_values;
   const Eigen::MatrixXd AtAinv = ws.svd.V * sv.cwiseInverse().cwiseAbs2().asDiagonal() * ws.svd.V.transpose();
-  if (sum.rank == np && noise_model) {
-    Eigen::MatrixXd cov;
-    if (whiten_rows) {
-      cov = AtAinv;
-    } else {
-      Eigen::MatrixXd AtCA = Eigen::MatrixXd::Zero(np, np);
-      for (std::size_t a = 0; a < acc.size(); ++a) {
-        const Eigen::MatrixXd LtG =
-            ws.W[acc[a]].transpose().partialPivLu().solve(A_plain.middleRows(6 * static_cast<Eigen::Index>(a), 6));
-        AtCA.noalias() += LtG.transpose() * LtG;
-      }
-      cov = AtAinv * AtCA * AtAinv;
-    }
-    sum.covariance_params = unit.asDiagonal() * cov * unit.asDiagonal();
-    sum.std_dev_params = cov.diagonal().cwiseSqrt().cwiseProduct(unit);
-    sum.std_dev = sum.std_dev_params.head<kParams>();
-    sum.has_std_dev = true;
-  }
 
   // Model check (needs σ): χ² of the whitened residuals at the solution.
   if (noise_model) {
@@ -170,6 +182,18 @@ void finishSummary(IdentificationSummary& sum, const std::vector<Sample>& sample
   } else {
     sum.model_check.note = "no measurement sigmas (sigma_position_mm / sigma_orientation_rad or covariances): "
                            "no residual test";
+  }
+  if (sum.rank == np && noise_model) {
+    const double s = opt.scale_covariance_by_chi2 && sum.model_check.available
+                         ? std::max(1.0, sum.model_check.chi2_per_dof) : 1.0;
+    sum.covariance_scale = s;
+    const Eigen::VectorXd prior_sigma_r = prior ? priorSigmaR(model, opt, scale) : Eigen::VectorXd();
+    sum.covariance_params = unit.asDiagonal() *
+                            parameterCovariance(A_white, A_plain, AtAinv, acc, whiten_rows, prior_sigma_r, s, ws) *
+                            unit.asDiagonal();
+    sum.std_dev_params = sum.covariance_params.diagonal().cwiseSqrt();
+    sum.std_dev = sum.std_dev_params.head<kParams>();
+    sum.has_std_dev = true;
   }
   if (noise_model || prior)  // else taken before the final solve, which overwrote ws.A (identify())
     sum.observability = observability(A_white, static_cast<int>(acc.size()), model, scale, noise_model);
@@ -271,9 +295,7 @@ IdentificationSummary identify(const Geometry& nominal, const std::vector<Sample
   }
   // Residuals below ~1e-10 (dimensionless, before whitening) are round-off, never outliers.
   const double s_floor = 1e-10 * std::max(w_max, 1.0);
-  Eigen::VectorXd prior_sigma_r(np);
-  for (int k = 0; k < np; ++k)
-    prior_sigma_r[k] = model.isLength(k) ? opt.prior_sigma_mm / scale : opt.prior_sigma_scale;
+  const Eigen::VectorXd prior_sigma_r = priorSigmaR(model, opt, scale);
 
   Geometry zeta = nominal;
   const Eigen::VectorXd p_nom = model.parameters(nominal);
@@ -583,6 +605,9 @@ std::string IdentificationSummary::FullReport() const {
     if (!model_check.largest_systematic.empty())
       os << "  largest systematic: " << model_check.largest_systematic << " (explains "
          << std::lround(100 * model_check.systematic_share) << " % of the excess chi2; try --model paper+scale)\n";
+    if (covariance_scale > 1)
+      os << "  parameter standard deviations with the measurement covariances x " << covariance_scale
+         << " (chi2/dof > 1: an error per pose that the frames' scatter does not show)\n";
   }
   os << "  " << model_check.note << "\n";
   os << "\nObservability (" << (model_check.available ? "whitened" : "plain") << " stacked model, r-units): O1 = "

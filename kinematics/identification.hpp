@@ -105,6 +105,11 @@ struct IdentificationOptions {
   double prior_sigma_mm = 0;
   /// σ of every dimensionless parameter (k_i) about nominal when priors are on.
   double prior_sigma_scale = 0.01;
+  /// When the model check finds χ²/dof > 1, the measurements' covariances are taken to be χ²/dof times too
+  /// small (a per-pose error the frames' scatter does not show, e.g. the detector's fixed centre error at each
+  /// pose) and the parameter covariance is computed with them so inflated (the Birge ratio; the prior keeps its
+  /// σ). The estimate does not change. false: the covariance as the measurements claim it.
+  bool scale_covariance_by_chi2 = true;
 };
 
 /// One sample in the robust fit.
@@ -176,6 +181,9 @@ struct IdentificationSummary {
   /// Covariance of delta_params (mm², mm and dimensionless), first order, with the prior; empty without
   /// std_dev (no measurement σ or rank deficient).
   Eigen::MatrixXd covariance_params;
+  /// Factor the measurements' covariances were inflated by for covariance_params and std_dev
+  /// (IdentificationOptions::scale_covariance_by_chi2): max(1, χ²/dof) of the model check, else 1.
+  double covariance_scale = 1;
   RobustLoss robust = RobustLoss::None;   ///< the loss used (None when there were too few poses for it)
   std::string robust_note;          ///< why robust estimation was not used although asked for
   double robust_scale = 0;          ///< s: robust scale of |W·δX_r| per component (σ units when σ known)

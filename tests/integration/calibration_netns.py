@@ -23,7 +23,6 @@ import concurrent.futures
 import json
 import os
 import random
-import re
 import shutil
 import signal
 import subprocess
@@ -32,7 +31,7 @@ import tempfile
 import threading
 import time
 
-from children import fail, spawn, stop, test_paths  # tests/integration/children.py
+from children import fail, rig_config, spawn, stop, test_paths  # tests/integration/children.py
 
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 
@@ -162,10 +161,7 @@ def main():
     subprocess.run([os.path.join(bin_, "stewart"), "schedule", "generate", "--poses", "10", "--validation", "3",
                     "--position-range", "40", "40", "25", "--orientation-range-deg", "8", "8", "8", "--out", sched],
                    check=True, capture_output=True)
-    rig = open(os.path.join(cfgdir, "rig.yaml")).read()
-    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
-                 lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
-    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + sched, rig, flags=re.M)
+    rig = rig_config(cfgdir, sched)
     rig = rig.replace("status_period_ms: 1000", "status_period_ms: 500")
     cfg = os.path.join(tmp, "rig.yaml")
     open(cfg, "w").write(rig)

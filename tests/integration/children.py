@@ -1,6 +1,8 @@
 """The processes an integration test starts: every one is stopped when the test ends, passes or fails, so that
 nothing outlives it (a logger left running fills the disk at about 60 MB/s of images)."""
 import atexit
+import os
+import re
 import signal
 import subprocess
 import sys
@@ -48,3 +50,12 @@ def fail(msg):
     print("FAIL:", msg, file=sys.stderr, flush=True)
     stop_all()
     sys.exit(1)
+
+
+def rig_config(cfgdir, schedule):
+    """The text of cfgdir/rig.yaml with its platform, stereo calibration and target layout as absolute paths
+    and `schedule` as the calibration schedule: a configuration that works from any directory."""
+    rig = open(os.path.join(cfgdir, "rig.yaml")).read()
+    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
+                 lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
+    return re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + schedule, rig, flags=re.M)

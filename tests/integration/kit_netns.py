@@ -19,7 +19,7 @@ import subprocess
 import sys
 import time
 
-from children import fail, spawn, stop  # tests/integration/children.py
+from children import fail, rig_config, spawn, stop  # tests/integration/children.py
 
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 PROBE = [12.0, -8.0, 530.0, 3.0, -2.0, 4.0]  # x y z (mm) alpha beta gamma (deg)
@@ -50,11 +50,7 @@ POSES = (8, 4)  # calibration, validation
 
 def write_configs(prefix, tmp, schedule):
     cfgdir = os.path.join(prefix, "share", "stewart-calib", "config")
-    rig = open(os.path.join(cfgdir, "rig.yaml")).read()
-    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
-                 lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
-    rig = re.sub(r"^(  stage: )dots", r"\1coded_targets", rig, flags=re.M)
-    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + schedule, rig, flags=re.M)
+    rig = re.sub(r"^(  stage: )dots", r"\1coded_targets", rig_config(cfgdir, schedule), flags=re.M)
     daemon_cfg = os.path.join(tmp, "rig.yaml")
     open(daemon_cfg, "w").write(rig)
     sim = re.sub(r"^(  legs: )STEWART_LEGS", r"\1SIM_DRIVE_LEGS", rig, flags=re.M)

@@ -26,7 +26,7 @@ import sys
 import tempfile
 import time
 
-from children import fail, spawn, stop, test_paths  # tests/integration/children.py
+from children import fail, rig_config, spawn, stop, test_paths  # tests/integration/children.py
 
 HOSTS = {"rig": "10.77.0.1", "controller": "10.77.0.2", "calibration": "10.77.0.3"}
 RELAY = ("10.77.0.254", "10.77.1.254")  # the impairing relay's addresses on br0 and br1
@@ -210,10 +210,7 @@ def main():
     sched = os.path.join(tmp, "schedule.yaml")
     sh(os.path.join(bin_, "stewart"), "schedule", "generate", "--poses", "8", "--validation", "4", "--position-range",
        "40", "40", "25", "--orientation-range-deg", "8", "8", "8", "--out", sched)
-    rig = open(os.path.join(cfgdir, "rig.yaml")).read()
-    rig = re.sub(r"^(platform|stereo_calibration|target_layout): (\S+)",
-                 lambda m: f"{m.group(1)}: {os.path.join(cfgdir, m.group(2))}", rig, flags=re.M)
-    rig = re.sub(r"^(  schedule: )(\S+)", lambda m: m.group(1) + sched, rig, flags=re.M)
+    rig = rig_config(cfgdir, sched)
     cfgs = {"images": os.path.join(tmp, "rig.yaml"), "split": os.path.join(tmp, "rig-split.yaml")}
     open(cfgs["images"], "w").write(rig)
     # Split at the detections: the calibration daemon reads stewart.stereo_detections_t, the cameras send images_t;

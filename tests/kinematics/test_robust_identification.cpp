@@ -194,3 +194,73 @@ TEST_CASE("16 poses with one 10 mm outlier: huber rejects it, the held-out gate 
   }
   CHECK(gate_failed_plain >= 1);  // 4 of these 10 seeds: the plain fit is worse than the nominal
 }
+
+TEST_CASE("measurement sigmas claimed 1/sqrt(2) too small: chi2/dof ~2 inflates the parameter covariance to the truth") {
+  // Judged by the truth: over 12 seeds, RMS of (identified - true) / sigma over the 42 parameters is ~1 when
+  // sigma is right; with the claimed sigmas halved in variance it is ~sqrt(2) unless the Birge ratio is applied.
+  const Geometry g = test::reference();
+  const std::vector<Pose> grid;  // accuracy not needed here
+  double z2_right = 0, z2_small = 0, z2_small_raw = 0;
+  int count = 0;
+  for (int seed = 1; seed <= 12; ++seed) {
+    const SyntheticRigOptions rig = rigOptions(seed);
+    const IdentificationOptions right = knownNoiseOptions(RobustLoss::None);
+    IdentificationOptions small = right;
+    small.sigma_position_mm /= std::sqrt(2.0);
+    small.sigma_orientation_rad /= std::sqrt(2.0);
+    IdentificationOptions small_raw = small;
+    small_raw.scale_covariance_by_chi2 = false;
+    const auto a = calibrateSynthetic(g, rig, right, grid);
+    const auto b = calibrateSynthetic(g, rig, small, grid);
+    const auto c = calibrateSynthetic(g, rig, small_raw, grid);
+    REQUIRE(a.summary.has_std_dev);
+    REQUIRE(b.summary.has_std_dev);
+    INFO("seed " << seed << ": chi2/dof " << a.summary.model_check.chi2_per_dof << " / "
+                 << b.summary.model_check.chi2_per_dof);
+    CHECK(a.summary.covariance_scale <= 1.3);  // dof 390: chi2/dof has sigma 0.07
+    CHECK(b.summary.covariance_scale == Approx(b.summary.model_check.chi2_per_dof));
+    CHECK(b.summary.covariance_scale > 1.6);
+    CHECK(c.summary.covariance_scale == 1.0);
+    // The estimate does not change, only its covariance.
+    CHECK((b.summary.delta_zeta - c.summary.delta_zeta).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((b.summary.std_dev.array() / c.summary.std_dev.array() - std::sqrt(b.summary.covariance_scale))
+              .abs().maxCoeff() < 1e-6);
+    for (int k = 0; k < kParams; ++k) {
+      const double e = a.summary.delta_zeta[k] - a.rig.true_delta[k];
+      z2_right += std::pow(e / a.summary.std_dev[k], 2);
+      z2_small += std::pow(e / b.summary.std_dev[k], 2);
+      z2_small_raw += std::pow(e / c.summary.std_dev[k], 2);
+      ++count;
+    }
+  }
+  const double rms_right = std::sqrt(z2_right / count), rms_small = std::sqrt(z2_small / count),
+               rms_raw = std::sqrt(z2_small_raw / count);
+  INFO("RMS error / sigma: right " << rms_right << ", claimed small and inflated " << rms_small << ", claimed small "
+                                   << rms_raw);
+  CHECK(rms_right == Approx(1.0).margin(0.15));
+  CHECK(rms_small == Approx(1.0).margin(0.15));
+  CHECK(rms_raw > 1.25);
+}
+
+TEST_CASE("Birge ratio with a prior: the data rows inflated, the prior's rows kept, never wider than the prior") {
+  const Geometry g = test::reference();
+  SyntheticRigOptions rig = rigOptions(3);
+  rig.poses = 20;
+  IdentificationOptions o = knownNoiseOptions(RobustLoss::None);
+  o.prior_sigma_mm = 1.5;
+  o.sigma_position_mm /= 2;  // variance claimed 4x too small
+  o.sigma_orientation_rad /= 2;
+  IdentificationOptions raw = o;
+  raw.scale_covariance_by_chi2 = false;
+  const auto b = calibrateSynthetic(g, rig, o, {});
+  const auto c = calibrateSynthetic(g, rig, raw, {});
+  REQUIRE(b.summary.has_std_dev);
+  INFO("chi2/dof " << b.summary.model_check.chi2_per_dof);
+  CHECK(b.summary.covariance_scale > 2.5);
+  const Eigen::ArrayXd ratio = b.summary.std_dev.array() / c.summary.std_dev.array();
+  // Each parameter between "unchanged" (set by the prior) and sqrt(s) (set by the data).
+  CHECK((ratio >= 1 - 1e-9).all());
+  CHECK((ratio <= std::sqrt(b.summary.covariance_scale) + 1e-9).all());
+  CHECK(ratio.maxCoeff() > 0.9 * std::sqrt(b.summary.covariance_scale));  // the well-measured ones
+  CHECK((b.summary.std_dev.array() <= 1.5 + 1e-9).all());
+}
