@@ -70,20 +70,6 @@ def read_truth(path):
     return np.array([float(x) for x in m.group(1).split(",")])
 
 
-def kinematic_truth(path, d):
-    """The truth as a geometry `stewart evaluate` can use: stewart-sim keeps its actuator scale errors under
-    truth.actuator_scale (true extension = scale * reading), a geometry's leg length is S_i + q_i (1 + k_i) with
-    top-level actuator_scale k_i = scale - 1 (kinematics/geometry_yaml). Backlash has no kinematic counterpart."""
-    text = open(path).read()
-    m = re.search(r"^  actuator_scale:\s*\[([^\]]*)\]", text, re.M)
-    scales = [float(x) for x in m.group(1).split(",")] if m else []
-    if not any(abs(v - 1) > 0 for v in scales) or re.search(r"^actuator_scale:", text, re.M):
-        return path
-    out = os.path.join(d, "truth_kinematic.yaml")
-    open(out, "w").write(text.rstrip("\n") + "\nactuator_scale: [" + ", ".join(repr(v - 1) for v in scales) + "]\n")
-    return out
-
-
 def run_evaluate(stewart, source, geometries, out):
     """`stewart evaluate SOURCE --geometry G … --out OUT` (SOURCE: ["--data", CSV] or ["--truth", YAML]) -> its JSON."""
     r = subprocess.run([stewart, "evaluate"] + source + ["--out", out] +
@@ -286,7 +272,7 @@ def main():
     truth = read_truth(os.path.join(d, "truth.yaml"))
     cal, val = read_schedule(phases["schedule_file"])
     platform = re.search(r"^platform: (\S+)", open(os.path.join(d, "rig.yaml")).read(), re.M).group(1)
-    truth_geo = kinematic_truth(os.path.join(d, "truth.yaml"), d)
+    truth_geo = os.path.join(d, "truth.yaml")  # with its actuator scale as k_i (sim/truth.cpp)
     ev = evaluate(stewart, os.path.join(d, "session", "samples.csv"),
                   [platform, os.path.join(d, "session", "geometry.yaml"), truth_geo],
                   os.path.join(d, "validation_errors.json"))

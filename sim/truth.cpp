@@ -6,6 +6,8 @@
 #include "kinematics/geometry_yaml.hpp"
 #include "common/yaml_util.hpp"
 
+#include <array>
+#include <cmath>
 #include <random>
 #include <sstream>
 
@@ -49,7 +51,11 @@ Truth drawTruth(const Geometry& nominal, const TruthOptions& opt, ErrorStats* be
 
 std::string truthToYaml(const Truth& t) {
   std::ostringstream os;
-  os << geometryToYaml(t.geometry, {{"source", "stewart-sim truth (nominal + delta_zeta)"}});
+  // The actuators' scale also as the geometry's k_i (leg length S_i + q_i·(1 + k_i), k_i = scale_i − 1), so that
+  // every geometry reader (stewart evaluate --truth, stewart identify) sees the true rig.
+  Geometry g = t.geometry;
+  for (int i = 0; i < kLegs; ++i) g.k[i] = t.effects.actuator_scale[i] - 1.0;
+  os << geometryToYaml(g, {{"source", "stewart-sim truth (nominal + delta_zeta)"}});
   os.precision(17);
   os << "truth:\n  delta_zeta_mm: [";
   for (int k = 0; k < kParams; ++k) os << (k ? ", " : "") << t.delta_zeta[k];
@@ -66,14 +72,22 @@ Truth loadTruth(const std::string& path, const Geometry& nominal) {
   const yaml::Ctx top = yaml::loadFile(path);
   t.geometry = geometryFromYaml(top);
   t.delta_zeta = t.geometry.parameters() - nominal.parameters();
+  // The simulator applies the scale to the extensions itself (SimulatedController::trueExtensions): a geometry
+  // k_i becomes the scale (1 + k_i) and leaves the geometry, else it would count twice.
+  const std::array<double, kLegs> k = t.geometry.k;
+  t.geometry.k = {};
+  for (int i = 0; i < kLegs; ++i) t.effects.actuator_scale[i] = 1.0 + k[i];
   if (top.has("truth")) {
     const yaml::Ctx tr = top.child("truth");
     tr.has("delta_zeta_mm");  // written for the reader; recomputed from the geometry against the nominal
     if (tr.has("actuator_scale")) {
       const yaml::Ctx c = tr.child("actuator_scale");
       const auto v = c.numbers(kLegs);
+      const bool with_k = top.has("actuator_scale");
       for (int i = 0; i < kLegs; ++i) {
         if (!(v[i] > 0.5 && v[i] < 1.5)) c.at(i).fail("actuator scale must be near 1 (0.5 … 1.5)");
+        if (with_k && std::abs(v[i] - (1.0 + k[i])) > 1e-12)
+          c.at(i).fail("disagrees with the top-level actuator_scale (k_i = scale_i - 1): give one of them");
         t.effects.actuator_scale[i] = v[i];
       }
     }

@@ -38,7 +38,11 @@ TEST_CASE("truth file round trip, loadable as a platform") {
   CHECK((back.delta_zeta - t.delta_zeta).cwiseAbs().maxCoeff() < 1e-12);
   CHECK(back.effects.backlash_mm == 0.01);
   CHECK(back.effects.actuator_scale[4] == 0.999);
+  CHECK(back.geometry.k == std::array<double, kLegs>{});  // the simulator scales the extensions itself
   CHECK(loadGeometry(path).validate().empty());
+  // Any geometry reader sees the true rig's leg lengths: k_i = scale_i - 1.
+  CHECK(loadGeometry(path).k[4] == Approx(0.999 - 1.0).margin(1e-15));
+  CHECK(loadGeometry(path).legLength(4, 100.0) == Approx(t.geometry.S[4] + 0.999 * 100.0).epsilon(1e-15));
   std::ofstream(path, std::ios::app) << "";
   {
     std::ofstream bad(path);
