@@ -47,8 +47,33 @@ TrueAccuracy trueAccuracy(const Geometry& truth, const Geometry& model, const st
   return r;
 }
 
+namespace {
+
+/// L with L·Lᵀ = C (eigen-decomposition: semi-definite covariances too); false when C is not PSD.
+bool covarianceFactor(const Eigen::MatrixXd& C, Eigen::MatrixXd& L) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (C + C.transpose()));
+  if (eig.info() != Eigen::Success || eig.eigenvalues().minCoeff() < -1e-9 * std::max(1e-300, eig.eigenvalues().maxCoeff()))
+    return false;
+  L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  return true;
+}
+
+/// exp(−ξ)·X for a small ξ = (ρ, φ).
+Pose withoutFrameError(const Pose& X, const Vec6& xi) {
+  Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+  const double angle = xi.tail<3>().norm();
+  if (angle > 0) E.linear() = Eigen::AngleAxisd(angle, xi.tail<3>() / angle).toRotationMatrix();
+  E.translation() = xi.head<3>();
+  Pose out = X;
+  poseFromIsometry(E.inverse() * toIsometry(X), out);
+  return out;
+}
+
+}  // namespace
+
 PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometry& g, const Eigen::MatrixXd& covariance,
-                                    const std::vector<Pose>& grid, int draws, std::uint64_t seed) {
+                                    const std::vector<Pose>& grid, int draws, std::uint64_t seed,
+                                    const Mat6* frame_covariance) {
   PredictedAccuracy r;
   const Eigen::Index np = error_model.size();
   if (covariance.rows() != np || covariance.cols() != np) {
@@ -56,13 +81,16 @@ PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometr
                 ", the error model '" + error_model.name + "' has " + std::to_string(np) + " parameters";
     return r;
   }
-  // δp = L·z, L·Lᵀ = covariance (eigen-decomposition: semi-definite covariances of rank-deficient fits too).
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (covariance + covariance.transpose()));
-  if (eig.info() != Eigen::Success || eig.eigenvalues().minCoeff() < -1e-9 * std::max(1e-300, eig.eigenvalues().maxCoeff())) {
+  // δp = L·z, L·Lᵀ = covariance (semi-definite covariances of rank-deficient fits too); ξ = L_f·z_f likewise.
+  Eigen::MatrixXd L, L_f;
+  if (!covarianceFactor(covariance, L)) {
     r.failure = "the covariance is not positive semi-definite";
     return r;
   }
-  const Eigen::MatrixXd L = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  if (frame_covariance && !covarianceFactor(*frame_covariance, L_f)) {
+    r.failure = "the frame covariance is not positive semi-definite";
+    return r;
+  }
   std::vector<Eigen::MatrixXd> GL;  // G·L per usable grid pose
   std::vector<Pose> X;
   Eigen::MatrixXd G(6, np);
@@ -82,11 +110,18 @@ PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometr
   std::vector<double> means;
   for (int d = 0; d < draws; ++d) {
     for (Eigen::Index k = 0; k < np; ++k) z[k] = n01(rng);
+    Vec6 xi = Vec6::Zero();
+    if (frame_covariance) {
+      Vec6 z_f;
+      for (int k = 0; k < 6; ++k) z_f[k] = n01(rng);
+      xi = L_f * z_f;
+    }
     for (std::size_t j = 0; j < X.size(); ++j) {
       const Vec6 dX = GL[j] * z;
       Pose reached = X[j];
       reached.t += dX.head<3>();
       reached.angles += dX.tail<3>();
+      if (frame_covariance) reached = withoutFrameError(reached, xi);
       errors[j] = poseError(reached, X[j]);
     }
     const ErrorStats s = errorStats(errors);

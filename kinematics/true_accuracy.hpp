@@ -44,7 +44,12 @@ struct PredictedAccuracy {
   int failures = 0;        ///< grid poses without IK or with singular J_Sr (left out)
   std::string failure;     ///< non-empty when the covariance is not usable (size, not positive semi-definite)
 };
+/// `frame_covariance` (optional): the 6×6 covariance of an error ξ = (ρ mm, φ rad) of the measurement's own {B}
+/// that every measured pose shares as a left factor exp(ξ) (e.g. bb_T_ee's, Eq. 15, carried to {B}): the
+/// identified geometry then describes the rig in that frame, so commanding X reaches exp(−ξ)·X; each draw adds a
+/// draw of ξ to δX.
 PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometry& g, const Eigen::MatrixXd& covariance,
-                                    const std::vector<Pose>& grid, int draws = 200, std::uint64_t seed = 1);
+                                    const std::vector<Pose>& grid, int draws = 200, std::uint64_t seed = 1,
+                                    const Mat6* frame_covariance = nullptr);
 
 }  // namespace stewart

@@ -102,13 +102,27 @@ def sample_error_ratio(stewart, samples, truth, out):
             "rms_predicted_mm": float(np.sqrt(var.mean())), "ratio": float(np.sqrt((dp ** 2).mean() / var.mean()))}
 
 
-def true_accuracy(stewart, truth, geometries, out, covariance=None):
+def frame_covariance_args(d):
+    """stewart evaluate's --frame-covariance / --layout for the run in d: bb_T_ee's covariance (the daemon's
+    session/bb_T_ee.yaml, averaged from its first frames, or the survey file it was given) is an error of {B} that
+    every measured pose shares, so the predicted floor draws it too. [] when the run has none."""
+    rig = open(os.path.join(d, "rig.yaml")).read()
+    layout = re.search(r"^target_layout:\s*(\S+)", rig, re.M)
+    given = re.search(r"^    bb_T_ee:\s*(\S+)", rig, re.M)
+    bb = given.group(1) if given else os.path.join(d, "session", "bb_T_ee.yaml")
+    if not layout or not os.path.exists(bb):
+        return []
+    base = os.path.dirname(os.path.join(d, "rig.yaml"))
+    return ["--frame-covariance", os.path.join(base, bb), "--layout", os.path.join(base, layout.group(1))]
+
+
+def true_accuracy(stewart, truth, geometries, out, covariance=None, extra=()):
     """[E2] item 2, the accuracy a platform owner sees, judged by the simulator's truth (not by the measured poses of
     Table 4): over the dense workspace grid of `stewart evaluate --truth` (>= 400 poses in its default box, +-50 /
     +-50 / +-30 mm and +-10 deg about home, each checked against the workspace), command X, legs q = IK_G(X) of each
     geometry G, the pose FK_truth(q) the simulated rig really reaches; dP, dPhi as in Eq. 20."""
-    return run_evaluate(stewart, ["--truth", truth] + (["--covariance", covariance] if covariance else []), geometries,
-                        out)
+    return run_evaluate(stewart, ["--truth", truth] + (["--covariance", covariance] + list(extra) if covariance else []),
+                        geometries, out)
 
 
 def in_target_frames(result):
@@ -280,7 +294,7 @@ def main():
     has_cov = "parameter_covariance" in rep
     ta = true_accuracy(stewart, truth_geo, [platform, os.path.join(d, "session", "geometry.yaml")],
                        os.path.join(d, "true_accuracy.json"),
-                       os.path.join(d, "session", "report.json") if has_cov else None)
+                       os.path.join(d, "session", "report.json") if has_cov else None, frame_covariance_args(d))
     ta_before, ta_after = (r["stats"] for r in ta["results"])
     floor = ta.get("predicted_floor")
     ta_frames = in_target_frames(ta["results"][1])
@@ -399,7 +413,10 @@ def main():
                     "identification's parameter covariance — the measured poses' 6x6 covariances through its whitened "
                     "normal equations with the prior, (A^T A)^-1, the measurements' part inflated by the fit's "
                     f"chi2/dof when above 1 (x {rep.get('covariance_scale', 1.0):.2f} here: the Birge ratio, for the "
-                    "error each pose carries that its frames' scatter does not show) — drawn "
+                    "error each pose carries that its frames' scatter does not show)"
+                    + (", and bb_T_ee's own covariance (Eq. 15: an error of {B} that every measured pose shares, "
+                       "carried to {B} by the layout's B_T_bb)" if floor.get("with_frame_covariance") else "")
+                    + " — drawn "
                     f"{floor['draws']} times (seeded), each draw's "
                     "parameter error pushed through G = J_Sr^-1 J_Pr (Eq. 12) at every grid pose above; the mean over "
                     "the grid, averaged over the draws (`stewart evaluate --truth ... --covariance report.json`). "

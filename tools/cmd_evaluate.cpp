@@ -14,6 +14,8 @@
 #include "common/config_error.hpp"
 #include "kinematics/dataset.hpp"
 #include "kinematics/true_accuracy.hpp"
+#include "vision/stereo/pose_measurement.hpp"
+#include "vision/stereo/target_layout.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -24,7 +26,19 @@ namespace stewart::cli {
 
 namespace {
 
-nlohmann::json predictedFloor(const std::string& path, const Geometry& g, const std::vector<Pose>& grid) {
+/// bb_T_ee's covariance (Eq. 15; a `stewart survey` file or the daemon's SESSION/bb_T_ee.yaml) as the error of
+/// the measurement's {B} that every measured pose shares: B_T_A = B_T_bb·bb_T_ee·ee_T_aa·(A_T_aa)⁻¹, so a left
+/// perturbation ξ of bb_T_ee is the left perturbation Ad(B_T_bb)·ξ of every B_T_A (the layout's B_T_bb).
+Mat6 frameCovariance(const std::string& bb_T_ee_path, const std::string& layout_path) {
+  const vision::BbTee b = vision::loadBbTee(bb_T_ee_path);
+  if (!b.ok) throw Exit{exit_code::kBadInput, bb_T_ee_path + ": " + b.reason};
+  const vision::TargetLayout layout = vision::loadTargetLayout(layout_path);
+  const Mat6 Ad = vision::adjoint(layout.B_T_bb);
+  return Ad * b.covariance * Ad.transpose();
+}
+
+nlohmann::json predictedFloor(const std::string& path, const Geometry& g, const std::vector<Pose>& grid,
+                              const Mat6* frame_covariance) {
   std::ifstream f(path);
   if (!f) throw Exit{exit_code::kBadInput, path + ": cannot be read"};
   const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
@@ -42,20 +56,21 @@ nlohmann::json predictedFloor(const std::string& path, const Geometry& g, const 
     for (std::size_t c = 0; c < rows.size(); ++c)
       C(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = rows[r][c].get<double>();
   }
-  const PredictedAccuracy p = predictedAccuracy(model, g, C, grid);
+  const PredictedAccuracy p = predictedAccuracy(model, g, C, grid, 200, 1, frame_covariance);
   if (!p.failure.empty()) throw Exit{exit_code::kBadInput, path + ": " + p.failure};
-  std::fprintf(stderr, "predicted floor (%s, %d draws of its parameter covariance): mean %.4f / max %.4f / RMS %.4f mm, "
-               "mean %.5f deg\n", path.c_str(), p.draws, p.stats.mean_mm, p.stats.max_mm, p.stats.rms_mm, p.stats.mean_deg);
+  std::fprintf(stderr, "predicted floor (%s%s, %d draws of its parameter covariance): mean %.4f / max %.4f / RMS %.4f mm, "
+               "mean %.5f deg\n", path.c_str(), frame_covariance ? " and the frame's" : "", p.draws, p.stats.mean_mm,
+               p.stats.max_mm, p.stats.rms_mm, p.stats.mean_deg);
   return {{"covariance", path},   {"model", model.name},          {"draws", p.draws},
           {"failures", p.failures}, {"mean_mm_p10", p.mean_mm_p10}, {"mean_mm_p90", p.mean_mm_p90},
-          {"stats", toJson(p.stats)}};
+          {"with_frame_covariance", frame_covariance != nullptr}, {"stats", toJson(p.stats)}};
 }
 
 }  // namespace
 
 void registerEvaluate(CLI::App& app) {
   struct Opts {
-    std::string data, out, truth, covariance;
+    std::string data, out, truth, covariance, frame_covariance, layout;
     std::vector<std::string> geometries;
     bool all = false;
     int grid_min = 400;
@@ -71,6 +86,10 @@ void registerEvaluate(CLI::App& app) {
   c->add_option("--covariance", o->covariance,
                 "with --truth: an identification's report JSON (parameter_covariance, model): add the true accuracy "
                 "its parameter covariance predicts (predicted_floor)");
+  c->add_option("--frame-covariance", o->frame_covariance,
+                "with --covariance: a bb_T_ee file (`stewart survey`, SESSION/bb_T_ee.yaml) whose covariance every "
+                "measured pose shares as an error of {B}: drawn into the predicted floor too (needs --layout)");
+  c->add_option("--layout", o->layout, "with --frame-covariance: the target layout (its B_T_bb)");
   c->add_option("--grid-min", o->grid_min, "with --truth: at least this many grid poses")->capture_default_str();
   addRangeOptions(*c, o->prange, o->orange);  // with --truth: the grid's box
   c->add_option("--geometry", o->geometries, "geometry YAML files to evaluate (repeat the option)")->required();
@@ -102,7 +121,13 @@ void registerEvaluate(CLI::App& app) {
                      a.stats.max_deg);
       }
       out["results"] = results;
-      if (!o->covariance.empty()) out["predicted_floor"] = predictedFloor(o->covariance, truth, grid);
+      if (!o->frame_covariance.empty() && (o->covariance.empty() || o->layout.empty()))
+        throw Exit{exit_code::kBadInput, "--frame-covariance needs --covariance REPORT.json and --layout LAYOUT.yaml"};
+      if (!o->covariance.empty()) {
+        Mat6 F;
+        if (!o->frame_covariance.empty()) F = frameCovariance(o->frame_covariance, o->layout);
+        out["predicted_floor"] = predictedFloor(o->covariance, truth, grid, o->frame_covariance.empty() ? nullptr : &F);
+      }
       if (o->out.empty()) std::cout << out.dump(2) << "\n";
       else writeOutput(o->out, out.dump(2) + "\n");
       return;

@@ -83,6 +83,11 @@ checks = [
      < 0.1 * r["true_accuracy"]["before"]["mean_mm"], r["true_accuracy"]["after"]["mean_mm"]),
     ("true_accuracy.after.mean_mm <= 0.010", ta["after"]["mean_mm"] <= 0.010, ta["after"]["mean_mm"]),
     ("0.8 <= after_over_oracle_position", r["after_over_oracle_position"] >= 0.8, r["after_over_oracle_position"]),
+    # [E2]: the true accuracy against the floor predicted from the covariances (parameters with the Birge ratio, and
+    # bb_T_ee's frame error): within 1.3x, and the prediction not wildly pessimistic either.
+    ("0.5 <= true after / predicted floor <= 1.3", 0.5 <= (ta["after_over_predicted_floor"] or 0) <= 1.3,
+     ta["after_over_predicted_floor"]),
+    ("the floor draws bb_T_ee's covariance", ta["predicted_floor"]["with_frame_covariance"], ta["predicted_floor_mm"]),
 ]
 for f in ("fig2_pose_set.png", "fig3a_parameters.png", "fig3b_convergence.png", "fig5_validation_errors.png",
           "workspace_map.png", "true_accuracy.json", "report.md", "run.lcm", "session/geometry.yaml"):

@@ -123,3 +123,51 @@ TEST_CASE("predicted accuracy: the floor of a parameter covariance equals the tr
   CHECK_FALSE(predictedAccuracy(m, g, Eigen::MatrixXd::Identity(48, 48), grid).failure.empty());
   CHECK_FALSE(predictedAccuracy(m, g, -C - Eigen::MatrixXd::Identity(42, 42), grid).failure.empty());
 }
+
+TEST_CASE("predicted accuracy with a frame covariance: equals geometries whose base frame is drawn from it") {
+  // A measurement whose {B} is off by exp(ξ) makes an identification find B_i' = exp(ξ)·B_i (the same rig seen
+  // from the wrong frame); commanding X through that geometry reaches exp(−ξ)·X. Checked through the full
+  // kinematics, and against the closed form of a translation-only error: mean |N(0, σ²I₃)| = σ·sqrt(8/π).
+  const Geometry g = test::reference();
+  ErrorModel m;
+  REQUIRE(makeErrorModel("paper", m));
+  const std::vector<Pose> grid = accuracyGrid(g);
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(42, 42);
+  Mat6 translation = Mat6::Zero();
+  translation.topLeftCorner<3, 3>() = Mat3::Identity() * 1e-6;  // 1 um per axis
+  const PredictedAccuracy t = predictedAccuracy(m, g, zero, grid, 400, 1, &translation);
+  REQUIRE(t.failure.empty());
+  CHECK(t.stats.mean_mm == Approx(1e-3 * std::sqrt(8.0 / M_PI)).epsilon(0.08));
+  CHECK(t.stats.mean_deg < 1e-12);
+  Mat6 F = Mat6::Zero();  // translation 2 um, rotation 5 urad per axis, some correlation
+  F.topLeftCorner<3, 3>() = Mat3::Identity() * 4e-6;
+  F.bottomRightCorner<3, 3>() = Mat3::Identity() * 25e-12;
+  F(0, 4) = F(4, 0) = 0.5 * 2e-3 * 5e-6;
+  const PredictedAccuracy p = predictedAccuracy(m, g, zero, grid, 200, 1, &F);
+  REQUIRE(p.failure.empty());
+  const Eigen::LLT<Mat6> llt(F);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n01;
+  double mean = 0, mean_deg = 0;
+  const int draws = 60;
+  for (int d = 0; d < draws; ++d) {
+    Vec6 z;
+    for (int k = 0; k < 6; ++k) z[k] = n01(rng);
+    const Vec6 xi = llt.matrixL() * z;
+    Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+    E.linear() = Eigen::AngleAxisd(xi.tail<3>().norm(), xi.tail<3>().normalized()).toRotationMatrix();
+    E.translation() = xi.head<3>();
+    Geometry seen = g;
+    for (auto& b : seen.B) b = E * b;
+    const TrueAccuracy a = trueAccuracy(g, seen, grid);
+    mean += a.stats.mean_mm / draws;
+    mean_deg += a.stats.mean_deg / draws;
+  }
+  INFO("predicted " << p.stats.mean_mm << " mm / " << p.stats.mean_deg << " deg, drawn frames " << mean << " / "
+                    << mean_deg);
+  CHECK(p.stats.mean_mm == Approx(mean).epsilon(0.15));
+  CHECK(p.stats.mean_deg == Approx(mean_deg).epsilon(0.15));
+  CHECK(p.stats.mean_mm > 1.2 * t.stats.mean_mm * 2);  // the rotation adds to the 2 um translation
+  Mat6 bad = -Mat6::Identity();
+  CHECK_FALSE(predictedAccuracy(m, g, zero, grid, 10, 1, &bad).failure.empty());
+}
