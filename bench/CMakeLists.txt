@@ -39,3 +39,7 @@ add_executable(sweep_foreign_targets sweep_foreign_targets.cpp)
 target_include_directories(sweep_foreign_targets PRIVATE ${PROJECT_SOURCE_DIR}/tests/vision/targets)
 target_link_libraries(sweep_foreign_targets PRIVATE stewart_vision)
 stewart_target_defaults(sweep_foreign_targets)
+# [V3] item 4: the replay's log reader, mapped vs LCM's (ms per event, GB/s).
+add_executable(bench_log_reader bench_log_reader.cpp)
+target_link_libraries(bench_log_reader PRIVATE stewart_daemon)
+stewart_target_defaults(bench_log_reader)

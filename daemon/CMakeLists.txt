@@ -27,7 +27,9 @@ add_library(stewart_daemon STATIC
   net_check.cpp
   reasons.cpp
   replay.cpp
+  log_map.cpp
   log_reader.cpp
+  log_stream.cpp
   stage_factory.cpp
   wire.cpp
 )

@@ -1,135 +1,106 @@
 #include "daemon/log_reader.hpp"
 
-#include <lcm/eventlog.h>
-
-#include <cstdio>
-#include <cstring>
+#include <fcntl.h>
 #include <sys/stat.h>
-#include <utility>
-#include <vector>
+#include <unistd.h>
 
 namespace stewart::daemon {
 
 namespace {
-
-/// Offset of the next LCM event sync word (0xEDA1DA01) at or after `from`, or -1.
-long findSync(std::FILE* f, long from) {
-  std::vector<unsigned char> buf(1 << 20);
-  long base = from;
-  static const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
-  while (std::fseek(f, base, SEEK_SET) == 0) {
-    const std::size_t n = std::fread(buf.data(), 1, buf.size(), f);
-    if (n < 4) return -1;
-    for (std::size_t i = 0; i + 4 <= n; ++i)
-      if (std::memcmp(&buf[i], sync, 4) == 0) return base + static_cast<long>(i);
-    base += static_cast<long>(n) - 3;
-  }
-  return -1;
-}
-
+/// Mapped pages this far behind the event being read are released (the replay holds at most a
+/// few pairs, ≈ 6.3 MB each, behind it).
+constexpr long kKeepBehind = 64L << 20;
 }  // namespace
 
-LogReader::LogReader(const std::string& path, std::size_t depth) : path_(path), depth_(depth < 1 ? 1 : depth) {
-  log_ = lcm_eventlog_create(path.c_str(), "r");
-  if (!log_) return;
-  struct stat st {};
-  size_ = ::stat(path.c_str(), &st) == 0 ? static_cast<long>(st.st_size) : 0;
-  thread_ = std::thread([this] { readLoop(); });
+LogReader::LogReader(const std::string& path, std::size_t depth, Source source) : depth_(depth) {
+  if (source == Source::Auto) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (fd_ >= 0 && ::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0)
+      map_ = LogMapping::map(fd_, static_cast<long>(st.st_size));
+    if (map_) return;
+  }
+  stream_ = std::make_unique<LcmStreamReader>(path, depth_);
 }
 
 LogReader::~LogReader() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
-  }
-  cv_.notify_all();
-  if (thread_.joinable()) thread_.join();
-  for (_lcm_eventlog_event_t* e : queue_) lcm_eventlog_free_event(e);
-  if (current_) lcm_eventlog_free_event(current_);
-  if (log_) lcm_eventlog_destroy(log_);
+  stream_.reset();
+  if (fd_ >= 0) ::close(fd_);
 }
 
-_lcm_eventlog_event_t* LogReader::readOne() {
-  std::FILE* f = log_->f;
+bool LogReader::grewSinceMapped() const {
+  struct stat st {};
+  return map_->shrunkFrom() < 0 && ::fstat(fd_, &st) == 0 && static_cast<long>(st.st_size) > map_->size();
+}
+
+// The rest of the file, written after it was mapped: LCM's reader on the same open file, at the
+// position the mapped reader stands at, with its bookkeeping.
+const lcm::LogEvent* LogReader::handOver(bool resync_first) {
+  map_done_ = true;
+  stream_ = std::make_unique<LcmStreamReader>("/proc/self/fd/" + std::to_string(fd_), depth_, pos_, state_,
+                                              resync_first);
+  return stream_->good() ? stream_->next() : nullptr;
+}
+
+void LogReader::checkShrunk() {
+  struct stat st {};
+  const long now = ::fstat(fd_, &st) == 0 ? static_cast<long>(st.st_size) : -1;
+  if (map_->shrunkFrom() >= 0 || (now >= 0 && now < map_->size()))
+    state_.damage.shrank_to = now >= 0 ? now : map_->shrunkFrom();
+}
+
+const lcm::LogEvent* LogReader::nextMapped() {
+  const unsigned char* bytes = map_->bytes();
+  const long size = map_->size();
   for (;;) {
-    lcm_eventlog_event_t* e = lcm_eventlog_read_next_event(log_);
-    if (e) {
-      const long at = std::ftell(f);
-      std::lock_guard<std::mutex> lock(mutex_);
-      // LCM skips a damaged stretch by searching for the next sync word itself; the event numbers jump.
-      if (last_eventnum_ >= 0 && e->eventnum > last_eventnum_ + 1) {
-        damage_.lost_events += e->eventnum - last_eventnum_ - 1;
-        if (damage_.first_gap_at < 0) damage_.first_gap_at = damage_.good_end;
+    MappedEvent e;
+    const Parse r = parseEventAt(bytes, size, pos_, e);
+    // The mapping ends here but the file goes on: it was written since.
+    if ((r == Parse::End || r == Parse::EventAtEnd) && grewSinceMapped()) return handOver(false);
+    if (r == Parse::Event || r == Parse::EventAtEnd) {
+      state_.onEvent(e.eventnum, e.end);
+      pos_ = e.end;
+      if (e.begin - released_to_ > 2 * kKeepBehind) {
+        map_->release(released_to_, e.begin - kKeepBehind);
+        released_to_ = e.begin - kKeepBehind;
       }
-      last_eventnum_ = e->eventnum;
-      damage_.good_end = at;
-      position_.store(at, std::memory_order_relaxed);
-      return e;
+      out_.eventnum = e.eventnum;
+      out_.timestamp = e.timestamp;
+      out_.channel.assign(e.channel, static_cast<std::size_t>(e.channellen));
+      out_.datalen = e.datalen;
+      out_.data = const_cast<unsigned char*>(e.data);
+      return &out_;
     }
-    // End of file, or a bad header: the next sync word after the last whole event.
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (size_ <= 0 || damage_.good_end >= size_ || damage_.resyncs >= 1000) return nullptr;
-    const long next = findSync(f, damage_.good_end + 1);
-    if (next < 0) return nullptr;
-    if (damage_.first_gap_at < 0) damage_.first_gap_at = damage_.good_end;
-    damage_.skipped_bytes += next - damage_.good_end;
-    ++damage_.resyncs;
-    damage_.good_end = next;
-    if (std::fseek(f, next, SEEK_SET) != 0) return nullptr;
-  }
-}
-
-void LogReader::readLoop() {
-  for (;;) {
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [&] { return stop_ || queue_.size() < depth_; });
-      if (stop_) return;
+    // A bad header or the end: the next sync word after the last whole event (as with LCM's reader).
+    const long from = state_.resyncSearchFrom(size);
+    const long next = from < 0 ? -1 : findSyncWord(bytes, size, from);
+    if (next < 0) {
+      if (from >= 0 && grewSinceMapped()) return handOver(true);  // the search goes on in what was written since
+      checkShrunk();
+      map_done_ = true;
+      return nullptr;
     }
-    _lcm_eventlog_event_t* e = readOne();
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!e) {
-      eof_ = true;
-      cv_.notify_all();
-      return;
-    }
-    queue_.push_back(e);
-    cv_.notify_all();
+    state_.onResync(next);
+    pos_ = next;
   }
 }
 
 const lcm::LogEvent* LogReader::next() {
-  if (!log_) return nullptr;
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (current_) {
-    lcm_eventlog_free_event(current_);
-    current_ = nullptr;
-  }
-  cv_.wait(lock, [&] { return !queue_.empty() || eof_; });
-  if (queue_.empty()) return nullptr;
-  current_ = queue_.front();
-  queue_.pop_front();
-  cv_.notify_all();
-  out_.eventnum = current_->eventnum;
-  out_.timestamp = current_->timestamp;
-  out_.channel.assign(current_->channel, static_cast<std::size_t>(current_->channellen));
-  out_.datalen = current_->datalen;
-  out_.data = current_->data;
-  return &out_;
+  if (map_ && !map_done_) return nextMapped();
+  return stream_ ? stream_->next() : nullptr;
 }
 
 std::shared_ptr<const void> LogReader::take() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  _lcm_eventlog_event_t* e = std::exchange(current_, nullptr);
-  if (!e) return nullptr;
-  return std::shared_ptr<const void>(e, [](const void* p) {
-    lcm_eventlog_free_event(static_cast<lcm_eventlog_event_t*>(const_cast<void*>(p)));
-  });
+  if (stream_) return stream_->take();
+  return map_;
 }
 
+long LogReader::position() const { return stream_ ? stream_->position() : pos_; }
+
 LogDamage LogReader::damage() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return damage_;
+  LogDamage d = stream_ ? stream_->state().damage : state_.damage;
+  if (map_) d.shrank_to = state_.damage.shrank_to;
+  return d;
 }
 
 }  // namespace stewart::daemon

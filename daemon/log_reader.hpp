@@ -1,76 +1,79 @@
-// The LCM log reader of `stewart-calibd --replay`: LCM's own C event-log reader
-// (lcm_eventlog_read_next_event: one allocation and one read per event) on a
-// thread of its own, a few events ahead of the replay, so that reading the file
-// overlaps the measurement ([V3] item 4: replay speed). The events come out in
-// the file's order; the result of a replay does not depend on the thread.
+// The LCM log reader of `stewart-calibd --replay`.
 //
-// Damage: LCM stops at a bad event header; the reader then looks for the next
-// sync word (0xEDA1DA01) after the last whole event and goes on from there,
-// counting the bytes it skipped and the event numbers that never came.
+// Why the project reads LCM's log format itself: LCM's reader
+// (lcm_eventlog_read_next_event) allocates every event and reads it into that
+// allocation — for a stereo pair of 2048×1536 GRAY images one calloc and one fread
+// of 6.3 MB, measured ≈ 4.5 ms per pair (≈ 1.4 GB/s) here, more than the whole
+// budget of a pair at 400 pairs/s (2.5 ms). A mapped file costs nothing per event
+// but the header parse: the images are read where they lie in the page cache, and
+// with tracking most of their pages are never touched at all. The format is small
+// and fixed (log_map.hpp), and the mapped reader follows LCM 1.5.3's reading rule
+// to the byte, so both readers see the same events in every file.
+//
+// LCM's reader stays where it is the right tool (log_stream.hpp): a file that is
+// not a regular file or cannot be mapped, an empty file, and whatever is written
+// to the file after it was mapped — a log still being written is read from the
+// mapping up to the size it had when opened (an fstat snapshot; the mapping never
+// goes beyond it) and from there on by LCM's reader, from the last whole event.
+// A file that shrinks while mapped reads as zeros past its new end (no SIGBUS,
+// log_map.hpp): the events there are not found, and damage() says it shrank.
+//
+// Damage, both readers alike: after a bad event header the reader goes on at the
+// next sync word after the last whole event, counting the bytes it skipped and the
+// event numbers that never came (log_damage.hpp).
 #pragma once
+
+#include "daemon/log_damage.hpp"
+#include "daemon/log_map.hpp"
+#include "daemon/log_stream.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
-#include <atomic>
-#include <condition_variable>
-#include <cstdint>
-#include <deque>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
-
-struct _lcm_eventlog_t;
-struct _lcm_eventlog_event_t;
 
 namespace stewart::daemon {
 
-struct LogDamage {
-  long good_end = 0;              ///< file offset after the last whole event
-  long first_gap_at = -1;         ///< offset of the first damage (-1: none)
-  std::int64_t skipped_bytes = 0; ///< bytes skipped to resynchronise
-  int resyncs = 0;                ///< places where it resynchronised
-  std::int64_t lost_events = 0;   ///< event numbers that never came
-};
-
 class LogReader {
  public:
-  /// Opens `path` (check good()) and starts reading up to `depth` events ahead.
-  explicit LogReader(const std::string& path, std::size_t depth = 4);
+  enum class Source {
+    Auto,  ///< mapped where it can, LCM's reader for the rest
+    Lcm,   ///< LCM's reader only
+  };
+  /// Opens `path` (check good()). `depth`: events LCM's reader reads ahead on its thread.
+  explicit LogReader(const std::string& path, std::size_t depth = 4, Source source = Source::Auto);
   ~LogReader();
   LogReader(const LogReader&) = delete;
   LogReader& operator=(const LogReader&) = delete;
 
-  bool good() const { return log_ != nullptr; }
+  bool good() const { return map_ != nullptr || (stream_ && stream_->good()); }
+  /// The events come from the mapping (LCM's reader may take over for what was written since).
+  bool mapped() const { return map_ != nullptr; }
   /// The next event, valid until the next call; nullptr at the end of the file.
   const lcm::LogEvent* next();
-  /// Keeps the event next() returned alive beyond the next call (its data stays valid as long
-  /// as the returned handle does).
+  /// Keeps the data of the event next() returned alive beyond the next call (as long as the
+  /// returned handle lives).
   std::shared_ptr<const void> take();
   /// Bytes of the file read so far (progress).
-  long position() const { return position_.load(std::memory_order_relaxed); }
+  long position() const;
   /// What the reader skipped; complete once next() returned nullptr.
   LogDamage damage() const;
 
  private:
-  void readLoop();
-  _lcm_eventlog_event_t* readOne();
+  const lcm::LogEvent* nextMapped();
+  bool grewSinceMapped() const;
+  const lcm::LogEvent* handOver(bool resync_first);
+  void checkShrunk();
 
-  std::string path_;
-  _lcm_eventlog_t* log_ = nullptr;
   std::size_t depth_;
-  long size_ = 0;
-  std::atomic<long> position_{0};
-  LogDamage damage_;  ///< written by the reader thread under mutex_
-  std::int64_t last_eventnum_ = -1;
-
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<_lcm_eventlog_event_t*> queue_;
-  bool eof_ = false, stop_ = false;
-  _lcm_eventlog_event_t* current_ = nullptr;  ///< handed out by next(), freed at the following call
+  int fd_ = -1;
+  std::shared_ptr<LogMapping> map_;
+  bool map_done_ = false;
+  long pos_ = 0;          ///< where LCM's reader would stand in the mapping
+  long released_to_ = 0;  ///< pages before this offset were released
+  LogDamageState state_;
   lcm::LogEvent out_;
-  std::thread thread_;
+  std::unique_ptr<LcmStreamReader> stream_;
 };
 
 }  // namespace stewart::daemon

@@ -124,8 +124,9 @@ class LogReplay {
     res_.result = loop_->result();
     res_.final_state = toString(loop_->state());
     const bool done = loop_->state() == ScheduleState::Done;
-    // Damage inside the log (skipped bytes, lost events) fails it; a torn last event alone does not.
-    res_.ok = done && dmg.resyncs == 0 && dmg.lost_events == 0;
+    // Damage inside the log (skipped bytes, lost events, a file shrinking under the replay) fails it; a
+    // torn last event alone does not.
+    res_.ok = done && dmg.resyncs == 0 && dmg.lost_events == 0 && dmg.shrank_to < 0;
     if (res_.events == 0) {
       // Nothing to replay: say what the file is instead of a damage report or an empty reason.
       res_.message = size <= 0 ? "the file is empty: no LCM event to replay"
@@ -187,6 +188,11 @@ class LogReplay {
                       std::to_string(dmg.good_end) + " of " + std::to_string(static_cast<long long>(size)) +
                       ": processed up to there (" + std::to_string(static_cast<long long>(size) - dmg.good_end) +
                       " bytes of a torn last event ignored)";
+    }
+    if (dmg.shrank_to >= 0) {
+      res_.damaged = true;
+      res_.message += std::string(res_.message.empty() ? "" : "; ") + "the file shrank to " +
+                      std::to_string(dmg.shrank_to) + " bytes while it was read: what it held beyond was read as zeros";
     }
     if (dmg.lost_events > 0) {
       res_.damaged = true;

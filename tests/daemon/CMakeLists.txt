@@ -37,3 +37,7 @@ stewart_add_test(test_daemon_detections LABELS integration
   SOURCES test_detections_boundary.cpp ${PROJECT_SOURCE_DIR}/tests/vision/stereo/reference_scene.cpp
           ${PROJECT_SOURCE_DIR}/tests/vision/stereo/rendered_source.cpp
   LIBS stewart_daemon stewart_sim INCLUDES ${PROJECT_SOURCE_DIR}/tests/vision/stereo)
+# [V3] item 4: the replay's mapped log reader against LCM's reader; damaged, growing and shrinking files.
+stewart_add_test(test_daemon_log_reader LABELS unit
+  SOURCES test_log_reader.cpp
+  LIBS stewart_daemon)
