@@ -108,12 +108,6 @@ LogMapping::~LogMapping() {
 
 long LogMapping::shrunkFrom() const { return g_slots[static_cast<std::size_t>(slot_)].shrunk_from.load(); }
 
-void LogMapping::willNeed(long from, long to) const {
-  const long a = static_cast<long>(static_cast<std::uintptr_t>(from) & ~(g_page - 1));
-  if (to > size_) to = size_;
-  if (to > a) ::madvise(base_ + a, static_cast<std::size_t>(to - a), MADV_WILLNEED);
-}
-
 void LogMapping::release(long from, long to) const {
   // Whole pages inside [from, to) only: the pages around stay mapped.
   const auto pg = static_cast<long>(g_page);

@@ -49,8 +49,6 @@ class LogMapping {
   long size() const { return size_; }
   /// Offset from which the pages read as zeros because the file shrank under the mapping; -1: none.
   long shrunkFrom() const;
-  /// Asks the kernel to read [from, to) ahead (MADV_WILLNEED; no wait).
-  void willNeed(long from, long to) const;
   /// Drops the page-table entries of [from, to) (the page cache keeps the pages): the resident
   /// set of a long replay stays bounded. Reading there again faults the pages back in.
   void release(long from, long to) const;

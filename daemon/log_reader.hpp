@@ -3,12 +3,18 @@
 // Why the project reads LCM's log format itself: LCM's reader
 // (lcm_eventlog_read_next_event) allocates every event and reads it into that
 // allocation — for a stereo pair of 2048×1536 GRAY images one calloc and one fread
-// of 6.3 MB, measured ≈ 4.5 ms per pair (≈ 1.4 GB/s) here, more than the whole
-// budget of a pair at 400 pairs/s (2.5 ms). A mapped file costs nothing per event
-// but the header parse: the images are read where they lie in the page cache, and
-// with tracking most of their pages are never touched at all. The format is small
-// and fixed (log_map.hpp), and the mapped reader follows LCM 1.5.3's reading rule
-// to the byte, so both readers see the same events in every file.
+// of 6.3 MB. Measured on this 2-core machine (bench_log_reader, the 316-pair log of
+// bench/replay_tracking.py, 1.99 GB, load 3.7): LCM's reader 0.39 s for the log,
+// 1.2 ms per pair (5.1 GB/s; session 5 measured 4.5 ms per pair at 1.4 GB/s), the
+// mapped reader 0.003 s (0.03 s touching one byte of every page). In the replay
+// (perf, tracking K = 30) LCM's reader thread was 35 % of the process's CPU, most
+// of it the kernel's copy out of the page cache, on a machine whose two cores the
+// two cameras' detections already share; a pair's budget at 400 pairs/s is 2.5 ms.
+// A mapped file costs nothing per event but the header parse: the images are read
+// where they lie in the page cache, and with tracking most of their pages are never
+// touched at all. The format is small and fixed (log_map.hpp), and the mapped reader
+// follows LCM 1.5.3's reading rule to the byte, so both readers see the same events
+// in every file (tests/daemon/test_log_reader.cpp).
 //
 // LCM's reader stays where it is the right tool (log_stream.hpp): a file that is
 // not a regular file or cannot be mapped, an empty file, and whatever is written

@@ -1,5 +1,5 @@
 // Batch reprocessing of logged LCM files ([D2]): `stewart-calibd --replay LOG…
-// --out DIR`. Each log is read with LCM's event-log API and run through the
+// --out DIR`. Each log is read (daemon/log_reader: mapped, in LCM's format) and run through the
 // same pipeline as live — image decoding, the measurement stage, leg readings
 // interpolated to each pair's utime, the calibration loop — as fast as it can,
 // with the messages' utime as the clock. The result is deterministic.
