@@ -124,6 +124,56 @@ class RingTargetDetector {
   const Detections& duplicateIds() const { return duplicates_; }
 
  private:
+  /// Radius (units of r) of the circle outside the code ring that must be ground.
+  static constexpr double kOutsideRing = 3.55;
+  /// Grey levels of a dot candidate: the dot (its centre and 0.3 of its radius) and
+  /// the ground (the gap circle, 1.5 r); contrast = sign·(dot − ground).
+  struct Levels {
+    double dot = 0, ground = 0, contrast = 0;
+    double mid() const { return 0.5 * (dot + ground); }
+  };
+  /// A failed step of refine(): the counter it adds to and why (reason null: passed).
+  struct Rejection {
+    int RejectCounts::*counter = nullptr;
+    const char* reason = nullptr;
+    explicit operator bool() const { return reason != nullptr; }
+  };
+  /// The dot's ellipse and centre covariance after refine()'s dot steps.
+  struct DotEstimate {
+    Ellipse ellipse;
+    double rms = 0;               ///< edge-point fit residual (px)
+    int points = 0;               ///< its edge points
+    double var = 0;               ///< centre variance per axis (px²)
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
+    bool fit_fallback = false;    ///< the grey-level fit failed: the edge-point ellipse is kept
+  };
+  /// A read of the code ring (readCode()).
+  struct RingRead {
+    std::uint32_t segments = 0;
+    double phase = 0, margin = 1.0;
+    const char* why = "";
+    std::optional<int> id;
+    RingMap map;                          ///< the frame the code was read through
+    Eigen::Vector3d m0{0.0, 0.0, 1.0};    ///< the pencil's start for step 5
+  };
+
+  // refine()'s steps, in order (detector_refine.cpp, detector_ring.cpp).
+  RefineResult rejected(RefineResult r, const Rejection& why);
+  Levels measureLevels(const cv::Mat& grey, const Ellipse& e, double sign) const;
+  Rejection gapPrecheck(const cv::Mat& grey, const Ellipse& e, const Levels& lv, double sign) const;
+  /// Coarse and fine edge-point ellipse (fast: one fit), the levels re-measured between them.
+  Rejection fitDotEdges(const cv::Mat& grey, double sign, bool fast, Levels& lv, DotEstimate& dot);
+  Rejection concentricTest(const cv::Mat& grey, const Ellipse& e, const Levels& lv, double sign) const;
+  /// Step 2b (not when fast): the grey-level ellipse and its covariance; sets edge_blur_px_.
+  void fitDotGreyLevels(const cv::Mat& grey, const Levels& lv, bool fast, DotEstimate& dot);
+  /// Step 4: the ring read in the affine frame, then (when that fails or the view is
+  /// steep, not when fast) through the full homography from pencilFromRays().
+  bool readCode(const cv::Mat& grey, const Ellipse& e, const Levels& lv, double sign, bool fast, RingRead& rr);
+  /// One read through `map`: code, ID, ring edges (ringEdges(): pts_) and their radii.
+  bool readRing(const cv::Mat& grey, const Ellipse& e, const Levels& lv, double sign, const RingMap& map,
+                RingRead& rr);
+  Rejection ringRejection(const RingRead& rr) const;
+
   void findCandidates(const cv::Mat& grey, Polarity polarity);
   void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);

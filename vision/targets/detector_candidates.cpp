@@ -1,0 +1,104 @@
+// Step 1 of the detector: dot candidates from an adaptive threshold (README.md).
+#include "vision/targets/detector.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart::vision::targets {
+
+void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) {
+  const int dec = options_.decimation > 0
+                      ? std::min(options_.decimation, 2)
+                      : (grey.total() >= 1000000 && options_.min_dot_diameter_px >= 14 ? 2 : 1);
+  const cv::Mat* src = dec == 2 ? &small_ : &grey;
+  // The reduced image and the local mean serve both polarities of one collect().
+  if (dec == 2 && !mean_ready_) cv::resize(grey, small_, cv::Size(grey.cols / 2, grey.rows / 2), 0, 0, cv::INTER_AREA);
+  const double dmin = options_.min_dot_diameter_px / dec, dmax = options_.max_dot_diameter_px / dec;
+  int win = static_cast<int>(std::lround(2.5 * dmax)) | 1;
+  win = std::clamp(win, 7, 255);
+  // The box mean over `win` px is smooth at the scale of the window: it is taken
+  // on src reduced f× (window win/f ≥ 9, f ≤ win/8) and interpolated back, which
+  // costs a fraction of the full-resolution box filter.
+  int f = 1;
+  while (f < 8 && win >= 16 * f && src->cols >= 64 * f && src->rows >= 64 * f) f *= 2;
+  if (!mean_ready_ && f == 1) {
+    cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  } else if (!mean_ready_) {  // exact factors (f×f blocks from the top left): shifts by multiples of f·dec give the same mean
+    const int tw = src->cols / f, th = src->rows / f;
+    cv::resize((*src)(cv::Rect(0, 0, tw * f, th * f)), tiny_, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    const int wt = std::max(3, (win / f) | 1);
+    cv::blur(tiny_, tiny_mean_, cv::Size(wt, wt), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    cv::resize(tiny_mean_, up_, cv::Size(tw * f, th * f), 0, 0, cv::INTER_LINEAR);
+    cv::copyMakeBorder(up_, mean_, 0, src->rows - th * f, 0, src->cols - tw * f, cv::BORDER_REPLICATE);
+  }
+  mean_ready_ = true;
+  const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
+  if (polarity == Polarity::Light) {
+    cv::add(mean_, cv::Scalar(off), thresh_);
+    cv::compare(*src, thresh_, mask_, cv::CMP_GT);
+  } else {
+    cv::subtract(mean_, cv::Scalar(off), thresh_);
+    cv::compare(*src, thresh_, mask_, cv::CMP_LT);
+  }
+  // Outer boundaries of every component, also of those inside another's hole
+  // (RETR_CCOMP puts them at the top level; hole boundaries have a parent).
+  cv::findContours(mask_, contours_, hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  addComponents(*src, contours_, dec, dmin, dmax, polarity, true, cv::Point(0, 0));
+}
+
+// Filters the outer contours of a threshold mask into dot candidates. A
+// component large enough to be a dot merged with its code ring (blur closes the
+// gap) is also split once by Otsu's threshold within its bounding box.
+void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours,
+                                       int dec, double dmin, double dmax, Polarity polarity, bool allow_split,
+                                       cv::Point offset) {
+  for (std::size_t ci = 0; ci < contours.size(); ++ci) {
+    if (allow_split && hierarchy_[ci][3] >= 0) continue;  // a hole's boundary
+    const auto& c = contours[ci];
+    const cv::Rect box = cv::boundingRect(c);
+    const int w = box.width, h = box.height;
+    if (!allow_split && offset != cv::Point(0, 0) && w >= split_parent_.width - 2 && h >= split_parent_.height - 2)
+      continue;  // the split did not split: the parent was already considered
+    const int big = std::max(w, h), lit = std::min(w, h);
+    if (big < 0.7 * dmin || lit < 2) continue;
+    // Green's-theorem moments of the boundary polygon (through the boundary
+    // pixels' centres); by Pick's theorem the pixel count is A + B/2 + 1.
+    const cv::Moments mo = cv::moments(c);
+    const double area = mo.m00 + 0.5 * static_cast<double>(c.size()) + 1.0;
+    const double fill = area / (static_cast<double>(w) * h);
+    const bool dot_like = big <= 1.3 * dmax + 2 && big <= (options_.max_axis_ratio * 1.3) * lit + 2 &&
+                          fill >= 0.35 && fill <= 1.0;
+    if (allow_split && big <= 3.3 * (1.3 * dmax + 2) && big >= 2 * dmin) {
+      const cv::Rect roi(offset.x + box.x, offset.y + box.y, w, h);
+      split_parent_ = roi;
+      cv::threshold(src(roi), split_mask_, 0, 255,
+                    (polarity == Polarity::Light ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) | cv::THRESH_OTSU);
+      cv::findContours(split_mask_, split_contours_, split_hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+      split_parts_.clear();
+      for (std::size_t k = 0; k < split_contours_.size(); ++k)
+        if (split_hierarchy_[k][3] < 0) split_parts_.push_back(std::move(split_contours_[k]));
+      addComponents(src, split_parts_, dec, dmin, dmax, polarity, false, roi.tl());
+    }
+    if (!dot_like || !(mo.m00 > 0)) continue;
+    const double mx = mo.m10 / mo.m00, my = mo.m01 / mo.m00;
+    Eigen::Matrix2d C;
+    C << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+    if (!(es.eigenvalues()(0) > 0)) continue;
+    Ellipse e;
+    e.centre = Eigen::Vector2d((mx + offset.x) * dec + 0.5 * (dec - 1), (my + offset.y) * dec + 0.5 * (dec - 1));
+    // The polygon runs through boundary pixel centres: add half a pixel.
+    e.a = (2 * std::sqrt(es.eigenvalues()(1)) + 0.5) * dec;
+    e.b = (2 * std::sqrt(es.eigenvalues()(0)) + 0.5) * dec;
+    const Eigen::Vector2d major = es.eigenvectors().col(1);
+    e.theta = std::atan2(major.y(), major.x());
+    cand_.push_back(e);
+    cand_pol_.push_back(polarity);
+  }
+}
+
+}  // namespace stewart::vision::targets
