@@ -146,8 +146,9 @@ void run3mp(const std::string& mode, int reps) {
                 toString(run.pol), run.min_dot, s.median, s.p99, s.min, s.cpu_median, s.cpu_p99,
                 mp / (s.cpu_median / 1e3), found, candidates, e.cpu_median);
     std::printf("    rejected: border %d, contrast %d, gap %d, edge fit %d, ring %d, ambiguous %d, geometry %d, "
-                "same target %d\n",
-                rc.border, rc.contrast, rc.gap, rc.edge_fit, rc.ring, rc.ambiguous, rc.geometry, rc.duplicate);
+                "same target %d, ring pieces not refined %d\n",
+                rc.border, rc.contrast, rc.gap, rc.edge_fit, rc.ring, rc.ambiguous, rc.geometry, rc.duplicate,
+                rc.ring_piece);
   }
   if (!mode.empty()) return;
   {

@@ -3,12 +3,22 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <cmath>
 
 namespace stewart::vision::targets {
 namespace {
 
 // TargetDetection::id of a dot whose ring did not read, between collect() and resolve().
 constexpr int kUnreadRing = 0;
+
+Ellipse ellipseOf(const TargetDetection& d) {
+  Ellipse e;
+  e.centre = d.ellipse_centre;
+  e.a = d.semi_major;
+  e.b = d.semi_minor;
+  e.theta = d.angle;
+  return e;
+}
 
 }  // namespace
 
@@ -44,30 +54,61 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
   if (options_.polarity != Polarity::Light) findCandidates(grey, Polarity::Dark);
   rejects_.candidates += static_cast<int>(cand_.size());
   const std::size_t first = found.size();
+  const Eigen::Vector2d offset(roi.x, roi.y);
   for (std::size_t i = 0; i < cand_.size(); ++i) {
-    // A candidate on the dot of a target already found from another candidate
-    // (e.g. the split of a dot merged with its ring) would refine to the same dot.
-    const Eigen::Vector2d c = cand_[i].centre + Eigen::Vector2d(roi.x, roi.y);
-    bool same = false;
-    for (std::size_t k = first; k < found.size() && !same; ++k)
-      same = (found[k].ellipse_centre - c).norm() < 0.5 * found[k].semi_minor;
-    if (same) { ++rejects_.duplicate; continue; }
-    RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
-    if (!r.ok && r.ring_unread) {  // kept for resolve() only (id kUnreadRing)
-      TargetDetection u;
-      u.id = kUnreadRing;
-      u.quality = -1;
-      u.centre = u.ellipse_centre = r.dot.centre + Eigen::Vector2d(roi.x, roi.y);
-      u.semi_major = r.dot.a;
-      u.semi_minor = r.dot.b;
-      u.angle = r.dot.theta;
-      found.push_back(u);
+    // A candidate in the code band of a larger target found before it is a piece
+    // of that target's ring (one of its own code segments): not refined.
+    if (isOwnRingPiece(cand_[i], offset, first, found)) {
+      ++rejects_.ring_piece;
+      continue;
     }
-    if (!r.ok) continue;
-    r.detection.centre += Eigen::Vector2d(roi.x, roi.y);
-    r.detection.ellipse_centre += Eigen::Vector2d(roi.x, roi.y);
-    found.push_back(r.detection);
+    refineCandidate(grey, i, offset, first, found);
   }
+}
+
+bool RingTargetDetector::isOwnRingPiece(const Ellipse& p, const Eigen::Vector2d& offset, std::size_t first,
+                                        const Detections& found) {
+  for (std::size_t k = first; k < found.size(); ++k) {
+    const TargetDetection& d = found[k];
+    if (d.id != kUnreadRing && d.semi_major * d.semi_minor > p.a * p.b && inCodeBand(ellipseOf(d), p.centre + offset))
+      return true;
+  }
+  return false;
+}
+
+bool RingTargetDetector::inCodeBand(const Ellipse& e, const Eigen::Vector2d& p) {
+  const double c = std::cos(e.theta), s = std::sin(e.theta);
+  const Eigen::Vector2d u = p - e.centre;
+  const double x = (c * u.x() + s * u.y()) / e.a, y = (-s * u.x() + c * u.y()) / e.b;
+  const double rho2 = x * x + y * y;
+  return rho2 >= kBandInner * kBandInner && rho2 <= kBandOuter * kBandOuter;
+}
+
+void RingTargetDetector::refineCandidate(const cv::Mat& grey, std::size_t i, const Eigen::Vector2d& offset,
+                                         std::size_t first, Detections& found) {
+  // A candidate on the dot of a target already found from another candidate
+  // (e.g. the split of a dot merged with its ring) would refine to the same dot.
+  const Eigen::Vector2d c = cand_[i].centre + offset;
+  for (std::size_t k = first; k < found.size(); ++k)
+    if ((found[k].ellipse_centre - c).norm() < 0.5 * found[k].semi_minor) {
+      ++rejects_.duplicate;
+      return;
+    }
+  RefineResult r = refine(grey, cand_[i], cand_pol_[i]);
+  if (!r.ok && r.ring_unread) {  // kept for resolve() only (id kUnreadRing)
+    TargetDetection u;
+    u.id = kUnreadRing;
+    u.quality = -1;
+    u.centre = u.ellipse_centre = r.dot.centre + offset;
+    u.semi_major = r.dot.a;
+    u.semi_minor = r.dot.b;
+    u.angle = r.dot.theta;
+    found.push_back(u);
+  }
+  if (!r.ok) return;
+  r.detection.centre += offset;
+  r.detection.ellipse_centre += offset;
+  found.push_back(r.detection);
 }
 
 const Detections& RingTargetDetector::resolve(Detections& found) {
@@ -91,12 +132,7 @@ const Detections& RingTargetDetector::resolve(Detections& found) {
   // segment of a steeply seen target taken for a dot): both are withheld.
   // (Plain dots have no ring: their neighbours may be close.)
   auto withinRing = [](const TargetDetection& o, const TargetDetection& d, double rho = 3.0) {
-    Ellipse e;
-    e.centre = o.ellipse_centre;
-    e.a = o.semi_major;
-    e.b = o.semi_minor;
-    e.theta = o.angle;
-    return (e.A().inverse() * (d.ellipse_centre - o.ellipse_centre)).norm() < rho;
+    return (ellipseOf(o).A().inverse() * (d.ellipse_centre - o.ellipse_centre)).norm() < rho;
   };
   conflict_.assign(found.size(), 0);
   for (std::size_t i = 0; i < found.size(); ++i) {

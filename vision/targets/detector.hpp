@@ -61,6 +61,7 @@ struct RejectCounts {
   int geometry = 0;      ///< ring arcs not on the N-segment boundaries (e.g. a target of another N)
   int overlap = 0;       ///< detections whose rings overlap another one's dot (all of them withheld)
   int duplicate_id = 0;  ///< detections whose ID was read at another place in the same image too (all withheld)
+  int ring_piece = 0;    ///< candidates in the code band of a larger target found before (its own code segments): not refined
   int dot_fit_fallbacks = 0;  ///< not a rejection: detections whose grey-level dot fit failed (edge-point ellipse kept)
 };
 
@@ -175,6 +176,15 @@ class RingTargetDetector {
   Rejection ringRejection(const RingRead& rr) const;
 
   void findCandidates(const cv::Mat& grey, Polarity polarity);
+  /// Code band (ρ, units of a dot's radius, in its ellipse frame; 2 … 3 with room for a candidate's ellipse).
+  static constexpr double kBandInner = 1.6, kBandOuter = 3.4;
+  static bool inCodeBand(const Ellipse& e, const Eigen::Vector2d& p);
+  /// A candidate in the code band of a larger target in found[first …] (not an unread dot).
+  static bool isOwnRingPiece(const Ellipse& p, const Eigen::Vector2d& offset, std::size_t first,
+                             const Detections& found);
+  /// refine() on candidate i unless a target was found on its dot already; into `found` from index `first` on.
+  void refineCandidate(const cv::Mat& grey, std::size_t i, const Eigen::Vector2d& offset, std::size_t first,
+                       Detections& found);
   void addComponents(const cv::Mat& src, const std::vector<std::vector<cv::Point>>& contours, int dec, double dmin,
                      double dmax, Polarity polarity, bool allow_split, cv::Point offset);
   /// window > 0: edge points only within `window` of the ellipse (ρ units), see findEdge().

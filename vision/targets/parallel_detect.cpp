@@ -51,6 +51,7 @@ const Detections& ParallelRingDetector::detect(const cv::Mat& grey) {
     rejects_.candidates += r.candidates; rejects_.border += r.border; rejects_.contrast += r.contrast;
     rejects_.edge_fit += r.edge_fit; rejects_.gap += r.gap; rejects_.ring += r.ring; rejects_.ambiguous += r.ambiguous;
     rejects_.invalid_code += r.invalid_code; rejects_.geometry += r.geometry;
+    rejects_.ring_piece += r.ring_piece;
     rejects_.dot_fit_fallbacks += r.dot_fit_fallbacks;
   }
   main_->clearRejects();
