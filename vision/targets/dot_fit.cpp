@@ -69,8 +69,8 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
     if (!(g2 > 1e-18)) continue;
     const double F = u1 * w1 + u2 * w2 - 1.0;
     if (F > max_F || F <= -1.0) continue;
-    const double gg = std::sqrt(g2), rho = std::sqrt(1.0 + F);
-    const double d = (rho - 1.0) * rho / gg;  // exact for a circle
+    const double inv_g = 1.0 / std::sqrt(g2), rho = std::sqrt(1.0 + F);
+    const double d = (rho - 1.0) * rho * inv_g;  // exact for a circle
     if (std::abs(d) > band) continue;
     const double z = d * inv_s;
     double Phi, phi;
@@ -80,7 +80,7 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
     // d = (F + 1 − ρ)/g: ∂d = F'·(1 − 1/(2ρ))/g − d·g'/g with ∂F/∂u = 2w, ∂g/∂u = Qw/g,
     // ∂F/∂q = (u1², 2u1u2, u2²), g' = (w·∂w)/g; ∂d/∂c = −∂d/∂u.
     const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2;
-    const double a = (1.0 - 0.5 / rho) / gg, k = d / g2;
+    const double a = (1.0 - 0.5 / rho) * inv_g, k = d * inv_g * inv_g;
     const double dd_du1 = 2.0 * w1 * a - k * Qw1, dd_du2 = 2.0 * w2 * a - k * Qw2;
     const double dd_q0 = u1 * u1 * a - k * (w1 * u1);
     const double dd_q1 = 2.0 * u1 * u2 * a - k * (w1 * u2 + w2 * u1);
