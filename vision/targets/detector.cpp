@@ -57,8 +57,9 @@ void RingTargetDetector::collect(const cv::Mat& grey_full, const cv::Rect& roi_i
   const Eigen::Vector2d offset(roi.x, roi.y);
   for (std::size_t i = 0; i < cand_.size(); ++i) {
     // A candidate in the code band of a larger target found before it is a piece
-    // of that target's ring (one of its own code segments): not refined.
-    if (isOwnRingPiece(cand_[i], offset, first, found)) {
+    // of that target's ring (one of its own code segments): not refined. (Plain
+    // dots have no ring: their neighbours may be close.)
+    if (options_.decode && isOwnRingPiece(cand_[i], offset, first, found)) {
       ++rejects_.ring_piece;
       continue;
     }
