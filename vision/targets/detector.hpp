@@ -174,6 +174,10 @@ class RingTargetDetector {
   bool readRing(const cv::Mat& grey, const Ellipse& e, const Levels& lv, double sign, const RingMap& map,
                 RingRead& rr);
   Rejection ringRejection(const RingRead& rr) const;
+  /// The detection of a plain dot (PlainDot, id −1) from the dot's estimate.
+  static void setDot(const DotEstimate& dot, TargetDetection& d);
+  /// Its ID and code from the ring's read, and the centre of step 5.
+  void setCode(const RingRead& rr, const DotEstimate& dot, TargetDetection& d);
 
   void findCandidates(const cv::Mat& grey, Polarity polarity);
   /// Code band (ρ, units of a dot's radius, in its ellipse frame; 2 … 3 with room for a candidate's ellipse).

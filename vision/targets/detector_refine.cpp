@@ -122,6 +122,32 @@ void RingTargetDetector::fitDotGreyLevels(const cv::Mat& grey, const Levels& lv,
   dot.var = 0.5 * dot.cov.trace();
 }
 
+void RingTargetDetector::setDot(const DotEstimate& dot, TargetDetection& d) {
+  const Ellipse& e = dot.ellipse;
+  d.centre = e.centre;
+  d.covariance = dot.cov;
+  d.has_ellipse = true;
+  d.ellipse_centre = e.centre;
+  d.ellipse_covariance = d.covariance;
+  d.semi_major = e.a;
+  d.semi_minor = e.b;
+  d.angle = e.theta;
+  d.id = -1;
+  d.code = 0;
+  d.family = TargetFamily::PlainDot;
+}
+
+void RingTargetDetector::setCode(const RingRead& rr, const DotEstimate& dot, TargetDetection& d) {
+  d.id = *rr.id;
+  d.code = smallestRotation(book_.wordOf(rr.segments), options_.bits);
+  d.family = familyOf(options_.scheme);
+  if (options_.correct_perspective) {
+    Eigen::Matrix2d cov;
+    d.centre = perspectiveCentre(dot.ellipse, rr.m0, dot.var, cov);
+    d.covariance = cov;
+  }
+}
+
 RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& guess, Polarity polarity, bool fast) {
   constexpr Rejection kBorder{&RejectCounts::border, "target cut by the image border"};
   constexpr Rejection kSize{&RejectCounts::edge_fit, "dot size out of range"};
@@ -158,14 +184,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
   fitDotGreyLevels(grey, lv, fast, dot);
   const Ellipse& e = dot.ellipse;
   TargetDetection& d = r.detection;
-  d.centre = e.centre;
-  d.covariance = dot.cov;
-  d.has_ellipse = true;
-  d.ellipse_centre = e.centre;
-  d.ellipse_covariance = d.covariance;
-  d.semi_major = e.a;
-  d.semi_minor = e.b;
-  d.angle = e.theta;
+  setDot(dot, d);
   double margin = 1.0;
   if (coded) {
     RingRead rr;
@@ -175,18 +194,7 @@ RefineResult RingTargetDetector::refine(const cv::Mat& grey, const Ellipse& gues
       return rejected(r, ringRejection(rr));
     }
     margin = rr.margin;
-    d.id = *rr.id;
-    d.code = smallestRotation(book_.wordOf(rr.segments), options_.bits);
-    d.family = familyOf(options_.scheme);
-    if (options_.correct_perspective) {
-      Eigen::Matrix2d cov;
-      d.centre = perspectiveCentre(e, rr.m0, dot.var, cov);
-      d.covariance = cov;
-    }
-  } else {
-    d.id = -1;
-    d.code = 0;
-    d.family = TargetFamily::PlainDot;
+    setCode(rr, dot, d);
   }
   const double fit_q = std::clamp(1.0 - dot.rms / (options_.max_edge_rms_px + 0.03 * e.b), 0.0, 1.0);
   d.quality = fit_q * std::clamp(margin, 0.0, 1.0);
