@@ -87,6 +87,16 @@ Stats timeMs(int reps, F&& f) {
   return {t[t.size() / 2], t[p99], t.front(), c[c.size() / 2], c[p99], pc[pc.size() / 2], pc[p99]};
 }
 
+// The machine's load average (/proc/loadavg: 1, 5, 15 min), to be quoted with the figures.
+void printLoad(const char* when) {
+  double l1 = -1, l5 = -1, l15 = -1;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf %lf %lf", &l1, &l5, &l15) != 3) l1 = l5 = l15 = -1;
+    std::fclose(f);
+  }
+  std::printf("bench_targets: load average at the %s: %.2f %.2f %.2f (1, 5, 15 min)\n", when, l1, l5, l15);
+}
+
 void run3mp(const std::string& mode, int reps);
 void run24mp(int threads);
 
@@ -110,9 +120,10 @@ int main(int argc, char** argv) {
   }
   if (!mode.empty()) only3mp = true;
   cv::setNumThreads(1);  // one core: no OpenCV worker threads
+  printLoad("start");
   if (!only24mp) run3mp(mode, reps);
-  if (only3mp) return 0;
-  run24mp(threads);
+  if (!only3mp) run24mp(threads);
+  printLoad("end");
   return 0;
 }
 
