@@ -41,7 +41,9 @@ stewart_fuzzer(fuzz_config_files
           ${src}/vision/stereo/camera_model.cpp ${src}/daemon/config.cpp ${src}/vision/targets/ring_code.cpp
   LIBS fuzz_kinematics_io ${OpenCV_LIBS} stewart_lcmtypes)
 stewart_fuzzer(fuzz_ring_patch
-  SOURCES ${src}/vision/targets/detector.cpp ${src}/vision/targets/ring_code.cpp ${src}/vision/targets/ellipse.cpp
+  SOURCES ${src}/vision/targets/detector.cpp ${src}/vision/targets/detector_candidates.cpp
+          ${src}/vision/targets/detector_refine.cpp ${src}/vision/targets/detector_ring.cpp
+          ${src}/vision/targets/pencil_fit.cpp ${src}/vision/targets/ring_code.cpp ${src}/vision/targets/ellipse.cpp
           ${src}/vision/targets/dot_fit.cpp ${src}/vision/targets/ring_geometry.cpp
   LIBS Eigen3::Eigen ${OpenCV_LIBS})
 add_dependencies(fuzz_image_decode stewart_lcmtypes_gen)
