@@ -1,9 +1,10 @@
 #include "daemon/log_stream.hpp"
 
+#include "daemon/log_map.hpp"
+
 #include <lcm/eventlog.h>
 
 #include <cstdio>
-#include <cstring>
 #include <sys/stat.h>
 #include <utility>
 #include <vector>
@@ -12,17 +13,17 @@ namespace stewart::daemon {
 
 namespace {
 
-/// Offset of the next LCM event sync word (0xEDA1DA01) at or after `from`, or -1.
+/// Offset of the next LCM event sync word (0xEDA1DA01) at or after `from`, or -1: the mapped reader's
+/// search (findSyncWord) over the file read in 1 MiB blocks that overlap by 3 bytes.
 long findSync(std::FILE* f, long from) {
   std::vector<unsigned char> buf(1 << 20);
   long base = from;
-  static const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
   while (std::fseek(f, base, SEEK_SET) == 0) {
-    const std::size_t n = std::fread(buf.data(), 1, buf.size(), f);
+    const long n = static_cast<long>(std::fread(buf.data(), 1, buf.size(), f));
     if (n < 4) return -1;
-    for (std::size_t i = 0; i + 4 <= n; ++i)
-      if (std::memcmp(&buf[i], sync, 4) == 0) return base + static_cast<long>(i);
-    base += static_cast<long>(n) - 3;
+    const long at = findSyncWord(buf.data(), n, 0);
+    if (at >= 0) return base + at;
+    base += n - 3;
   }
   return -1;
 }

@@ -58,15 +58,13 @@ bool covarianceFactor(const Eigen::MatrixXd& C, Eigen::MatrixXd& L) {
   return true;
 }
 
-/// exp(−ξ)·X for a small ξ = (ρ, φ).
-Pose withoutFrameError(const Pose& X, const Vec6& xi) {
+/// exp(−ξ) for a small ξ = (ρ, φ): what commanding X then reaches is exp(−ξ)·X.
+Eigen::Isometry3d frameErrorInverse(const Vec6& xi) {
   Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
   const double angle = xi.tail<3>().norm();
   if (angle > 0) E.linear() = Eigen::AngleAxisd(angle, xi.tail<3>() / angle).toRotationMatrix();
   E.translation() = xi.head<3>();
-  Pose out = X;
-  poseFromIsometry(E.inverse() * toIsometry(X), out);
-  return out;
+  return E.inverse();
 }
 
 }  // namespace
@@ -110,18 +108,18 @@ PredictedAccuracy predictedAccuracy(const ErrorModel& error_model, const Geometr
   std::vector<double> means;
   for (int d = 0; d < draws; ++d) {
     for (Eigen::Index k = 0; k < np; ++k) z[k] = n01(rng);
-    Vec6 xi = Vec6::Zero();
+    Eigen::Isometry3d E_inv = Eigen::Isometry3d::Identity();
     if (frame_covariance) {
       Vec6 z_f;
       for (int k = 0; k < 6; ++k) z_f[k] = n01(rng);
-      xi = L_f * z_f;
+      E_inv = frameErrorInverse(L_f * z_f);
     }
     for (std::size_t j = 0; j < X.size(); ++j) {
       const Vec6 dX = GL[j] * z;
       Pose reached = X[j];
       reached.t += dX.head<3>();
       reached.angles += dX.tail<3>();
-      if (frame_covariance) reached = withoutFrameError(reached, xi);
+      if (frame_covariance) poseFromIsometry(E_inv * toIsometry(reached), reached);
       errors[j] = poseError(reached, X[j]);
     }
     const ErrorStats s = errorStats(errors);

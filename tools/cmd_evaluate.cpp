@@ -98,6 +98,10 @@ void registerEvaluate(CLI::App& app) {
   c->callback([o] {
     if (!o->truth.empty()) {
       if (o->grid_min < 1) throw Exit{exit_code::kBadInput, "--grid-min must be >= 1"};
+      if (!o->frame_covariance.empty() && (o->covariance.empty() || o->layout.empty()))
+        throw Exit{exit_code::kBadInput, "--frame-covariance needs --covariance REPORT.json and --layout LAYOUT.yaml"};
+      Mat6 F;  // read before the grid's work, so that a bad file fails at once
+      if (!o->frame_covariance.empty()) F = frameCovariance(o->frame_covariance, o->layout);
       const Geometry truth = loadPlatform(o->truth);
       PoseSetSpec spec;
       spec.position_half_range = Vec3(o->prange[0], o->prange[1], o->prange[2]);
@@ -121,13 +125,8 @@ void registerEvaluate(CLI::App& app) {
                      a.stats.max_deg);
       }
       out["results"] = results;
-      if (!o->frame_covariance.empty() && (o->covariance.empty() || o->layout.empty()))
-        throw Exit{exit_code::kBadInput, "--frame-covariance needs --covariance REPORT.json and --layout LAYOUT.yaml"};
-      if (!o->covariance.empty()) {
-        Mat6 F;
-        if (!o->frame_covariance.empty()) F = frameCovariance(o->frame_covariance, o->layout);
+      if (!o->covariance.empty())
         out["predicted_floor"] = predictedFloor(o->covariance, truth, grid, o->frame_covariance.empty() ? nullptr : &F);
-      }
       if (o->out.empty()) std::cout << out.dump(2) << "\n";
       else writeOutput(o->out, out.dump(2) + "\n");
       return;
