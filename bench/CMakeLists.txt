@@ -28,6 +28,11 @@ if(TARGET stewart_sim_run)
   target_link_libraries(bench_sim PRIVATE stewart_sim_run)
   target_compile_definitions(bench_sim PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   stewart_target_defaults(bench_sim)
+  # [E2] bb_T_ee (Eq. 15): its error against the scene's truth by the number of frames averaged.
+  add_executable(bench_bb_t_ee bench_bb_t_ee.cpp)
+  target_link_libraries(bench_bb_t_ee PRIVATE stewart_sim_run)
+  target_compile_definitions(bench_bb_t_ee PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  stewart_target_defaults(bench_bb_t_ee)
 endif()
 # [R1] item 5: synthetic datasets of 10^4..10^6 rows for bench_identify_sizes.sh (peak RSS and time of `stewart identify`).
 add_executable(make_dataset make_dataset.cpp)

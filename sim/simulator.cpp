@@ -12,6 +12,7 @@
 #include <stewart/measured_pose_t.hpp>
 #include <stewart/pose_request_t.hpp>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -285,19 +286,18 @@ void Simulator::publishLegs(Transport& out, std::int64_t utime) {
   out.publish(cfg_.channels.legs, buf_.data(), n, utime);
 }
 
-Simulator::Exposure Simulator::expose(std::int64_t utime, bool platform_present) {
-  Exposure e;
+void Simulator::expose(Exposure& e, std::int64_t utime, bool platform_present) {
   e.truth = controller_.truePose();
   e.motors = controller_.motorPositions();
   e.utime = utime;
   e.frame = static_cast<std::uint64_t>(pair_seq_++);
   e.present = platform_present;
-  return e;
+  e.render_ms = 0;
 }
 
 void Simulator::renderExposure(Exposure& e) {
   const auto t0 = std::chrono::steady_clock::now();
-  renderer_.render(e.truth.pose, e.frame, left_, right_, nullptr, nullptr, e.present);
+  renderer_.render(e.truth.pose, e.frame, e.left, e.right, nullptr, nullptr, e.present);
   e.render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -326,9 +326,9 @@ void Simulator::sendPair(Transport& out, const Exposure& e, RunStats& st) {
   };
   if (cfg_.image_layout == InputMode::ImagePair) {
     bot_core::image_t img;
-    fill(img, left_);
+    fill(img, e.left);
     send(img, cfg_.channels.left);
-    fill(img, right_);
+    fill(img, e.right);
     send(img, cfg_.channels.right);
   } else {
     static thread_local bot_core::images_t pair;
@@ -336,8 +336,8 @@ void Simulator::sendPair(Transport& out, const Exposure& e, RunStats& st) {
     pair.n_images = 2;
     pair.image_types = {bot_core::images_t::LEFT, bot_core::images_t::RIGHT};
     pair.images.resize(2);
-    fill(pair.images[0], left_);
-    fill(pair.images[1], right_);
+    fill(pair.images[0], e.left);
+    fill(pair.images[1], e.right);
     send(pair, cfg_.channels.stereo);
   }
   // Ground truth at the exposure (measured_pose_t with STATUS_TRUTH).
@@ -401,8 +401,22 @@ RunStats Simulator::run(Transport& out, const RunOptions& o, const std::atomic<b
   }
 
   std::int64_t t = 0, next_leg = 0, next_img = 0, t_ctrl = 0;
-  Exposure job;
-  std::future<void> pending;  // live mode: the pair being rendered on a worker thread
+  std::array<Exposure, kRenderQueue> slots;  // live: a ring of exposures in order, [head, head + queued)
+  int head = 0, queued = 0;
+  std::future<void> pending;  // live mode: the render of slots[head] on a worker thread
+  auto startRender = [&] {
+    if (!pending.valid() && queued > 0) {
+      Exposure* job = &slots[static_cast<std::size_t>(head)];
+      pending = std::async(std::launch::async, [this, job] { renderExposure(*job); });
+    }
+  };
+  auto finishRender = [&] {  // the front pair is rendered: out it goes, the next one starts
+    pending.get();
+    sendPair(out, slots[static_cast<std::size_t>(head)], st);
+    head = (head + 1) % kRenderQueue;
+    --queued;
+    startRender();
+  };
   st.stopped_by = "signal";
   while (!stop.load()) {
     const std::int64_t next = std::min(next_leg, next_img);
@@ -450,28 +464,24 @@ RunStats Simulator::run(Transport& out, const RunOptions& o, const std::atomic<b
       ++st.legs;
       next_leg += leg_dt;
     } else {
-      Exposure e = expose(utime, t >= survey_end);
       if (!live) {
+        Exposure& e = slots[0];
+        expose(e, utime, t >= survey_end);
         renderExposure(e);
         sendPair(out, e, st);
-      } else if (pending.valid()) {
-        ++st.dropped;  // the last pair is still rendering: this exposure is lost, as a busy camera loses it
+      } else if (queued == kRenderQueue) {
+        ++st.dropped;  // every slot still waits for its render: this exposure is lost, as a busy camera loses it
       } else {
-        job = e;
-        pending = std::async(std::launch::async, [this, &job] { renderExposure(job); });
+        expose(slots[static_cast<std::size_t>((head + queued) % kRenderQueue)], utime, t >= survey_end);
+        ++queued;
+        startRender();
       }
       next_img += img_dt;
     }
     // Live: a finished pair goes out as soon as it is there (the legs keep their rate meanwhile).
-    if (pending.valid() && pending.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-      pending.get();
-      sendPair(out, job, st);
-    }
+    if (pending.valid() && pending.wait_for(std::chrono::seconds(0)) == std::future_status::ready) finishRender();
   }
-  if (pending.valid()) {
-    pending.get();
-    sendPair(out, job, st);
-  }
+  while (pending.valid()) finishRender();
   st.requests = requests_;
   st.refused = refused_;
   st.sim_seconds = static_cast<double>(t) * 1e-6;

@@ -96,9 +96,15 @@ class Simulator {
     std::uint64_t frame = 0;
     bool present = true;
     double render_ms = 0;
+    cv::Mat left, right;  ///< the rendered pair (the slot's images, reused)
   };
-  Exposure expose(std::int64_t utime, bool platform_present);  ///< state of the rig at an exposure
-  void renderExposure(Exposure& e);                            ///< into left_, right_
+  /// Live mode: exposures waiting to be rendered or sent, in order — a camera's frame buffer. The
+  /// renders run one at a time on a worker (one renderer); an exposure is lost only when all
+  /// kRenderQueue slots are taken, so a render that overruns its slot while the daemon's detection
+  /// shares the cores delays the pairs behind it instead of dropping the next one.
+  static constexpr int kRenderQueue = 4;
+  void expose(Exposure& e, std::int64_t utime, bool platform_present);  ///< state of the rig at an exposure
+  void renderExposure(Exposure& e);                                     ///< into e.left, e.right
   void sendPair(Transport& out, const Exposure& e, RunStats& st);
 
   SimConfig cfg_;
@@ -110,7 +116,6 @@ class Simulator {
   std::int64_t leg_seq_ = 0, pair_seq_ = 0;
   std::string controller_message_;
   std::vector<std::uint8_t> buf_;
-  cv::Mat left_, right_;
   std::int64_t requests_ = 0, refused_ = 0;
 };
 
