@@ -6,9 +6,10 @@
 // covariance measureBbTee reports) — so a reader sees whether more frames help (noise) or the
 // error stays (the detector's fixed centre bias at this view, which frame averaging cannot remove).
 //   build/bin/bench_bb_t_ee [--frames 400] [--seeds 4] [--config config/rig.yaml] [--noise GREY] [--oversample K]
-//                           [--write-truth FILE]
+//                           [--write-truth FILE] [--write-mean FILE]
 // --noise / --oversample override the scene's sensor noise and optical oversampling (0 noise: the
-// systematic part alone); --write-truth writes the scene's true bb_T_ee as a bb_T_ee file.
+// systematic part alone); --write-truth writes the scene's true bb_T_ee as a bb_T_ee file, --write-mean the
+// estimate from all F frames of the first seed.
 #include "common/atomic_file.hpp"
 #include "kinematics/geometry_yaml.hpp"
 #include "sim/simulator.hpp"
@@ -27,7 +28,7 @@
 int main(int argc, char** argv) {
   using namespace stewart;
   int frames = 400, seeds = 4;
-  std::string config = std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml", write_truth;
+  std::string config = std::string(STEWART_SOURCE_DIR) + "/config/rig.yaml", write_truth, write_mean;
   double noise = -1;
   int oversample = -1;
   for (int i = 1; i < argc; ++i) {
@@ -37,9 +38,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--noise") && i + 1 < argc) noise = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--oversample") && i + 1 < argc) oversample = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--write-truth") && i + 1 < argc) write_truth = argv[++i];
+    else if (!std::strcmp(argv[i], "--write-mean") && i + 1 < argc) write_mean = argv[++i];
     else {
       std::fprintf(stderr, "usage: bench_bb_t_ee [--frames F] [--seeds S] [--config rig.yaml] [--noise GREY] "
-                   "[--oversample K] [--write-truth FILE]\n");
+                   "[--oversample K] [--write-truth FILE] [--write-mean FILE]\n");
       return 2;
     }
   }
@@ -86,6 +88,14 @@ int main(int argc, char** argv) {
                       r, nullptr, nullptr, false);
       vision::measureStereoPose(model, data, l, r);
       seen.push_back(data.pose.points);
+    }
+    if (seed == 0 && !write_mean.empty()) {
+      const vision::BbTee all = vision::measureBbTee(model.pose.bb, model.pose.ee, seen, model.pose.registration);
+      const std::string err = all.ok ? writeFileAtomically(write_mean, vision::bbTeeToYaml(all)) : all.reason;
+      if (!err.empty()) {
+        std::fprintf(stderr, "bench_bb_t_ee: %s\n", err.c_str());
+        return 1;
+      }
     }
     for (std::size_t i = 0; i < ns.size(); ++i) {
       // Disjoint blocks of N frames: each an independent estimate of the same bb_T_ee.

@@ -61,6 +61,9 @@ measurement:
   coded_targets:
     polarity: light                 # light (retro-reflective) | dark (printed) | auto
     bb_T_ee_frames: 20              # without a bb_T_ee file: averaged from the first frames seeing {bb} and {ee}
+                                    # (no pose before; more frames, a longer survey: less noise — scripts/demo: 200)
+    bb_T_ee_covariance_frames: 20   # its covariance is that of at most this many frames: the detector's bias at the
+                                    # survey's one view does not average (bench_bb_t_ee; 0: the plain mean's)
     reference_window: 1             # > 1 averages the static {ee} over that many frames (beyond the paper)
     threshold_offset: 20            # detector: a candidate pixel is this many grey levels above its local mean (0: auto)
     min_dot_diameter_px: 14         # detector: smallest centre dot (major axis); >= 14 lets the candidate search run on
@@ -88,6 +91,8 @@ calibration:
   move_timeout_s: 30                # a pose not reached / settled / measured within these is skipped with the reason
   settle_timeout_s: 10
   capture_timeout_s: 10
+  measurement_timeout_s: 120        # after START no pose is requested until the measurement gives a valid pose (the
+                                    # online bb_T_ee averaged, cameras streaming); none within this: FAULT (0: no hold)
   min_poses: 7                      # identification needs at least this many calibration poses (§2: 7 is the minimum)
   holdout_every: 0                  # without validation poses in the schedule: hold out every k-th pose (0: none)
   min_validation_fraction: 0.8      # never publish on fewer held-out poses than this share of the schedule's (rounded up)

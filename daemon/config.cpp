@@ -65,6 +65,16 @@ double positiveNumber(const yaml::Ctx& c, const std::string& k, double fallback)
   return v;
 }
 
+double nonNegativeOr(const yaml::Ctx& c, const std::string& k, double fallback) {
+  if (!c.has(k)) return fallback;
+  const double v = c.child(k).number();
+  if (!(v >= 0 && v < 1e6)) c.child(k).fail("must be 0 (off) or a number of seconds below 1e6");
+  return v;
+}
+
+/// [E2] calibration.measurement_timeout_s when the file does not say: the hold before the first request.
+constexpr double kDefaultMeasurementTimeoutS = 120;
+
 bool boolOr(const yaml::Ctx& c, const std::string& k, bool fallback) {
   if (!c.has(k)) return fallback;
   try {
@@ -100,6 +110,8 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
   o.settle_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "settle_timeout_s", o.settle_timeout_us * 1e-6) * 1e6);
   o.capture_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "capture_timeout_s", o.capture_timeout_us * 1e-6) * 1e6);
   o.min_poses = static_cast<int>(intOr(c, "min_poses", o.min_poses, 7, 100000));
+  o.measurement_timeout_us = static_cast<std::int64_t>(
+      nonNegativeOr(c, "measurement_timeout_s", kDefaultMeasurementTimeoutS) * 1e6);
   PassiveOptions& p = k.passive_options;
   p.leg_steady_mm = o.leg_steady_mm;
   p.capture_frames = o.capture_frames;
@@ -233,6 +245,8 @@ DaemonConfig fromCtx(const yaml::Ctx& root, const std::string& base, const Stage
         ct.bb_T_ee_path = p;
       }
       ct.bb_T_ee_frames = static_cast<int>(intOr(c, "bb_T_ee_frames", ct.bb_T_ee_frames, 3, 10000));
+      ct.bb_T_ee_covariance_frames =
+          static_cast<int>(intOr(c, "bb_T_ee_covariance_frames", ct.bb_T_ee_covariance_frames, 0, 10000));
       if (c.has("polarity")) {
         const auto polarity = vision::targets::parsePolarity(stringOr(c, "polarity", ""));
         if (!polarity) c.child("polarity").fail("must be light, dark or auto");

@@ -50,6 +50,7 @@ std::int8_t wireState(ScheduleState s) {
     case ScheduleState::Fault: return S::STATE_FAULT;
     case ScheduleState::Aborted: return S::STATE_ABORTED;
     case ScheduleState::WaitingConfirm: return S::STATE_WAITING_CONFIRM;
+    case ScheduleState::WaitingMeasurement: return S::STATE_WAITING_MEASUREMENT;
   }
   return S::STATE_FAULT;
 }

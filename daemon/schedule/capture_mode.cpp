@@ -16,11 +16,14 @@ const char* toString(ScheduleState s) {
     case ScheduleState::Fault: return "FAULT";
     case ScheduleState::Aborted: return "ABORTED";
     case ScheduleState::WaitingConfirm: return "WAITING_CONFIRM";
+    case ScheduleState::WaitingMeasurement: return "WAITING_MEASUREMENT";
   }
   return "?";
 }
 
-bool inProgress(ScheduleState s) { return driving(s) || s == ScheduleState::WaitingConfirm; }
+bool inProgress(ScheduleState s) {
+  return driving(s) || s == ScheduleState::WaitingConfirm || s == ScheduleState::WaitingMeasurement;
+}
 
 bool driving(ScheduleState s) {
   return s == ScheduleState::Request || s == ScheduleState::Moving || s == ScheduleState::Settling ||

@@ -18,9 +18,13 @@
 namespace stewart::daemon {
 
 /// WaitingConfirm ([P1] `--confirm-each`): the next pose is checked and waits for the operator's CONTINUE.
-enum class ScheduleState { Idle, Request, Moving, Settling, Capturing, Identifying, Done, Fault, Aborted, WaitingConfirm };
+/// WaitingMeasurement ([E2]): after START (and --resume) nothing is requested until the measurement gives a
+/// valid pose — bb_T_ee (Eq. 15) averaged, cameras streaming, targets in view — or its timeout faults the run.
+enum class ScheduleState {
+  Idle, Request, Moving, Settling, Capturing, Identifying, Done, Fault, Aborted, WaitingConfirm, WaitingMeasurement
+};
 const char* toString(ScheduleState s);
-/// REQUEST, MOVING, SETTLING, CAPTURING or WAITING_CONFIRM: a schedule in progress.
+/// REQUEST, MOVING, SETTLING, CAPTURING, WAITING_CONFIRM or WAITING_MEASUREMENT: a schedule in progress.
 bool inProgress(ScheduleState s);
 /// REQUEST, MOVING, SETTLING or CAPTURING: the platform is being driven (the watchdog watches).
 bool driving(ScheduleState s);

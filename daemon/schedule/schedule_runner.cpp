@@ -56,7 +56,24 @@ void ScheduleRunner::start(std::int64_t now) {
   index_ = 0;
   samples_.clear();
   skipped_.clear();
-  requestCurrent(now);
+  begin(now, false);
+}
+
+void ScheduleRunner::begin(std::int64_t now, bool resume_next) {
+  if (opt_.measurement_timeout_us <= 0) {
+    resume_next ? next(now) : requestCurrent(now);
+    return;
+  }
+  hold_then_next_ = resume_next;
+  last_invalid_.clear();
+  enter(ScheduleState::WaitingMeasurement, now,
+        "holding: no pose is requested before the measurement gives a valid pose (bb_T_ee, cameras, targets); at most " +
+            secs(opt_.measurement_timeout_us));
+}
+
+void ScheduleRunner::endHold(std::int64_t now) {
+  sink_.stateChanged(state_, nullptr, "the measurement gives valid poses: the schedule goes on");
+  hold_then_next_ ? next(now) : requestCurrent(now);
 }
 
 void ScheduleRunner::resume(std::int64_t now, const std::vector<CapturedSample>& samples,
@@ -79,7 +96,7 @@ void ScheduleRunner::resume(std::int64_t now, const std::vector<CapturedSample>&
     skipped_.push_back("pose " + std::to_string(i + 1) + ": " + why);
   }
   index_ = std::min(last, total() - 1);
-  next(now);
+  begin(now, true);
 }
 
 void ScheduleRunner::abort(std::int64_t now, const std::string& why) {
@@ -96,6 +113,10 @@ void ScheduleRunner::reset(std::int64_t now) {
 }
 
 void ScheduleRunner::skip(std::int64_t now) {
+  if (state_ == ScheduleState::WaitingMeasurement) {
+    sink_.stateChanged(state_, nullptr, "skip ignored: no pose is requested yet (holding for a valid measured pose)");
+    return;
+  }
   if (inProgress(state_)) skipCurrent(now, "skipped by command");
 }
 
@@ -238,7 +259,12 @@ void ScheduleRunner::checkSettled(std::int64_t now) {
 void ScheduleRunner::onPose(std::int64_t utime, const Pose& pose, const Mat6& cov, bool valid,
                             const std::string& reason) {
   if (!valid || !pose.allFinite()) {
-    if (state_ == ScheduleState::Capturing) last_invalid_ = reason.empty() ? "invalid pose" : reason;
+    if (state_ == ScheduleState::Capturing || state_ == ScheduleState::WaitingMeasurement)
+      last_invalid_ = reason.empty() ? "invalid pose" : reason;
+    return;
+  }
+  if (state_ == ScheduleState::WaitingMeasurement) {
+    endHold(utime);
     return;
   }
   poses_.push(utime, pose.vector());
@@ -269,7 +295,13 @@ void ScheduleRunner::finishCapture(std::int64_t now) {
 
 void ScheduleRunner::tick(std::int64_t now) {
   const std::int64_t dt = now - entered_;
-  if (state_ == ScheduleState::Moving && dt > opt_.move_timeout_us) {
+  if (state_ == ScheduleState::WaitingMeasurement && dt > opt_.measurement_timeout_us) {
+    enter(ScheduleState::Fault, now,
+          "no valid pose measured within " + secs(opt_.measurement_timeout_us) + " of the start, nothing requested (" +
+              (last_invalid_.empty() ? std::string("no measured pose received: are the cameras streaming?")
+                                     : "last: " + last_invalid_) +
+              ") — check the cameras, the targets in view and bb_T_ee (measurement.coded_targets), then reset and start");
+  } else if (state_ == ScheduleState::Moving && dt > opt_.move_timeout_us) {
     std::ostringstream os;
     os << "not reached within " << secs(opt_.move_timeout_us);
     if (have_legs_) {

@@ -3,7 +3,7 @@
 // (µs; the messages' utime in replay), outputs go to a ScheduleSink. No LCM,
 // no threads, no allocation per message after construction.
 //
-//   IDLE --start--> REQUEST --(request sent)--> MOVING --(legs within tolerance of the request)-->
+//   IDLE --start--> [WAITING_MEASUREMENT --(a valid measured pose)-->] REQUEST --(request sent)--> MOVING --(legs within tolerance of the request)-->
 //   SETTLING --(legs and measured pose steady for T)--> CAPTURING --(K valid frames averaged)-->
 //   REQUEST (next pose) … --(all poses)--> IDENTIFYING --(result)--> DONE | FAULT
 //   any --abort--> ABORTED;  ABORTED/DONE/FAULT --reset--> IDLE
@@ -40,6 +40,10 @@ struct ScheduleOptions {
   PoseAverageOptions averaging;
   SafetyEnvelope envelope;           ///< [P1] every pose is checked before it is requested
   bool confirm_each = false;         ///< [P1] wait for CONTINUE before every move
+  /// [E2] > 0: after start (and resume) hold in WAITING_MEASUREMENT — nothing requested — until a valid pose is
+  /// measured (the online bb_T_ee of Eq. 15 averaged, cameras streaming, targets in view), at most this long
+  /// (then FAULT with the last reason); 0: the first pose is requested at once.
+  std::int64_t measurement_timeout_us = 0;
 };
 
 /// Why a move from `from` to `to` must not be requested — outside the workspace of `g` or of the
@@ -74,7 +78,10 @@ class ScheduleRunner final : public CaptureMode {
 
   ScheduleState state() const override { return state_; }
   /// SETTLING and CAPTURING.
-  bool wantsPoses() const override { return state_ == ScheduleState::Settling || state_ == ScheduleState::Capturing; }
+  bool wantsPoses() const override {
+    return state_ == ScheduleState::Settling || state_ == ScheduleState::Capturing ||
+           state_ == ScheduleState::WaitingMeasurement;
+  }
   const std::vector<PoseTarget>& targets() const { return targets_; }
   int index() const override { return inProgress(state_) ? index_ : -1; }
   int total() const { return static_cast<int>(targets_.size()); }
@@ -86,6 +93,9 @@ class ScheduleRunner final : public CaptureMode {
 
  private:
   void enter(ScheduleState s, std::int64_t now, const std::string& msg);
+  /// Start or resume: hold for the measurement first when measurement_timeout_us > 0.
+  void begin(std::int64_t now, bool resume_next);
+  void endHold(std::int64_t now);
   void requestCurrent(std::int64_t now);
   /// Where the platform is: forward kinematics of the last leg readings; home before any.
   Pose platformPose() const;
@@ -110,6 +120,7 @@ class ScheduleRunner final : public CaptureMode {
   LegVector capture_q_sum_ = LegVector::Zero();
   int capture_q_n_ = 0;
   std::string last_invalid_;
+  bool hold_then_next_ = false;  ///< the hold ends with next() (a resumed run), else with the current pose
   std::vector<CapturedSample> samples_;
   std::vector<std::string> skipped_;
 };

@@ -107,7 +107,8 @@ const char* toString(PoseStatus s) {
 }
 
 BbTee measureBbTee(const ClusterSurvey& bb, const ClusterSurvey& ee,
-                   const std::vector<std::vector<TriangulatedPoint>>& frames, const RegistrationOptions& o) {
+                   const std::vector<std::vector<TriangulatedPoint>>& frames, const RegistrationOptions& o,
+                   int covariance_frames) {
   BbTee r;
   std::vector<Eigen::Isometry3d> Ts;
   for (const auto& f : frames) {
@@ -133,7 +134,9 @@ BbTee measureBbTee(const ClusterSurvey& bb, const ClusterSurvey& ee,
     S += xi * xi.transpose();
   }
   const double n = static_cast<double>(Ts.size());
-  r.covariance = n > 1 ? Mat6(S / (n - 1) / n) : Mat6::Zero();
+  // The scatter's covariance of the mean, S/(n−1)/n — or of a mean of covariance_frames frames when fewer.
+  const double n_mean = covariance_frames > 0 ? std::min(n, static_cast<double>(covariance_frames)) : n;
+  r.covariance = n > 1 ? Mat6(S / (n - 1) / n_mean) : Mat6::Zero();
   r.ok = true;
   return r;
 }

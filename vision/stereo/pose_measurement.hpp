@@ -33,8 +33,14 @@ struct BbTee {
 /// Averages bb_T_ee = (cam_T_bb)⁻¹·cam_T_ee over the frames where both clusters
 /// register: chordal mean of the rotations, mean of the translations; the
 /// covariance is the scatter of the frames divided by their number.
+/// `covariance_frames` > 0: the covariance is that of a mean of at most that many frames; 0: S/(n−1)/n
+/// of all n. More frames lower the sensor noise in the estimate, not the detector's bias at the one
+/// view a survey has, which every frame shares: bench_bb_t_ee on the simulated rig, against the truth,
+/// 3.0 µm from 20 frames (σ 2.0), 2.4–2.8 µm from 400 (σ of the plain mean 0.45).
+inline constexpr int kBbTeeCovarianceFrames = 20;
 BbTee measureBbTee(const ClusterSurvey& bb, const ClusterSurvey& ee,
-                   const std::vector<std::vector<TriangulatedPoint>>& frames, const RegistrationOptions& o = {});
+                   const std::vector<std::vector<TriangulatedPoint>>& frames, const RegistrationOptions& o = {},
+                   int covariance_frames = kBbTeeCovarianceFrames);
 std::string bbTeeToYaml(const BbTee& b);
 BbTee loadBbTee(const std::string& path);  ///< ConfigError on malformed files
 

@@ -22,7 +22,7 @@ void advanceBbTee(const StereoPoseModel& m, StereoPoseData& d) {
   const ClusterPose ee = registerCluster(m.pose.ee, d.pose.points, m.pose.registration);
   if (bb.ok() && ee.ok()) d.warmup.push_back(d.pose.points);
   if (static_cast<int>(d.warmup.size()) < frames) return;
-  d.bb_T_ee = measureBbTee(m.pose.bb, m.pose.ee, d.warmup, m.pose.registration);
+  d.bb_T_ee = measureBbTee(m.pose.bb, m.pose.ee, d.warmup, m.pose.registration, m.options.bb_T_ee_covariance_frames);
   d.result.bb_T_ee_measured = d.bb_T_ee.ok;
   d.warmup.clear();
 }
@@ -113,13 +113,23 @@ const StereoPoseResult& measureDetected(const StereoPoseModel& m, StereoPoseData
   r.target_ids.clear();
   r.bb_T_ee_measured = false;
   const BbTee& bb_T_ee = knownBbTee(m, d);
-  const auto chain = bb_T_ee.ok ? PoseMeasurementModel::Chain::ViaEe : PoseMeasurementModel::Chain::Direct;
+  // While bb_T_ee is being averaged online there is no pose (NoBbTee): every pose of a session goes through
+  // the one chain via {ee} (Eq. 16), none through {bb} with another frame error; without online averaging
+  // (bb_T_ee_frames 0) and without a file, the direct chain through {bb}.
+  const bool warming_up = !bb_T_ee.ok && m.options.bb_T_ee_frames > 0;
+  const auto chain = bb_T_ee.ok || warming_up ? PoseMeasurementModel::Chain::ViaEe : PoseMeasurementModel::Chain::Direct;
   r.measurement = measurePose(m.pose, bb_T_ee, chain, d.pose, r.detections[0], r.detections[1]);
   for (const TriangulatedPoint& p : d.pose.points)
     if (p.ok()) r.target_ids.push_back(p.id);
-  advanceBbTee(m, d);  // after this pair's pose: the pair that completes bb_T_ee is still measured through {bb}
-  if (!r.ok()) {
-    char buf[kReasonCapacity];
+  advanceBbTee(m, d);
+  char buf[kReasonCapacity];
+  if (warming_up) {
+    r.measurement.status = PoseStatus::NoBbTee;
+    std::snprintf(buf, sizeof buf, "bb_T_ee (Eq. 15) being measured: %d of %d pairs seeing {bb} and {ee}%s",
+                  d.bb_T_ee.ok ? d.bb_T_ee.frames : static_cast<int>(d.warmup.size()), m.options.bb_T_ee_frames,
+                  d.bb_T_ee.ok ? ", done: poses from the next pair" : "; no pose until then");
+    r.reason.assign(buf);
+  } else if (!r.ok()) {
     std::snprintf(buf, sizeof buf, "%s (%d/%d left/right detections, %d triangulated)",
                   toString(r.measurement.status), static_cast<int>(r.detections[0].size()),
                   static_cast<int>(r.detections[1].size()), static_cast<int>(r.target_ids.size()));

@@ -18,6 +18,8 @@ struct StereoPoseOptions {
   /// Pairs averaged for the online bb_T_ee; 0: never measured online (the direct chain
   /// through {bb} until the model is given a bb_T_ee).
   int bb_T_ee_frames = 20;
+  /// bb_T_ee's covariance is that of a mean of at most this many frames (0: of all of them; measureBbTee).
+  int bb_T_ee_covariance_frames = 20;  // = kBbTeeCovarianceFrames (pose_measurement.hpp)
   targets::Polarity polarity = targets::Polarity::Light;  ///< DetectorOptions::polarity
   double threshold_offset = 0;     ///< DetectorOptions::threshold_offset (0: the detector's default)
   double min_dot_diameter_px = 0;  ///< DetectorOptions::min_dot_diameter_px (0: the detector's default)

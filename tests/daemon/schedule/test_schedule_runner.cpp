@@ -103,6 +103,67 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and 
   CHECK(runner.state() == ScheduleState::Idle);
 }
 
+TEST_CASE("the schedule holds until the measurement gives a valid pose, and faults with the last reason when none comes") {
+  Schedule s;
+  {
+    IdealRig rig;
+    s.calibration = gridPoseSet(rig.g, PoseSetSpec{}).poses;
+    s.calibration.resize(8);
+    ScheduleOptions o;
+    o.measurement_timeout_us = 5'000'000;
+    ScheduleRunner runner(rig.g, s, rig.rec, o);
+    std::mt19937_64 rng(4);
+    std::int64_t t = 0;
+    runner.start(t);
+    CHECK(runner.state() == ScheduleState::WaitingMeasurement);
+    CHECK(runner.wantsPoses());  // replay measures these pairs
+    CHECK(rig.rec.requests.empty());
+    run(runner, rig.ctrl, t, 3'000'000, rng, true);  // 3 s without a valid pose
+    CHECK(runner.state() == ScheduleState::WaitingMeasurement);
+    CHECK(rig.rec.requests.empty());
+    runner.skip(t);  // nothing requested yet: ignored, with a message
+    CHECK(rig.rec.skips.empty());
+    CHECK(rig.rec.messages.back().find("skip ignored") != std::string::npos);
+    run(runner, rig.ctrl, t, t + 100'000, rng);  // the first valid pose: pose 1 is requested
+    REQUIRE(rig.rec.requests.size() == 1);
+    CHECK(rig.rec.requests[0].index == 0);
+    CHECK(runner.state() == ScheduleState::Moving);
+    run(runner, rig.ctrl, t, t + 600'000'000, rng);
+    CHECK(runner.state() == ScheduleState::Identifying);
+    CHECK(rig.rec.skips.empty());
+    CHECK(rig.rec.captured.size() == 8);
+  }
+  {  // none comes: FAULT with the last reason, nothing requested
+    IdealRig rig;
+    ScheduleOptions o;
+    o.measurement_timeout_us = 5'000'000;
+    ScheduleRunner runner(rig.g, s, rig.rec, o);
+    std::mt19937_64 rng(5);
+    std::int64_t t = 0;
+    runner.start(t);
+    run(runner, rig.ctrl, t, 20'000'000, rng, true);
+    CHECK(runner.state() == ScheduleState::Fault);
+    CHECK(t < 5'300'000);
+    CHECK(rig.rec.requests.empty());
+    CHECK(rig.rec.messages.back().find("no valid pose measured within 5 s") != std::string::npos);
+    CHECK(rig.rec.messages.back().find("fewer than 3 targets in cluster aa") != std::string::npos);
+  }
+  {  // a resumed run holds too, then goes on after its last journaled pose
+    IdealRig rig;
+    ScheduleOptions o;
+    o.measurement_timeout_us = 5'000'000;
+    ScheduleRunner runner(rig.g, s, rig.rec, o);
+    std::mt19937_64 rng(6);
+    std::int64_t t = 0;
+    runner.resume(t, {}, {{0, "not reached"}, {1, "not reached"}});
+    CHECK(runner.state() == ScheduleState::WaitingMeasurement);
+    CHECK(rig.rec.requests.empty());
+    run(runner, rig.ctrl, t, 100'000, rng);
+    REQUIRE(rig.rec.requests.size() == 1);
+    CHECK(rig.rec.requests[0].index == 2);
+  }
+}
+
 TEST_CASE("abort, skip and identify-now commands") {
   IdealRig rig;
   const Geometry& g = rig.g;

@@ -48,21 +48,25 @@ TEST_CASE("stereo pose: the online bb_T_ee after N pairs that see bb and ee, the
   StereoPoseData d(m);
   cv::Mat l, r;
 
-  // {bb} hidden before bb_T_ee is known: no pose (the direct chain needs {bb}), and the pair does not count.
+  // {bb} hidden before bb_T_ee is known: no pose, and the pair does not count.
   renderPair(s, s.home, kBaseHidden, 10, l, r);
   const StereoPoseResult& first = measureStereoPose(m, d, l, r);
-  CHECK(first.measurement.status == PoseStatus::NoReference);
-  CHECK(first.reason.find("triangulated") != std::string::npos);
+  CHECK(first.measurement.status == PoseStatus::NoBbTee);
+  CHECK(first.reason.find("being measured: 0 of 4") != std::string::npos);
   CHECK_FALSE(haveBbTee(m, d));
   CHECK(dependsOnEarlierPairs(m, d));
 
+  // While bb_T_ee is averaged there is no pose at all, not one through {bb} directly: every pose of a
+  // session goes through the one chain via {ee} (Eq. 16).
   std::vector<std::vector<TriangulatedPoint>> seen;  // what the warm-up should average
   for (int k = 0; k < 4; ++k) {
     renderPair(s, moved(s, 3.0 * k, 0.2 * k), {}, 20 + static_cast<std::uint64_t>(k), l, r);
     const StereoPoseResult& res = measureStereoPose(m, d, l, r);
     INFO("pair " << k << ": " << res.reason);
-    REQUIRE(res.ok());
-    CHECK(res.measurement.bb.ok());  // through {bb} directly, this pair included
+    CHECK_FALSE(res.ok());
+    CHECK(res.measurement.status == PoseStatus::NoBbTee);
+    CHECK(res.reason.find("being measured: " + std::to_string(k + 1) + " of 4") != std::string::npos);
+    CHECK((res.reason.find("done") != std::string::npos) == (k == 3));
     CHECK(res.bb_T_ee_measured == (k == 3));
     CHECK(haveBbTee(m, d) == (k == 3));
     CHECK(res.target_ids.size() == 12);
@@ -74,6 +78,12 @@ TEST_CASE("stereo pose: the online bb_T_ee after N pairs that see bb and ee, the
   const BbTee expected = measureBbTee(m.pose.bb, m.pose.ee, seen, m.pose.registration);
   CHECK((d.bb_T_ee.T.matrix().array() == expected.T.matrix().array()).all());
   CHECK((d.bb_T_ee.covariance.array() == expected.covariance.array()).all());
+  // The covariance of a mean of at most covariance_frames frames (the survey's bias does not average).
+  const BbTee plain = measureBbTee(m.pose.bb, m.pose.ee, seen, m.pose.registration, 0);
+  const BbTee capped = measureBbTee(m.pose.bb, m.pose.ee, seen, m.pose.registration, 2);
+  CHECK((capped.T.matrix().array() == plain.T.matrix().array()).all());
+  CHECK((capped.covariance - 2.0 * plain.covariance).norm() <= 1e-12 * plain.covariance.norm());
+  CHECK(plain.covariance.norm() > 0);
   const Eigen::Isometry3d truth = s.cam_T_bb().inverse() * s.cam_T_ee();
   CHECK((d.bb_T_ee.T.translation() - truth.translation()).norm() < 0.05);
   CHECK(Eigen::AngleAxisd(d.bb_T_ee.T.linear() * truth.linear().transpose()).angle() < deg2rad(0.01));
@@ -147,9 +157,9 @@ TEST_CASE("stereo pose: images of another size are refused with the reason, and 
 
   std::vector<cv::Mat> left(4), right(4);
   for (std::size_t k = 0; k < 4; ++k) renderPair(s, moved(s, 2.0 * k, 0.1 * k), {}, 50 + k, left[k], right[k]);
-  for (int k = 0; k < 6; ++k) {  // warm-up: bb_T_ee, the detectors' and the result's buffers
+  for (int k = 0; k < 6; ++k) {  // warm-up: bb_T_ee (no pose from its 2 pairs), the detectors' and the result's buffers
     const StereoPoseResult& w = measureStereoPose(m, d, left[k % 4], right[k % 4]);
-    REQUIRE(w.ok());
+    REQUIRE(w.ok() == (k >= 2));
   }
   REQUIRE(haveBbTee(m, d));
   const Detections dl = d.result.detections[0], dr = d.result.detections[1];
