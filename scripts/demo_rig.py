@@ -29,6 +29,10 @@ import subprocess
 import sys
 import time
 
+# bb_T_ee (Eq. 15) averaged from this many survey pairs (rig.yaml: 20). Measured: seeds 2 and 4 of the quick demo,
+# replayed with a 400-frame bb_T_ee instead of the daemon's 20-frame one: after/oracle 0.62 -> 0.90 and 0.48 -> 0.84,
+# true accuracy 4.2 -> 2.4 and 2.8 -> 2.4 um (session 10, docs/STATUS.md).
+BB_T_EE_FRAMES = 200
 URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"  # = lcm_url of config/rig.yaml
 REPEAT_POSE = ([62.0, 57.0, 514.0], [-14.0, 12.0, 1.0])  # z: home 520 - 6 mm (paper §5)
 IMAGE_CHANNELS = "STEWART_STEREO|STEWART_CAM_LEFT|STEWART_CAM_RIGHT"
@@ -90,6 +94,11 @@ def realistic_sim_args(r):
             str(r["platform_target_sigma_mm"]), "--bb-offset", r["bb_offset"], "--aa-offset", r["aa_offset"]]
 
 
+def survey_s(images_hz):
+    """The survey stewart-sim shows without the platform: BB_T_EE_FRAMES pairs and 10 % + 1 s for pairs lost."""
+    return math.ceil(1.1 * BB_T_EE_FRAMES / images_hz) + 1
+
+
 def write_config(src, out, quick, prior_mm, model=None):
     text = open(os.path.join(src, "config", "rig.yaml")).read()
     cfgdir = os.path.join(src, "config")
@@ -106,6 +115,11 @@ def write_config(src, out, quick, prior_mm, model=None):
         text, n = re.subn(rf"^(  {key}: ){old}\b", lambda m: m.group(1) + new, text, flags=re.M)
         if n != 1:
             fail(f"config/rig.yaml: no '  {key}: {old}' line to set")
+    # bb_T_ee (Eq. 15) from BB_T_EE_FRAMES pairs of the survey (stewart-sim --survey-s below) instead of rig.yaml's
+    # 20: the noise part of its error, which every measured pose shares as an error of {B}, drops (bench_bb_t_ee).
+    text, n = re.subn(r"^(    bb_T_ee_frames: )20\b", lambda m: f"{m.group(1)}{BB_T_EE_FRAMES}", text, flags=re.M)
+    if n != 1:
+        fail("config/rig.yaml: no '    bb_T_ee_frames: 20' line to set")
     if model:
         text, n = re.subn(r"^(  model: )\S+", lambda m: m.group(1) + model, text, flags=re.M)
         if n != 1:
@@ -238,7 +252,8 @@ def main():
                                             "--session", session], os.path.join(out, "stewart-calibd.log"))
     time.sleep(0.5)
     sim = procs.start("stewart-sim", [os.path.join(build, "bin", "stewart-sim"), "--config", cfg, "--truth", truth,
-                                      "--seed", str(a.seed), "--images-hz", str(images_hz), "--survey-s", "2"]
+                                      "--seed", str(a.seed), "--images-hz", str(images_hz), "--survey-s",
+                                      f"{survey_s(images_hz):g}"]
                       + (realistic_sim_args(realistic) if realistic else []),
                       os.path.join(out, "stewart-sim.log"))
     print(f"== 2/4  calibrate: {os.path.basename(sched)}, {images_hz} pairs/s; logs in {out}", flush=True)

@@ -34,7 +34,8 @@ TEST_CASE("coded-target stage: bb_T_ee online, then poses within the rendered-ri
     renderPair(s, s.home, {}, 100 + k, l, r);
     stage.measure({&l, &r, k}, out);
     INFO(out.reason);
-    CHECK(out.status == MeasureStatus::Ok);  // through {bb} directly until bb_T_ee is known
+    CHECK(out.status == MeasureStatus::PoseFailed);  // no pose until bb_T_ee is known (one chain, via {ee})
+    CHECK(out.reason.find("bb_T_ee (Eq. 15) being measured: " + std::to_string(k + 1) + " of 5") != std::string::npos);
   }
   REQUIRE(stage.haveBbTee());
   std::mt19937_64 rng(3);
@@ -103,10 +104,12 @@ TEST_CASE("coded-target stage: the online bb_T_ee is kept in the session and a r
     stage.measure({&l, &r, 10}, first);
     REQUIRE(first.status == MeasureStatus::Ok);
   }
-  // The daemon restarts: without the session's file, {bb} hidden means no pose at all.
+  // The daemon restarts: without the session's file, no pose at all (bb_T_ee would be measured again, and
+  // {bb} is hidden).
   CodedTargetStage cold(modelOf(s, {}));
   cold.measure({&l, &r, 11}, again);
-  CHECK(again.status == MeasureStatus::TooFewTargets);
+  CHECK(again.status == MeasureStatus::PoseFailed);
+  CHECK(again.reason.find("being measured: 0 of 20") != std::string::npos);
   // With it (what makeStageFactory does on --resume): the very same pose, bit for bit.
   vision::StereoPoseOptions resumed;
   resumed.bb_T_ee_path = kept;
@@ -139,16 +142,18 @@ TEST_CASE("coded-target stage with tracking: poses of full detection within the 
   double diff_sq = 0, full_sq = 0, track_sq = 0;  // mm²: tracked − full, full − truth, tracked − truth
   auto step = [&](const Pose& p, std::uint64_t seed) {
     renderPair(s, p, {}, seed, l, r);
+    const bool warm = full.haveBbTee();  // no pose from the pairs that measure bb_T_ee
     full.measure({&l, &r, static_cast<std::int64_t>(seed)}, a);
     tracked.measure({&l, &r, static_cast<std::int64_t>(seed)}, b);
     INFO(a.reason << " / " << b.reason);
-    REQUIRE(a.status == MeasureStatus::Ok);
-    REQUIRE(b.status == MeasureStatus::Ok);
+    const MeasureStatus expected = warm ? MeasureStatus::Ok : MeasureStatus::PoseFailed;
+    REQUIRE(a.status == expected);
+    REQUIRE(b.status == expected);
     CHECK(b.n_targets == a.n_targets);
     followed += b.counts.tracked;
     full_detections += b.counts.full_detections;
     lost += b.counts.track_lost;
-    if (!full.haveBbTee()) return;
+    if (!warm) return;
     diff_sq += (b.pose.t - a.pose.t).squaredNorm();
     full_sq += poseDifference(a.pose, p).head<3>().squaredNorm();
     track_sq += poseDifference(b.pose, p).head<3>().squaredNorm();
@@ -224,6 +229,6 @@ TEST_CASE("coded-target stage: bit for bit the poses of the stereo-pose unit, th
     CHECK((out.covariance.array() == u.measurement.covariance.array()).all());
     CHECK(out.rms_residual_mm == u.measurement.aa.rms_mm);
   }
-  CHECK(poses == 7);  // all but the first: {bb} hidden before bb_T_ee was known
+  CHECK(poses == 4);  // after bb_T_ee: pair 0 ({bb} hidden) does not count, pairs 1-3 measure it, no pose before
   CHECK(stage.haveBbTee());
 }

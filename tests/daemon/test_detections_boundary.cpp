@@ -175,7 +175,8 @@ TEST_CASE("detections boundary: a detect role's detections give the images' pose
     ok += a.status == stewart::measured_pose_t::STATUS_OK;
   }
   CHECK(bit_identical == static_cast<int>(utimes.size()));
-  CHECK(ok == static_cast<int>(utimes.size()) - 1);  // all {aa} hidden: no pose, the same reason both ways
+  // No pose from the 3 pairs that measure bb_T_ee, nor with all {aa} hidden: the same reasons both ways.
+  CHECK(ok == static_cast<int>(utimes.size()) - 3 - 1);
   CHECK(got.from_detections.count(foreign.utime) == 0);
   REQUIRE(got.detections.size() == utimes.size() + 1);  // the detect role's, and the foreign one above
   const stewart::stereo_detections_t& d = got.detections.front();
@@ -212,6 +213,7 @@ TEST_CASE("detections boundary: the settings digest follows every detector setti
   // so the bit-for-bit comparison above would see a lost bit.
   const ReferenceScene scene = makeReferenceScene("reference_layout.yaml");
   vision::StereoPoseOptions o = cfg.measurement.coded_targets.pose;
+  o.bb_T_ee_frames = 0;  // a pose from the first pair: through {bb} directly
   const auto model = std::make_shared<const vision::StereoPoseModel>(vision::makeStereoPoseModel(scene.rig, scene.layout, o));
   CodedTargetStage detect(model), a(model), b(model);
   cv::Mat l, r;
