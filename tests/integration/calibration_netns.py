@@ -180,7 +180,7 @@ def main():
     time.sleep(0.5)
     sim_log = open(os.path.join(tmp, "sim.log"), "w")
     sim = spawn([os.path.join(bin_, "stewart-sim"), "--config", cfg, "--truth", truth, "--seed", "3",
-                            "--lcm-url", URL, "--images-hz", "10", "--survey-s", "2"],
+                            "--lcm-url", URL, "--images-hz", "10", "--survey-s", "3"],  # 20 pairs for bb_T_ee + 10
                            stdout=sim_log, stderr=subprocess.STDOUT)
     t0 = time.monotonic()
     disk.run([("stewart-calibd", daemon), ("stewart-sim", sim)])
