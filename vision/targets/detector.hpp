@@ -210,7 +210,8 @@ class RingTargetDetector {
   RingCodebook book_;
   RejectCounts rejects_;
   // Workspace, reused between calls.
-  cv::Mat small_, tiny_, tiny_mean_, up_, mean_, thresh_, mask_, split_mask_;
+  cv::Mat small_, tiny_, tiny_mean_, up_, mean_, mask_, split_mask_;
+  std::vector<std::uint16_t> block_sums_;  ///< findCandidates()' block means
   std::vector<std::vector<cv::Point>> contours_, split_contours_, split_parts_;
   std::vector<cv::Vec4i> hierarchy_, split_hierarchy_;
   cv::Rect split_parent_;

@@ -1,6 +1,7 @@
 // Step 1 of the detector: dot candidates from an adaptive threshold (README.md).
 #include "vision/targets/detector.hpp"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -9,6 +10,78 @@
 #include <cmath>
 
 namespace stewart::vision::targets {
+namespace {
+
+// Means of the f×f blocks of src (f = 4 or 8; dst (src.cols/f)×(src.rows/f)), rounded to the nearest
+// integer, halves to even: what cv::resize(INTER_AREA) gives for an integer factor other than 2 — it
+// sums each block and rounds sum·(1/f²) with cvRound — at a fraction of its cost (column sums of f rows
+// first, in a loop the compiler vectorises). `sums`: workspace (no allocation once grown).
+void blockMeans(const cv::Mat& src, int f, cv::Mat& dst, std::vector<std::uint16_t>& sums) {
+  const int tw = src.cols / f, th = src.rows / f, w = tw * f;
+  const int shift = f == 8 ? 6 : 4, half = 1 << (shift - 1), low = (1 << shift) - 1;
+  dst.create(th, tw, CV_8UC1);
+  sums.resize(static_cast<std::size_t>(w));
+  std::uint16_t* s = sums.data();
+  for (int by = 0; by < th; ++by) {
+    const unsigned char* row = src.ptr<unsigned char>(by * f);
+    for (int x = 0; x < w; ++x) s[x] = row[x];
+    for (int k = 1; k < f; ++k) {
+      row = src.ptr<unsigned char>(by * f + k);
+      for (int x = 0; x < w; ++x) s[x] = static_cast<std::uint16_t>(s[x] + row[x]);
+    }
+    unsigned char* out = dst.ptr<unsigned char>(by);
+    for (int bx = 0; bx < tw; ++bx) {
+      int sum = 0;  // ≤ 64·255
+      for (int k = 0; k < f; ++k) sum += s[bx * f + k];
+      const int q = sum >> shift, rem = sum & low;
+      out[bx] = static_cast<unsigned char>(q + (rem > half || (rem == half && (q & 1))));
+    }
+  }
+}
+
+// mask = 255 where src > M + off (light) or src < M − off (dark), else 0, with M replicated past its last
+// column and row (the interpolated block means can be smaller than src): what cv::add / cv::subtract of
+// cv::Scalar(off) and then cv::compare give after cv::copyMakeBorder(BORDER_REPLICATE), in one pass.
+// The threshold of each mean level is taken from cv::add / cv::subtract itself (a table of the 256
+// levels); when it is a saturated shift by k levels (off integral, or rounded alike for every level),
+// the rows run in SIMD with saturating arithmetic.
+void thresholdAgainstMean(const cv::Mat& src, const cv::Mat& M, double off, bool light, cv::Mat& mask) {
+  unsigned char levels[256], table[256];
+  for (int m = 0; m < 256; ++m) levels[m] = static_cast<unsigned char>(m);
+  const cv::Mat lv(1, 256, CV_8UC1, levels);
+  cv::Mat tb(1, 256, CV_8UC1, table);
+  if (light)
+    cv::add(lv, cv::Scalar(off), tb);
+  else
+    cv::subtract(lv, cv::Scalar(off), tb);
+  const int k = light ? table[0] : 255 - table[255];
+  bool shift = true;
+  for (int m = 0; m < 256 && shift; ++m)
+    shift = table[m] == (light ? std::min(255, m + k) : std::max(0, m - k));
+  mask.create(src.size(), CV_8UC1);
+  const int mw = std::min(M.cols, src.cols);
+  for (int y = 0; y < src.rows; ++y) {
+    const unsigned char* s = src.ptr<unsigned char>(y);
+    const unsigned char* mr = M.ptr<unsigned char>(std::min(y, M.rows - 1));
+    unsigned char* out = mask.ptr<unsigned char>(y);
+    int x = 0;
+#if CV_SIMD128
+    if (shift) {
+      const cv::v_uint8x16 vk = cv::v_setall_u8(static_cast<unsigned char>(k));
+      for (; x + 16 <= mw; x += 16) {
+        const cv::v_uint8x16 vs = cv::v_load(s + x), vm = cv::v_load(mr + x);
+        cv::v_store(out + x, light ? cv::v_uint8x16(vs > (vm + vk)) : cv::v_uint8x16(vs < (vm - vk)));
+      }
+    }
+#endif
+    for (; x < src.cols; ++x) {
+      const unsigned char t = table[mr[std::min(x, mw - 1)]];
+      out[x] = (light ? s[x] > t : s[x] < t) ? 255 : 0;
+    }
+  }
+}
+
+}  // namespace
 
 void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) {
   const int dec = options_.decimation > 0
@@ -29,21 +102,18 @@ void RingTargetDetector::findCandidates(const cv::Mat& grey, Polarity polarity) 
     cv::blur(*src, mean_, cv::Size(win, win), cv::Point(-1, -1), cv::BORDER_REPLICATE);
   } else if (!mean_ready_) {  // exact factors (f×f blocks from the top left): shifts by multiples of f·dec give the same mean
     const int tw = src->cols / f, th = src->rows / f;
-    cv::resize((*src)(cv::Rect(0, 0, tw * f, th * f)), tiny_, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    if (f == 2)
+      cv::resize((*src)(cv::Rect(0, 0, tw * f, th * f)), tiny_, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    else
+      blockMeans(*src, f, tiny_, block_sums_);
     const int wt = std::max(3, (win / f) | 1);
     cv::blur(tiny_, tiny_mean_, cv::Size(wt, wt), cv::Point(-1, -1), cv::BORDER_REPLICATE);
     cv::resize(tiny_mean_, up_, cv::Size(tw * f, th * f), 0, 0, cv::INTER_LINEAR);
-    cv::copyMakeBorder(up_, mean_, 0, src->rows - th * f, 0, src->cols - tw * f, cv::BORDER_REPLICATE);
   }
   mean_ready_ = true;
   const double off = options_.threshold_offset > 0 ? options_.threshold_offset : std::max(4.0, options_.min_contrast / 3);
-  if (polarity == Polarity::Light) {
-    cv::add(mean_, cv::Scalar(off), thresh_);
-    cv::compare(*src, thresh_, mask_, cv::CMP_GT);
-  } else {
-    cv::subtract(mean_, cv::Scalar(off), thresh_);
-    cv::compare(*src, thresh_, mask_, cv::CMP_LT);
-  }
+  // f > 1: the mean is up_, replicated over the last src.cols − tw·f columns and rows.
+  thresholdAgainstMean(*src, f == 1 ? mean_ : up_, off, polarity == Polarity::Light, mask_);
   // Outer boundaries of every component, also of those inside another's hole
   // (RETR_CCOMP puts them at the top level; hole boundaries have a parent).
   cv::findContours(mask_, contours_, hierarchy_, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);

@@ -59,11 +59,18 @@ inline float sampleInside(const unsigned char* base, std::size_t step, double x,
 
 // Crossing of `level` along p(ρ) = c + ρ·d for ρ in [rho0, rho1] (samples every
 // step_px from rho0), from the side where sign·(v − level) > 0 (ρ below the
-// crossing) to the other; the crossing nearest to rho_expect. d is the image
-// vector of the normalised unit direction. window > 0: only a crossing within
-// `window` of rho_expect is wanted — the samples outside are skipped (the grid
-// stays that of [rho0, rho1], so the result is the full search's whenever its
-// crossing lies within the window, and false otherwise).
+// crossing) to the other; the crossing nearest to rho_expect (of two as near, the
+// one at smaller ρ). d is the image vector of the normalised unit direction.
+// window > 0: only a crossing within `window` of rho_expect is wanted — the
+// samples outside are skipped (the grid stays that of [rho0, rho1], so the result
+// is the full search's whenever its crossing lies within the window, and false
+// otherwise).
+//
+// The grid's intervals are examined from rho_expect outward and the search stops
+// once every interval left lies farther from rho_expect than the crossing found:
+// the result is the one of scanning the whole grid (the same grid points, by the
+// same repeated addition, the same samples and interpolation), at a fraction of
+// the samples when the edge is near where it is expected.
 inline bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Vector2d& d, double rho0, double rho1,
                      double level, double sign, double rho_expect, double step_px, double& rho_out, double window = 0) {
   const double len = d.norm();
@@ -87,19 +94,78 @@ inline bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Ve
     const double x = c.x() + t * d.x(), y = c.y() + t * d.y();
     return unclamped ? sampleInside(base, step, x, y) : sampleBilinear(g, x, y);
   };
-  double prev_r = r;
-  double prev_s = sign * (sample(r) - level);
+  const double rmax = rho1 + 1e-12;
   bool found = false;
   double best = 0;
-  for (r += dr; r <= rho1 + 1e-12; r += dr) {
-    const double s = sign * (sample(r) - level);
-    if (prev_s > 0 && s <= 0) {
-      const double x = prev_r + (r - prev_r) * prev_s / (prev_s - s);
-      if (!found || std::abs(x - rho_expect) < std::abs(best - rho_expect)) best = x;
+  // Grid points r_k = r_{k−1} + dr (k ≤ n, r_n ≤ rmax), extended on demand; their
+  // values sign·(v − level), sampled on demand. Interval k is [r_{k−1}, r_k].
+  constexpr int kMaxGrid = 512;
+  if (!(rmax - r < (kMaxGrid - 8) * dr)) {  // a very long ray: one scan of the whole grid
+    double prev_r = r;
+    double prev_s = sign * (sample(r) - level);
+    for (r += dr; r <= rmax; r += dr) {
+      const double s = sign * (sample(r) - level);
+      if (prev_s > 0 && s <= 0) {
+        const double x = prev_r + (r - prev_r) * prev_s / (prev_s - s);
+        if (!found || std::abs(x - rho_expect) < std::abs(best - rho_expect)) best = x;
+        found = true;
+      }
+      prev_r = r;
+      prev_s = s;
+    }
+  } else {
+    double rg[kMaxGrid], sv[kMaxGrid];
+    bool have[kMaxGrid];
+    int n = 0;
+    rg[0] = r;
+    have[0] = false;
+    auto extend = [&]() {
+      const double next = rg[n] + dr;
+      if (!(next <= rmax) || n + 1 >= kMaxGrid) return false;
+      rg[++n] = next;
+      have[n] = false;
+      return true;
+    };
+    auto value = [&](int k) {
+      if (!have[k]) {
+        sv[k] = sign * (sample(rg[k]) - level);
+        have[k] = true;
+      }
+      return sv[k];
+    };
+    // Lower bound of |x − rho_expect| for a crossing x in interval k.
+    auto bound = [&](int k) { return std::max({0.0, rg[k - 1] - rho_expect, rho_expect - rg[k]}); };
+    while (rg[n] < rho_expect && extend()) {
+    }
+    // The first interval reaching rho_expect (n + 1 when the grid ends below it).
+    int right = rg[n] >= rho_expect ? std::max(1, n) : n + 1;
+    while (right > 1 && rg[right - 1] >= rho_expect) --right;
+    int left = right - 1;
+    double best_dist = 0;
+    int best_k = 0;
+    constexpr double kSlack = 1e-9;  // rounding of the interpolated crossing against its interval
+    for (;;) {
+      const bool has_right = right <= n || extend();
+      const bool has_left = left >= 1;
+      if (!has_right && !has_left) break;
+      const double br = has_right ? bound(right) : 0.0, bl = has_left ? bound(left) : 0.0;
+      const bool take_left = has_left && (!has_right || bl <= br);
+      const int k = take_left ? left : right;
+      if (found && (take_left ? bl : br) > best_dist + kSlack) break;
+      if (take_left) --left; else ++right;
+      const double prev_s = value(k - 1);
+      if (!(prev_s > 0)) continue;
+      const double s = value(k);
+      if (!(s <= 0)) continue;
+      const double x = rg[k - 1] + (rg[k] - rg[k - 1]) * prev_s / (prev_s - s);
+      const double dist = std::abs(x - rho_expect);
+      if (!found || dist < best_dist || (dist == best_dist && k < best_k)) {
+        best = x;
+        best_dist = dist;
+        best_k = k;
+      }
       found = true;
     }
-    prev_r = r;
-    prev_s = s;
   }
   if (window > 0 && found && std::abs(best - rho_expect) > window) found = false;
   rho_out = best;
