@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <opencv2/core/hal/intrin.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -39,66 +40,182 @@ bool toEllipse(const Params& p, Ellipse& e) {
   return true;
 }
 
-// Φ(−z) (the standard normal's upper tail at z) and the density φ(z) from one
-// exponential: erfc(x) = t·P(t)·e^(−x²), t = 1/(1 + p·x), x = |z|/√2 ≥ 0, with
-// Abramowitz & Stegun 7.1.26 (|error| ≤ 1.5·10⁻⁷ in erfc, i.e. ≤ 3·10⁻⁵ grey
-// levels at a contrast of 200: far below the noise); e^(−x²) = e^(−z²/2) = √(2π)·φ.
-inline void upperTail(double z, double& Phi, double& phi) {
-  const double e = std::exp(-0.5 * z * z);
-  phi = kInvSqrt2Pi * e;
-  const double x = std::abs(z) * kInvSqrt2;
-  const double t = 1.0 / (1.0 + 0.3275911 * x);
-  const double poly = t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
-  const double erfc_x = poly * e;
-  Phi = z >= 0 ? 0.5 * erfc_x : 1.0 - 0.5 * erfc_x;
-}
+// Per-pixel terms of one accumulate() call (struct of arrays), per thread; grown once, then reused.
+struct Terms {
+  std::vector<double> u1, u2, w1, w2, inv_g, rho, d, v, z, e, r, J;  // J: 8 per pixel
+  void reserve(std::size_t n) {
+    if (u1.size() >= n) return;
+    for (std::vector<double>* a : {&u1, &u2, &w1, &w2, &inv_g, &rho, &d, &v, &z, &e, &r}) a->resize(n);
+    J.resize(8 * n);
+  }
+};
 
 // Accumulates JᵀJ, Jᵀr and Σr² over the pixels within `band` of the ellipse and
-// with F = ρ² − 1 ≤ max_F; returns their count. JᵀJ's lower triangle is summed
-// by hand (36 products per pixel), which the compiler unrolls.
+// with F = ρ² − 1 ≤ max_F; returns their count. In three passes over the pixels:
+// (1) the distance d and the pixels kept, (2) the residual r and the Jacobian row J
+// of each kept pixel (two pixels per SIMD vector where there is one, e^(−z²/2) by
+// std::exp), (3) the sums in pixel order (JᵀJ's lower triangle by hand, 36
+// products per pixel). Every value is computed by the same operations in the same
+// order as one pass per pixel would (IEEE double, no contraction): the sums are
+// those of the pixel-by-pixel loop, bit for bit.
 int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, double max_F, Mat8& H, Vec8& b,
                double& ss) {
-  double h[8][8] = {}, bb[8] = {};
-  ss = 0;
-  int n = 0;
+  thread_local Terms t;
+  const std::size_t total = px.size();
+  t.reserve(total + 2);
   const double inv_s = 1.0 / p.s;
-  for (const DotPixel& q : px) {
-    const double u1 = q.x - p.c.x(), u2 = q.y - p.c.y();
-    const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
+  const double cx = p.c.x(), cy = p.c.y(), q0 = p.q0, q1 = p.q1, q2 = p.q2;
+  // Pass 1: d per pixel; the kept ones, in order, into t.*[0 … m).
+  std::size_t m = 0;
+  auto keepScalar = [&](const DotPixel& q) {
+    const double u1 = q.x - cx, u2 = q.y - cy;
+    const double w1 = q0 * u1 + q1 * u2, w2 = q1 * u1 + q2 * u2;
     const double g2 = w1 * w1 + w2 * w2;
-    if (!(g2 > 1e-18)) continue;
+    if (!(g2 > 1e-18)) return;
     const double F = u1 * w1 + u2 * w2 - 1.0;
-    if (F > max_F || F <= -1.0) continue;
+    if (F > max_F || F <= -1.0) return;
     const double inv_g = 1.0 / std::sqrt(g2), rho = std::sqrt(1.0 + F);
     const double d = (rho - 1.0) * rho * inv_g;  // exact for a circle
-    if (std::abs(d) > band) continue;
-    const double z = d * inv_s;
-    double Phi, phi;
-    upperTail(z, Phi, phi);
-    const double r = q.v - (p.ground + p.contrast * Phi);
-    const double dI_dd = -p.contrast * phi * inv_s;
+    if (std::abs(d) > band) return;
+    t.u1[m] = u1; t.u2[m] = u2; t.w1[m] = w1; t.w2[m] = w2; t.inv_g[m] = inv_g; t.rho[m] = rho; t.d[m] = d;
+    t.v[m] = q.v;
+    ++m;
+  };
+  std::size_t i = 0;
+#if CV_SIMD128_64F
+  {
+    using V = cv::v_float64x2;
+    const V vcx = cv::v_setall_f64(cx), vcy = cv::v_setall_f64(cy), vq0 = cv::v_setall_f64(q0),
+            vq1 = cv::v_setall_f64(q1), vq2 = cv::v_setall_f64(q2), one = cv::v_setall_f64(1.0),
+            eps = cv::v_setall_f64(1e-18), vmax = cv::v_setall_f64(max_F), vmin = cv::v_setall_f64(-1.0),
+            vband = cv::v_setall_f64(band);
+    alignas(16) double U1[2], U2[2], W1[2], W2[2], IG[2], RH[2], D[2];
+    for (; i + 2 <= total; i += 2) {
+      const DotPixel &a = px[i], &c = px[i + 1];
+      const V u1 = V(a.x, c.x) - vcx, u2 = V(a.y, c.y) - vcy;
+      const V w1 = vq0 * u1 + vq1 * u2, w2 = vq1 * u1 + vq2 * u2;
+      const V g2 = w1 * w1 + w2 * w2;
+      const V F = u1 * w1 + u2 * w2 - one;
+      const V inv_g = one / cv::v_sqrt(g2), rho = cv::v_sqrt(one + F);
+      const V d = (rho - one) * rho * inv_g;
+      const V keep = (g2 > eps) & ~(F > vmax) & ~(F <= vmin) & ~(cv::v_abs(d) > vband);
+      const int mask = cv::v_signmask(keep);
+      if (!mask) continue;
+      cv::v_store_aligned(U1, u1); cv::v_store_aligned(U2, u2); cv::v_store_aligned(W1, w1);
+      cv::v_store_aligned(W2, w2); cv::v_store_aligned(IG, inv_g); cv::v_store_aligned(RH, rho);
+      cv::v_store_aligned(D, d);
+      for (int l = 0; l < 2; ++l) {
+        if (!((mask >> l) & 1)) continue;
+        t.u1[m] = U1[l]; t.u2[m] = U2[l]; t.w1[m] = W1[l]; t.w2[m] = W2[l]; t.inv_g[m] = IG[l]; t.rho[m] = RH[l];
+        t.d[m] = D[l];
+        t.v[m] = px[i + l].v;
+        ++m;
+      }
+    }
+  }
+#endif
+  for (; i < total; ++i) keepScalar(px[i]);
+  // Pass 2: r and J of the kept pixels.
+  for (std::size_t k = 0; k < m; ++k) {
+    t.z[k] = t.d[k] * inv_s;
+    t.e[k] = std::exp(-0.5 * t.z[k] * t.z[k]);
+  }
+  const double ground = p.ground, contrast = p.contrast;
+  // Φ(−z) (the standard normal's upper tail at z) and the density φ(z) from one
+  // exponential: erfc(x) = t·P(t)·e^(−x²), t = 1/(1 + p·x), x = |z|/√2 ≥ 0, with
+  // Abramowitz & Stegun 7.1.26 (|error| ≤ 1.5·10⁻⁷ in erfc, i.e. ≤ 3·10⁻⁵ grey
+  // levels at a contrast of 200: far below the noise); e^(−x²) = e^(−z²/2) = √(2π)·φ.
+  auto termsScalar = [&](std::size_t k) {
+    const double z = t.z[k], e = t.e[k];
+    const double phi = kInvSqrt2Pi * e;
+    const double x = std::abs(z) * kInvSqrt2;
+    const double tt = 1.0 / (1.0 + 0.3275911 * x);
+    const double poly =
+        tt * (0.254829592 + tt * (-0.284496736 + tt * (1.421413741 + tt * (-1.453152027 + tt * 1.061405429))));
+    const double erfc_x = poly * e;
+    const double Phi = z >= 0 ? 0.5 * erfc_x : 1.0 - 0.5 * erfc_x;
+    t.r[k] = t.v[k] - (ground + contrast * Phi);
+    const double dI_dd = -contrast * phi * inv_s;
     // d = (F + 1 − ρ)/g: ∂d = F'·(1 − 1/(2ρ))/g − d·g'/g with ∂F/∂u = 2w, ∂g/∂u = Qw/g,
     // ∂F/∂q = (u1², 2u1u2, u2²), g' = (w·∂w)/g; ∂d/∂c = −∂d/∂u.
-    const double Qw1 = p.q0 * w1 + p.q1 * w2, Qw2 = p.q1 * w1 + p.q2 * w2;
-    const double a = (1.0 - 0.5 / rho) * inv_g, k = d * inv_g * inv_g;
-    const double dd_du1 = 2.0 * w1 * a - k * Qw1, dd_du2 = 2.0 * w2 * a - k * Qw2;
-    const double dd_q0 = u1 * u1 * a - k * (w1 * u1);
-    const double dd_q1 = 2.0 * u1 * u2 * a - k * (w1 * u2 + w2 * u1);
-    const double dd_q2 = u2 * u2 * a - k * (w2 * u2);
-    const double J[8] = {-dI_dd * dd_du1, -dI_dd * dd_du2, dI_dd * dd_q0, dI_dd * dd_q1, dI_dd * dd_q2, 1.0, Phi,
-                         p.contrast * phi * z * inv_s};
-    for (int i = 0; i < 8; ++i) {
-      for (int j = 0; j <= i; ++j) h[i][j] += J[i] * J[j];
-      bb[i] += J[i] * r;
+    const double u1 = t.u1[k], u2 = t.u2[k], w1 = t.w1[k], w2 = t.w2[k], inv_g = t.inv_g[k], rho = t.rho[k],
+                 d = t.d[k];
+    const double Qw1 = q0 * w1 + q1 * w2, Qw2 = q1 * w1 + q2 * w2;
+    const double a = (1.0 - 0.5 / rho) * inv_g, kk = d * inv_g * inv_g;
+    const double dd_du1 = 2.0 * w1 * a - kk * Qw1, dd_du2 = 2.0 * w2 * a - kk * Qw2;
+    const double dd_q0 = u1 * u1 * a - kk * (w1 * u1);
+    const double dd_q1 = 2.0 * u1 * u2 * a - kk * (w1 * u2 + w2 * u1);
+    const double dd_q2 = u2 * u2 * a - kk * (w2 * u2);
+    double* J = &t.J[8 * k];
+    J[0] = -dI_dd * dd_du1;
+    J[1] = -dI_dd * dd_du2;
+    J[2] = dI_dd * dd_q0;
+    J[3] = dI_dd * dd_q1;
+    J[4] = dI_dd * dd_q2;
+    J[5] = 1.0;
+    J[6] = Phi;
+    J[7] = contrast * phi * z * inv_s;
+  };
+  std::size_t k = 0;
+#if CV_SIMD128_64F
+  {
+    using V = cv::v_float64x2;
+    auto all = [](double x) { return cv::v_setall_f64(x); };
+    const V one = all(1.0), half = all(0.5), two = all(2.0), zero = all(0.0), vq0 = all(q0), vq1 = all(q1),
+            vq2 = all(q2), vg = all(ground), vc = all(contrast), vmc = all(-contrast), vis = all(inv_s);
+    alignas(16) double Jl[8][2];
+    for (; k + 2 <= m; k += 2) {
+      const V z = cv::v_load(&t.z[k]), e = cv::v_load(&t.e[k]);
+      const V phi = all(kInvSqrt2Pi) * e;
+      const V x = cv::v_abs(z) * all(kInvSqrt2);
+      const V tt = one / (one + all(0.3275911) * x);
+      const V poly = tt * (all(0.254829592) +
+                           tt * (all(-0.284496736) + tt * (all(1.421413741) + tt * (all(-1.453152027) + tt * all(1.061405429)))));
+      const V erfc_x = poly * e;
+      const V Phi = cv::v_select(z >= zero, half * erfc_x, one - half * erfc_x);
+      cv::v_store(&t.r[k], cv::v_load(&t.v[k]) - (vg + vc * Phi));
+      const V dI_dd = vmc * phi * vis;
+      const V u1 = cv::v_load(&t.u1[k]), u2 = cv::v_load(&t.u2[k]), w1 = cv::v_load(&t.w1[k]),
+              w2 = cv::v_load(&t.w2[k]), inv_g = cv::v_load(&t.inv_g[k]), rho = cv::v_load(&t.rho[k]),
+              d = cv::v_load(&t.d[k]);
+      const V Qw1 = vq0 * w1 + vq1 * w2, Qw2 = vq1 * w1 + vq2 * w2;
+      const V a = (one - half / rho) * inv_g, kk = d * inv_g * inv_g;
+      const V dd_du1 = two * w1 * a - kk * Qw1, dd_du2 = two * w2 * a - kk * Qw2;
+      const V dd_q0 = u1 * u1 * a - kk * (w1 * u1);
+      const V dd_q1 = two * u1 * u2 * a - kk * (w1 * u2 + w2 * u1);
+      const V dd_q2 = u2 * u2 * a - kk * (w2 * u2);
+      const V mdI = dI_dd ^ all(-0.0);  // −dI_dd (the sign bit flipped)
+      cv::v_store_aligned(Jl[0], mdI * dd_du1);
+      cv::v_store_aligned(Jl[1], mdI * dd_du2);
+      cv::v_store_aligned(Jl[2], dI_dd * dd_q0);
+      cv::v_store_aligned(Jl[3], dI_dd * dd_q1);
+      cv::v_store_aligned(Jl[4], dI_dd * dd_q2);
+      cv::v_store_aligned(Jl[5], one);
+      cv::v_store_aligned(Jl[6], Phi);
+      cv::v_store_aligned(Jl[7], vc * phi * z * vis);
+      for (int l = 0; l < 2; ++l)
+        for (int j = 0; j < 8; ++j) t.J[8 * (k + l) + j] = Jl[j][l];
+    }
+  }
+#endif
+  for (; k < m; ++k) termsScalar(k);
+  // Pass 3: the sums, in pixel order.
+  double h[8][8] = {}, bb[8] = {};
+  ss = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    const double* J = &t.J[8 * q];
+    const double r = t.r[q];
+    for (int i8 = 0; i8 < 8; ++i8) {
+      for (int j = 0; j <= i8; ++j) h[i8][j] += J[i8] * J[j];
+      bb[i8] += J[i8] * r;
     }
     ss += r * r;
-    ++n;
   }
-  for (int i = 0; i < 8; ++i) {
-    b(i) = bb[i];
-    for (int j = 0; j <= i; ++j) H(i, j) = H(j, i) = h[i][j];
+  for (int i8 = 0; i8 < 8; ++i8) {
+    b(i8) = bb[i8];
+    for (int j = 0; j <= i8; ++j) H(i8, j) = H(j, i8) = h[i8][j];
   }
-  return n;
+  return static_cast<int>(m);
 }
 
 // The pixels within band_px + 0.5 of the start ellipse's edge (half a pixel more
