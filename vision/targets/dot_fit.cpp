@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace stewart::vision::targets {
 namespace {
@@ -41,12 +43,13 @@ bool toEllipse(const Params& p, Ellipse& e) {
 }
 
 // Per-pixel terms of one accumulate() call (struct of arrays), per thread; grown once, then reused.
+constexpr std::size_t kRow = 10;
 struct Terms {
-  std::vector<double> u1, u2, w1, w2, inv_g, rho, d, v, z, e, r, J;  // J: 8 per pixel
+  std::vector<double> u1, u2, w1, w2, inv_g, rho, d, v, z, e, J;  // J: per pixel J₀ … J₇, r, 0 (kRow)
   void reserve(std::size_t n) {
     if (u1.size() >= n) return;
-    for (std::vector<double>* a : {&u1, &u2, &w1, &w2, &inv_g, &rho, &d, &v, &z, &e, &r}) a->resize(n);
-    J.resize(8 * n);
+    for (std::vector<double>* a : {&u1, &u2, &w1, &w2, &inv_g, &rho, &d, &v, &z, &e}) a->resize(n);
+    J.resize(kRow * n);
   }
 };
 
@@ -134,7 +137,7 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
         tt * (0.254829592 + tt * (-0.284496736 + tt * (1.421413741 + tt * (-1.453152027 + tt * 1.061405429))));
     const double erfc_x = poly * e;
     const double Phi = z >= 0 ? 0.5 * erfc_x : 1.0 - 0.5 * erfc_x;
-    t.r[k] = t.v[k] - (ground + contrast * Phi);
+    const double r = t.v[k] - (ground + contrast * Phi);
     const double dI_dd = -contrast * phi * inv_s;
     // d = (F + 1 − ρ)/g: ∂d = F'·(1 − 1/(2ρ))/g − d·g'/g with ∂F/∂u = 2w, ∂g/∂u = Qw/g,
     // ∂F/∂q = (u1², 2u1u2, u2²), g' = (w·∂w)/g; ∂d/∂c = −∂d/∂u.
@@ -146,7 +149,9 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
     const double dd_q0 = u1 * u1 * a - kk * (w1 * u1);
     const double dd_q1 = 2.0 * u1 * u2 * a - kk * (w1 * u2 + w2 * u1);
     const double dd_q2 = u2 * u2 * a - kk * (w2 * u2);
-    double* J = &t.J[8 * k];
+    double* J = &t.J[kRow * k];
+    J[8] = r;
+    J[9] = 0.0;
     J[0] = -dI_dd * dd_du1;
     J[1] = -dI_dd * dd_du2;
     J[2] = dI_dd * dd_q0;
@@ -163,7 +168,7 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
     auto all = [](double x) { return cv::v_setall_f64(x); };
     const V one = all(1.0), half = all(0.5), two = all(2.0), zero = all(0.0), vq0 = all(q0), vq1 = all(q1),
             vq2 = all(q2), vg = all(ground), vc = all(contrast), vmc = all(-contrast), vis = all(inv_s);
-    alignas(16) double Jl[8][2];
+    alignas(16) double Jl[kRow][2];
     for (; k + 2 <= m; k += 2) {
       const V z = cv::v_load(&t.z[k]), e = cv::v_load(&t.e[k]);
       const V phi = all(kInvSqrt2Pi) * e;
@@ -173,7 +178,8 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
                            tt * (all(-0.284496736) + tt * (all(1.421413741) + tt * (all(-1.453152027) + tt * all(1.061405429)))));
       const V erfc_x = poly * e;
       const V Phi = cv::v_select(z >= zero, half * erfc_x, one - half * erfc_x);
-      cv::v_store(&t.r[k], cv::v_load(&t.v[k]) - (vg + vc * Phi));
+      cv::v_store_aligned(Jl[8], cv::v_load(&t.v[k]) - (vg + vc * Phi));
+      cv::v_store_aligned(Jl[9], zero);
       const V dI_dd = vmc * phi * vis;
       const V u1 = cv::v_load(&t.u1[k]), u2 = cv::v_load(&t.u2[k]), w1 = cv::v_load(&t.w1[k]),
               w2 = cv::v_load(&t.w2[k]), inv_g = cv::v_load(&t.inv_g[k]), rho = cv::v_load(&t.rho[k]),
@@ -194,23 +200,84 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
       cv::v_store_aligned(Jl[6], Phi);
       cv::v_store_aligned(Jl[7], vc * phi * z * vis);
       for (int l = 0; l < 2; ++l)
-        for (int j = 0; j < 8; ++j) t.J[8 * (k + l) + j] = Jl[j][l];
+        for (std::size_t j = 0; j < kRow; ++j) t.J[kRow * (k + l) + j] = Jl[j][l];
     }
   }
 #endif
   for (; k < m; ++k) termsScalar(k);
-  // Pass 3: the sums, in pixel order.
+  // Pass 3: the sums, in pixel order. With SIMD, entry pairs (i, j), (i, j + 1) of
+  // row i: J_i·(J_j, J_j+1) (the pair past the diagonal is discarded), in three
+  // sweeps that keep their sums in registers; r = J₈.
   double h[8][8] = {}, bb[8] = {};
   ss = 0;
+  const double* Jall = t.J.data();
+#if CV_SIMD128_64F
+  {
+    using V = cv::v_float64x2;
+    alignas(16) double out[2];
+    auto put = [&](int i, int j, const V& acc) {  // h[i][j], h[i][j + 1] (when j + 1 ≤ i)
+      cv::v_store_aligned(out, acc);
+      h[i][j] = out[0];
+      if (j + 1 <= i) h[i][j + 1] = out[1];
+    };
+    auto bcast = [](double x) { return cv::v_setall_f64(x); };
+    {  // rows 0 … 5
+      V a00 = cv::v_setzero_f64(), a10 = a00, a20 = a00, a22 = a00, a30 = a00, a32 = a00, a40 = a00, a42 = a00,
+        a44 = a00, a50 = a00, a52 = a00, a54 = a00;
+      for (std::size_t q = 0; q < m; ++q) {
+        const double* J = Jall + kRow * q;
+        const V j01 = cv::v_load(J), j23 = cv::v_load(J + 2), j45 = cv::v_load(J + 4);
+        a00 += bcast(J[0]) * j01;
+        a10 += bcast(J[1]) * j01;
+        const V s2 = bcast(J[2]), s3 = bcast(J[3]), s4 = bcast(J[4]), s5 = bcast(J[5]);
+        a20 += s2 * j01; a22 += s2 * j23;
+        a30 += s3 * j01; a32 += s3 * j23;
+        a40 += s4 * j01; a42 += s4 * j23; a44 += s4 * j45;
+        a50 += s5 * j01; a52 += s5 * j23; a54 += s5 * j45;
+      }
+      put(0, 0, a00); put(1, 0, a10); put(2, 0, a20); put(2, 2, a22); put(3, 0, a30); put(3, 2, a32);
+      put(4, 0, a40); put(4, 2, a42); put(4, 4, a44); put(5, 0, a50); put(5, 2, a52); put(5, 4, a54);
+    }
+    {  // rows 6, 7
+      V a60 = cv::v_setzero_f64(), a62 = a60, a64 = a60, a66 = a60, a70 = a60, a72 = a60, a74 = a60, a76 = a60;
+      for (std::size_t q = 0; q < m; ++q) {
+        const double* J = Jall + kRow * q;
+        const V j01 = cv::v_load(J), j23 = cv::v_load(J + 2), j45 = cv::v_load(J + 4), j67 = cv::v_load(J + 6);
+        const V s6 = bcast(J[6]), s7 = bcast(J[7]);
+        a60 += s6 * j01; a62 += s6 * j23; a64 += s6 * j45; a66 += s6 * j67;
+        a70 += s7 * j01; a72 += s7 * j23; a74 += s7 * j45; a76 += s7 * j67;
+      }
+      put(6, 0, a60); put(6, 2, a62); put(6, 4, a64); put(6, 6, a66);
+      put(7, 0, a70); put(7, 2, a72); put(7, 4, a74); put(7, 6, a76);
+    }
+    {  // Jᵀr and Σr²
+      V b0 = cv::v_setzero_f64(), b2 = b0, b4 = b0, b6 = b0, b8 = b0;
+      for (std::size_t q = 0; q < m; ++q) {
+        const double* J = Jall + kRow * q;
+        const V sr = bcast(J[8]);
+        b0 += sr * cv::v_load(J); b2 += sr * cv::v_load(J + 2); b4 += sr * cv::v_load(J + 4);
+        b6 += sr * cv::v_load(J + 6); b8 += sr * cv::v_load(J + 8);
+      }
+      for (const auto& [j, acc] : {std::pair<int, V>{0, b0}, {2, b2}, {4, b4}, {6, b6}}) {
+        cv::v_store_aligned(out, acc);
+        bb[j] = out[0];
+        bb[j + 1] = out[1];
+      }
+      cv::v_store_aligned(out, b8);
+      ss = out[0];
+    }
+  }
+#else
   for (std::size_t q = 0; q < m; ++q) {
-    const double* J = &t.J[8 * q];
-    const double r = t.r[q];
+    const double* J = Jall + kRow * q;
+    const double r = J[8];
     for (int i8 = 0; i8 < 8; ++i8) {
       for (int j = 0; j <= i8; ++j) h[i8][j] += J[i8] * J[j];
       bb[i8] += J[i8] * r;
     }
     ss += r * r;
   }
+#endif
   for (int i8 = 0; i8 < 8; ++i8) {
     b(i8) = bb[i8];
     for (int j = 0; j <= i8; ++j) H(i8, j) = H(j, i8) = h[i8][j];
