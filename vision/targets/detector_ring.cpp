@@ -78,7 +78,8 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   profile_.resize(static_cast<std::size_t>(M));
   static constexpr double kRadii[3] = {2.3, 2.5, 2.7};
   for (int j = 0; j < M; ++j) {
-    const double phi = kTwoPi * j / M, cs = std::cos(phi), sn = std::sin(phi);
+    const Eigen::Vector2d& u = profileDir(j, M);  // (cos, sin) of 2π·j/M
+    const double cs = u.x(), sn = u.y();
     double s = 0;
     for (const double r : kRadii) {
       const Eigen::Vector2d p = map.at(r, cs, sn);
@@ -134,7 +135,8 @@ bool RingTargetDetector::decodeRing(const cv::Mat& grey, const RingMap& map, dou
   int ok = 0;
   const int nout = 48;
   for (int i = 0; i < nout; ++i) {
-    const Eigen::Vector2d p = map.at(kOutsideRing, kTwoPi * (i + 0.5) / nout);
+    const Eigen::Vector2d& u = rayDir(i, nout);  // (cos, sin) of 2π·(i + 0.5)/nout
+    const Eigen::Vector2d p = map.at(kOutsideRing, u.x(), u.y());
     if (std::abs(sign * (sampleBilinear(grey, p.x(), p.y()) - ground) / contrast) < 0.3) ++ok;
   }
   if (ok < 0.8 * nout) {

@@ -27,6 +27,16 @@ inline const Eigen::Vector2d& rayDir(int i, int n) {
   return t[static_cast<std::size_t>(i)];
 }
 
+// unit(2π·j/n), j < n: the sample directions of an n-sample angular profile, computed once per n and thread.
+inline const Eigen::Vector2d& profileDir(int j, int n) {
+  thread_local std::vector<std::vector<Eigen::Vector2d>> tables;
+  if (static_cast<std::size_t>(n) >= tables.size()) tables.resize(static_cast<std::size_t>(n) + 1);
+  std::vector<Eigen::Vector2d>& t = tables[static_cast<std::size_t>(n)];
+  if (t.empty())
+    for (int k = 0; k < n; ++k) t.push_back(unit(kTwoPi * k / n));
+  return t[static_cast<std::size_t>(j)];
+}
+
 // Mean grey level on a circle of normalised radius rho (n samples).
 inline double ringMean(const cv::Mat& g, const Ellipse& e, double rho, int n) {
   const Eigen::Matrix2d A = e.A();
