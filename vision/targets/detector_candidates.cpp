@@ -23,11 +23,24 @@ void blockMeans(const cv::Mat& src, int f, cv::Mat& dst, std::vector<std::uint16
   sums.resize(static_cast<std::size_t>(w));
   std::uint16_t* s = sums.data();
   for (int by = 0; by < th; ++by) {
-    const unsigned char* row = src.ptr<unsigned char>(by * f);
-    for (int x = 0; x < w; ++x) s[x] = row[x];
-    for (int k = 1; k < f; ++k) {
-      row = src.ptr<unsigned char>(by * f + k);
-      for (int x = 0; x < w; ++x) s[x] = static_cast<std::uint16_t>(s[x] + row[x]);
+    int x0 = 0;
+#if CV_SIMD128
+    for (; x0 + 16 <= w; x0 += 16) {
+      cv::v_uint16x8 lo = cv::v_setzero_u16(), hi = lo;
+      for (int k = 0; k < f; ++k) {
+        cv::v_uint16x8 a, b;
+        cv::v_expand(cv::v_load(src.ptr<unsigned char>(by * f + k) + x0), a, b);
+        lo += a;
+        hi += b;
+      }
+      cv::v_store(s + x0, lo);
+      cv::v_store(s + x0 + 8, hi);
+    }
+#endif
+    for (int x = x0; x < w; ++x) {
+      int sum = 0;
+      for (int k = 0; k < f; ++k) sum += src.ptr<unsigned char>(by * f + k)[x];
+      s[x] = static_cast<std::uint16_t>(sum);
     }
     unsigned char* out = dst.ptr<unsigned char>(by);
     for (int bx = 0; bx < tw; ++bx) {
