@@ -19,14 +19,16 @@ constexpr double kDefaultEdgeBlurPx = 0.9;
 bool RingTargetDetector::fitDot(const cv::Mat& grey, Ellipse& e, double level, double sign, int rays_wanted,
                                 double& rms, int& n, double step_px, double window) {
   const int rays = std::max(16, rays_wanted);
+  const std::size_t wanted = static_cast<std::size_t>(0.8 * rays);  // edge points needed
   pts_.clear();
   const Eigen::Matrix2d A = e.A();
   for (int i = 0; i < rays; ++i) {
     const Eigen::Vector2d d = A * rayDir(i, rays);
     double rho;
     if (findEdge(grey, e.centre, d, 0.45, 1.6, level, sign, 1.0, step_px, rho, window)) pts_.push_back(e.centre + rho * d);
+    else if (pts_.size() + static_cast<std::size_t>(rays - 1 - i) < wanted) return false;  // too few rays left
   }
-  if (pts_.size() < static_cast<std::size_t>(0.8 * rays)) return false;
+  if (pts_.size() < wanted) return false;
   const EllipseFit f = fitEllipse(pts_);
   if (!f.ok) return false;
   const Ellipse& ne = f.ellipse;
