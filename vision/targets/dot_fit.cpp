@@ -168,7 +168,6 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
     auto all = [](double x) { return cv::v_setall_f64(x); };
     const V one = all(1.0), half = all(0.5), two = all(2.0), zero = all(0.0), vq0 = all(q0), vq1 = all(q1),
             vq2 = all(q2), vg = all(ground), vc = all(contrast), vmc = all(-contrast), vis = all(inv_s);
-    alignas(16) double Jl[kRow][2];
     for (; k + 2 <= m; k += 2) {
       const V z = cv::v_load(&t.z[k]), e = cv::v_load(&t.e[k]);
       const V phi = all(kInvSqrt2Pi) * e;
@@ -178,8 +177,7 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
                            tt * (all(-0.284496736) + tt * (all(1.421413741) + tt * (all(-1.453152027) + tt * all(1.061405429)))));
       const V erfc_x = poly * e;
       const V Phi = cv::v_select(z >= zero, half * erfc_x, one - half * erfc_x);
-      cv::v_store_aligned(Jl[8], cv::v_load(&t.v[k]) - (vg + vc * Phi));
-      cv::v_store_aligned(Jl[9], zero);
+      const V r = cv::v_load(&t.v[k]) - (vg + vc * Phi);
       const V dI_dd = vmc * phi * vis;
       const V u1 = cv::v_load(&t.u1[k]), u2 = cv::v_load(&t.u2[k]), w1 = cv::v_load(&t.w1[k]),
               w2 = cv::v_load(&t.w2[k]), inv_g = cv::v_load(&t.inv_g[k]), rho = cv::v_load(&t.rho[k]),
@@ -191,16 +189,20 @@ int accumulate(const std::vector<DotPixel>& px, const Params& p, double band, do
       const V dd_q1 = two * u1 * u2 * a - kk * (w1 * u2 + w2 * u1);
       const V dd_q2 = u2 * u2 * a - kk * (w2 * u2);
       const V mdI = dI_dd ^ all(-0.0);  // −dI_dd (the sign bit flipped)
-      cv::v_store_aligned(Jl[0], mdI * dd_du1);
-      cv::v_store_aligned(Jl[1], mdI * dd_du2);
-      cv::v_store_aligned(Jl[2], dI_dd * dd_q0);
-      cv::v_store_aligned(Jl[3], dI_dd * dd_q1);
-      cv::v_store_aligned(Jl[4], dI_dd * dd_q2);
-      cv::v_store_aligned(Jl[5], one);
-      cv::v_store_aligned(Jl[6], Phi);
-      cv::v_store_aligned(Jl[7], vc * phi * z * vis);
-      for (int l = 0; l < 2; ++l)
-        for (std::size_t j = 0; j < kRow; ++j) t.J[kRow * (k + l) + j] = Jl[j][l];
+      // Rows of the two pixels: (J_j, J_j+1) of pixel k and of pixel k + 1 from the lanes.
+      double* row0 = &t.J[kRow * k];
+      double* row1 = row0 + kRow;
+      auto rows = [&](int j, const V& first, const V& second) {  // J_j, J_j+1 (lanes: pixels k, k + 1)
+        V lo, hi;
+        cv::v_zip(first, second, lo, hi);
+        cv::v_store(row0 + j, lo);
+        cv::v_store(row1 + j, hi);
+      };
+      rows(0, mdI * dd_du1, mdI * dd_du2);
+      rows(2, dI_dd * dd_q0, dI_dd * dd_q1);
+      rows(4, dI_dd * dd_q2, one);
+      rows(6, Phi, vc * phi * z * vis);
+      rows(8, r, zero);
     }
   }
 #endif
