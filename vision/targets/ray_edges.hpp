@@ -143,8 +143,10 @@ inline bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Ve
       }
       return sv[k];
     };
-    // Lower bound of |x − rho_expect| for a crossing x in interval k.
-    auto bound = [&](int k) { return std::max({0.0, rg[k - 1] - rho_expect, rho_expect - rg[k]}); };
+    // Lower bounds of |x − rho_expect| for a crossing x in interval k: left of rho_expect (r_k < rho_expect)
+    // rho_expect − r_k; from the one reaching it on, r_{k−1} − rho_expect or 0.
+    auto boundLeft = [&](int k) { return rho_expect - rg[k]; };
+    auto boundRight = [&](int k) { return std::max(0.0, rg[k - 1] - rho_expect); };
     while (rg[n] < rho_expect && extend()) {
     }
     // The first interval reaching rho_expect (n + 1 when the grid ends below it).
@@ -158,7 +160,7 @@ inline bool findEdge(const cv::Mat& g, const Eigen::Vector2d& c, const Eigen::Ve
       const bool has_right = right <= n || extend();
       const bool has_left = left >= 1;
       if (!has_right && !has_left) break;
-      const double br = has_right ? bound(right) : 0.0, bl = has_left ? bound(left) : 0.0;
+      const double br = has_right ? boundRight(right) : 0.0, bl = has_left ? boundLeft(left) : 0.0;
       const bool take_left = has_left && (!has_right || bl <= br);
       const int k = take_left ? left : right;
       if (found && (take_left ? bl : br) > best_dist + kSlack) break;
