@@ -326,16 +326,47 @@ void gatherPixels(const cv::Mat& grey, const Ellipse& start, const Params& p, do
       ia = static_cast<int>(std::ceil(p.c.x() + ilo)) + 1;
       ib = static_cast<int>(std::floor(p.c.x() + ihi));
     }
-    for (int x = xa; x <= xb; ++x) {
-      if (x == ia && ia < ib) x = ib;
-      const double u1 = x - p.c.x();
+    // The pixels x of [xa, xb] but [ia, ib) (when xa ≤ ia ≤ xb and ia < ib; pixel ib itself is tested
+    // even beyond xb), in order; two per SIMD vector, each by the same operations as alone.
+    const double cx = p.c.x(), Fmax = max_F + 0.2, dmax = band_px + 0.5;
+    auto test = [&](int x) {
+      const double u1 = x - cx;
       const double w1 = p.q0 * u1 + p.q1 * u2, w2 = p.q1 * u1 + p.q2 * u2;
       const double gg = std::sqrt(w1 * w1 + w2 * w2);
       const double F = u1 * w1 + u2 * w2 - 1.0;
-      if (!(gg > 1e-9 && F > -1.0 && F <= max_F + 0.2)) continue;
+      if (!(gg > 1e-9 && F > -1.0 && F <= Fmax)) return;
       const double rho = std::sqrt(1.0 + F);
-      if (std::abs((rho - 1.0) * rho / gg) <= band_px + 0.5)
+      if (std::abs((rho - 1.0) * rho / gg) <= dmax)
         pixels.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(row[x])});
+    };
+    auto run = [&](int from, int to) {
+      int x = from;
+#if CV_SIMD128_64F
+      using V = cv::v_float64x2;
+      const V vcx = cv::v_setall_f64(cx), vu2 = cv::v_setall_f64(u2), vq0 = cv::v_setall_f64(p.q0),
+              vq1 = cv::v_setall_f64(p.q1), vq2 = cv::v_setall_f64(p.q2), one = cv::v_setall_f64(1.0),
+              eps = cv::v_setall_f64(1e-9), lowF = cv::v_setall_f64(-1.0), highF = cv::v_setall_f64(Fmax),
+              vd = cv::v_setall_f64(dmax);
+      for (; x + 1 <= to; x += 2) {
+        const V u1 = V(static_cast<double>(x), static_cast<double>(x + 1)) - vcx;
+        const V w1 = vq0 * u1 + vq1 * vu2, w2 = vq1 * u1 + vq2 * vu2;
+        const V gg = cv::v_sqrt(w1 * w1 + w2 * w2);
+        const V F = u1 * w1 + vu2 * w2 - one;
+        const V rho = cv::v_sqrt(one + F);
+        const V keep = (gg > eps) & (F > lowF) & (F <= highF) & (cv::v_abs((rho - one) * rho / gg) <= vd);
+        const int mask = cv::v_signmask(keep);
+        for (int l = 0; l < 2; ++l)
+          if ((mask >> l) & 1)
+            pixels.push_back({static_cast<float>(x + l), static_cast<float>(y), static_cast<float>(row[x + l])});
+      }
+#endif
+      for (; x <= to; ++x) test(x);
+    };
+    if (ia < ib && ia >= xa && ia <= xb) {
+      run(xa, ia - 1);
+      run(ib, std::max(ib, xb));
+    } else {
+      run(xa, xb);
     }
   }
 }
