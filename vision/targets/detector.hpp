@@ -26,6 +26,7 @@
 
 #include <cmath>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
