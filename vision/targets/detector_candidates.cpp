@@ -4,7 +4,6 @@
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -168,17 +167,15 @@ void RingTargetDetector::addComponents(const cv::Mat& src, const std::vector<std
     }
     if (!dot_like || !(mo.m00 > 0)) continue;
     const double mx = mo.m10 / mo.m00, my = mo.m01 / mo.m00;
-    Eigen::Matrix2d C;
-    C << mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
-    if (!(es.eigenvalues()(0) > 0)) continue;
+    // Second moments: the axes from the eigenvalues, the major along the larger one's eigenvector.
+    const SymmetricEigen2 es = symmetricEigen2(mo.mu20 / mo.m00, mo.mu11 / mo.m00, mo.mu02 / mo.m00);
+    if (!(es.lo > 0)) continue;
     Ellipse e;
     e.centre = Eigen::Vector2d((mx + offset.x) * dec + 0.5 * (dec - 1), (my + offset.y) * dec + 0.5 * (dec - 1));
     // The polygon runs through boundary pixel centres: add half a pixel.
-    e.a = (2 * std::sqrt(es.eigenvalues()(1)) + 0.5) * dec;
-    e.b = (2 * std::sqrt(es.eigenvalues()(0)) + 0.5) * dec;
-    const Eigen::Vector2d major = es.eigenvectors().col(1);
-    e.theta = std::atan2(major.y(), major.x());
+    e.a = (2 * std::sqrt(es.hi) + 0.5) * dec;
+    e.b = (2 * std::sqrt(es.lo) + 0.5) * dec;
+    e.theta = es.angle;
     cand_.push_back(e);
     cand_pol_.push_back(polarity);
   }

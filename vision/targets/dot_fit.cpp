@@ -1,7 +1,6 @@
 #include "vision/targets/dot_fit.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <opencv2/core/hal/intrin.hpp>
 
@@ -30,15 +29,12 @@ Params fromEllipse(const Ellipse& e, double ground, double dot) {
 }
 
 bool toEllipse(const Params& p, Ellipse& e) {
-  Eigen::Matrix2d Q;
-  Q << p.q0, p.q1, p.q1, p.q2;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(Q);
-  if (!(es.eigenvalues()(0) > 0)) return false;
+  const SymmetricEigen2 es = symmetricEigen2(p.q0, p.q1, p.q2);  // Q = [q0 q1; q1 q2]
+  if (!(es.lo > 0)) return false;
   e.centre = p.c;
-  e.a = 1.0 / std::sqrt(es.eigenvalues()(0));  // smallest eigenvalue ↔ major axis
-  e.b = 1.0 / std::sqrt(es.eigenvalues()(1));
-  const Eigen::Vector2d major = es.eigenvectors().col(0);
-  e.theta = std::atan2(major.y(), major.x());
+  e.a = 1.0 / std::sqrt(es.lo);  // smallest eigenvalue ↔ major axis, at right angles to the largest's
+  e.b = 1.0 / std::sqrt(es.hi);
+  e.theta = es.angle > 0 ? es.angle - 1.5707963267948966 : es.angle + 1.5707963267948966;
   return true;
 }
 

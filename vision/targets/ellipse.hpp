@@ -27,6 +27,14 @@ struct EllipseFit {
   double rms_residual = 0;  ///< RMS geometric distance of the points to the ellipse (px, first-order)
 };
 
+/// Eigen-decomposition of the symmetric 2×2 matrix [a b; b c] in closed form:
+/// eigenvalues lo ≤ hi and the angle (rad, in (−π/2, π/2]) of hi's eigenvector;
+/// lo's is at angle ± π/2.
+struct SymmetricEigen2 {
+  double lo = 0, hi = 0, angle = 0;
+};
+SymmetricEigen2 symmetricEigen2(double a, double b, double c);
+
 /// Direct least-squares ellipse fit (Fitzgibbon, Pilu & Fisher 1999, in the
 /// numerically stable form of Halíř & Flusser 1998) on normalised coordinates.
 EllipseFit fitEllipse(const std::vector<Eigen::Vector2d>& points);

@@ -9,6 +9,7 @@ stewart_add_test(test_targets_robustness LABELS unit SOURCES test_detector_robus
 stewart_add_test(test_targets_cross_n LABELS unit SOURCES test_cross_n.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_parallel LABELS unit SOURCES test_parallel_detect.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_dot_fit LABELS unit SOURCES test_dot_fit.cpp LIBS stewart_vision)
+stewart_add_test(test_targets_ellipse LABELS unit SOURCES test_ellipse.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_sheet LABELS integration SOURCES test_sheet_roundtrip.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_apriltag LABELS unit SOURCES test_apriltag.cpp LIBS stewart_vision)
 stewart_add_test(test_targets_config LABELS unit SOURCES test_target_config.cpp LIBS stewart_vision)
