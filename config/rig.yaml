@@ -91,6 +91,8 @@ calibration:
   move_timeout_s: 30                # a pose not reached / settled / measured within these is skipped with the reason
   settle_timeout_s: 10
   capture_timeout_s: 10
+  request_repeat_s: 2               # no leg moved this long after a pose request: send it again (a message lost on
+                                    # the network), at most 3 times; the move timeout counts from the first (0: never)
   measurement_timeout_s: 120        # after START no pose is requested until the measurement gives a valid pose (the
                                     # online bb_T_ee averaged, cameras streaming); none within this: FAULT (0: no hold)
   min_poses: 7                      # identification needs at least this many calibration poses (§2: 7 is the minimum)

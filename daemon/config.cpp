@@ -110,6 +110,7 @@ void parseCalibration(const yaml::Ctx& c, const std::string& base, CalibrationCo
   o.settle_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "settle_timeout_s", o.settle_timeout_us * 1e-6) * 1e6);
   o.capture_timeout_us = static_cast<std::int64_t>(positiveNumber(c, "capture_timeout_s", o.capture_timeout_us * 1e-6) * 1e6);
   o.min_poses = static_cast<int>(intOr(c, "min_poses", o.min_poses, 7, 100000));
+  o.request_repeat_us = static_cast<std::int64_t>(nonNegativeOr(c, "request_repeat_s", o.request_repeat_us * 1e-6) * 1e6);
   o.measurement_timeout_us = static_cast<std::int64_t>(
       nonNegativeOr(c, "measurement_timeout_s", kDefaultMeasurementTimeoutS) * 1e6);
   PassiveOptions& p = k.passive_options;

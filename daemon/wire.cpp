@@ -58,7 +58,8 @@ std::int8_t wireState(ScheduleState s) {
 bool drivesPlatform(const stewart::schedule_status_t& m) {
   using S = stewart::schedule_status_t;
   return !m.passive && (m.state == S::STATE_REQUEST || m.state == S::STATE_MOVING || m.state == S::STATE_SETTLING ||
-                        m.state == S::STATE_CAPTURING || m.state == S::STATE_WAITING_CONFIRM);
+                        m.state == S::STATE_CAPTURING || m.state == S::STATE_WAITING_CONFIRM ||
+                        m.state == S::STATE_WAITING_MEASUREMENT);  // holding at home is driving: it owns the platform
 }
 
 void fillPoseRequest(const PoseRequest& r, stewart::pose_request_t& m) {

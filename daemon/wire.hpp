@@ -27,7 +27,8 @@ std::int8_t wireState(ScheduleState s);
 void fillPoseRequest(const PoseRequest& r, stewart::pose_request_t& m);
 void fillScheduleStatus(const ScheduleReport& r, stewart::schedule_status_t& m);
 void fillParams(const ParameterSet& p, stewart::kinematic_params_t& m);
-/// Another daemon's schedule status says it drives the platform (an active schedule in progress).
+/// Another daemon's schedule status says it drives the platform (an active schedule in progress, also while it
+/// waits at a pose for CONTINUE or at home for the measurement).
 bool drivesPlatform(const stewart::schedule_status_t& m);
 
 /// The calibration side's messages as LCM messages on their channels.

@@ -187,7 +187,25 @@ void ScheduleRunner::sendRequest(std::int64_t now) {
   t.max_angular_speed_rad_s = opt_.envelope.max_angular_speed_rad_s;
   enter(ScheduleState::Request, now, "pose " + std::to_string(index_ + 1) + " of " + std::to_string(total()));
   sink_.requestPose(t);
+  requested_at_ = now;
+  request_repeats_ = 0;
+  q_at_request_ = last_q_;
+  moved_since_request_ = false;
   enter(ScheduleState::Moving, now, "moving to pose " + std::to_string(index_ + 1));
+}
+
+void ScheduleRunner::repeatRequestIfLost(std::int64_t now) {
+  if (opt_.request_repeat_us <= 0 || !have_legs_ || moved_since_request_ ||
+      request_repeats_ >= opt_.max_request_repeats || now - requested_at_ < opt_.request_repeat_us)
+    return;
+  ++request_repeats_;
+  requested_at_ = now;
+  sink_.requestPose(targets_[index_]);
+  sink_.stateChanged(state_, &targets_[index_],
+                     "pose " + std::to_string(index_ + 1) + " requested again (" + std::to_string(request_repeats_) +
+                         " of at most " + std::to_string(opt_.max_request_repeats) + "): no leg moved " +
+                         secs(opt_.request_repeat_us) + " after the request — lost on the way, or refused (see the "
+                         "controller's message)");
 }
 
 void ScheduleRunner::skipCurrent(std::int64_t now, const std::string& reason) {
@@ -223,6 +241,8 @@ void ScheduleRunner::onLegs(std::int64_t utime, const LegVector& q) {
   have_legs_ = true;
   legs_.push(utime, q);
   if (state_ == ScheduleState::Moving) {
+    if (!moved_since_request_ && (q - q_at_request_).cwiseAbs().maxCoeff() > opt_.leg_tolerance_mm)
+      moved_since_request_ = true;
     const double worst = (q - targets_[index_].q_expected).cwiseAbs().maxCoeff();
     if (worst <= opt_.leg_tolerance_mm) {
       legs_.clear();
@@ -301,13 +321,17 @@ void ScheduleRunner::tick(std::int64_t now) {
               (last_invalid_.empty() ? std::string("no measured pose received: are the cameras streaming?")
                                      : "last: " + last_invalid_) +
               ") — check the cameras, the targets in view and bb_T_ee (measurement.coded_targets), then reset and start");
+  } else if (state_ == ScheduleState::Moving && dt <= opt_.move_timeout_us) {
+    repeatRequestIfLost(now);
   } else if (state_ == ScheduleState::Moving && dt > opt_.move_timeout_us) {
     std::ostringstream os;
     os << "not reached within " << secs(opt_.move_timeout_us);
     if (have_legs_) {
       Eigen::Index i = 0;
       const double worst = (last_q_ - targets_[index_].q_expected).cwiseAbs().maxCoeff(&i);
-      os << " (leg " << i + 1 << " is " << worst << " mm from the expected reading)";
+      os << " (leg " << i + 1 << " is " << worst << " mm from the expected reading";
+      if (request_repeats_ > 0) os << "; requested " << request_repeats_ + 1 << " times";
+      os << ")";
     } else {
       os << " (no leg readings received)";
     }

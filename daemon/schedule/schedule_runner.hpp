@@ -44,6 +44,11 @@ struct ScheduleOptions {
   /// measured (the online bb_T_ee of Eq. 15 averaged, cameras streaming, targets in view), at most this long
   /// (then FAULT with the last reason); 0: the first pose is requested at once.
   std::int64_t measurement_timeout_us = 0;
+  /// > 0: a request after which no leg has moved (by leg_tolerance_mm) within this is sent again — a pose
+  /// request lost on a lossy link — at most max_request_repeats times; the move timeout still counts from the
+  /// first. 0: never (and without leg readings the runner cannot tell, so it does not repeat).
+  std::int64_t request_repeat_us = 2000000;
+  int max_request_repeats = 3;
 };
 
 /// Why a move from `from` to `to` must not be requested — outside the workspace of `g` or of the
@@ -100,6 +105,7 @@ class ScheduleRunner final : public CaptureMode {
   /// Where the platform is: forward kinematics of the last leg readings; home before any.
   Pose platformPose() const;
   void sendRequest(std::int64_t now);
+  void repeatRequestIfLost(std::int64_t now);  ///< the request again when no leg moved after it (a lost message)
   void skipCurrent(std::int64_t now, const std::string& reason);
   void next(std::int64_t now);
   void finishCapture(std::int64_t now);
@@ -114,6 +120,11 @@ class ScheduleRunner final : public CaptureMode {
   std::int64_t entered_ = 0;
   LegVector last_q_ = LegVector::Zero();
   bool have_legs_ = false;
+  // The current request: when it was (last) sent, how often repeated, the legs then and whether they moved since.
+  std::int64_t requested_at_ = 0;
+  int request_repeats_ = 0;
+  LegVector q_at_request_ = LegVector::Zero();
+  bool moved_since_request_ = false;
   SteadyWindow legs_, poses_;
   std::vector<Pose> capture_poses_;
   std::vector<Mat6> capture_covs_;

@@ -3,7 +3,7 @@ add_subdirectory(calibration)
 # Tests of daemon/ (in-process; LCM only through memq://).
 stewart_add_test(test_daemon_units LABELS unit
   SOURCES test_image_decode.cpp test_leg_buffer.cpp test_frame_queue.cpp test_config.cpp
-          test_net_check.cpp test_latency.cpp test_image_view.cpp
+          test_net_check.cpp test_latency.cpp test_image_view.cpp test_wire.cpp
   LIBS stewart_daemon INCLUDES ${PROJECT_SOURCE_DIR}/tests/vision)
 # SANITIZE: also run under ASan + UBSan by scripts/test-sanitize (the daemon's LCM dispatch over memq).
 stewart_add_test(test_daemon_pipeline SANITIZE LABELS integration

@@ -250,6 +250,11 @@ def camera_faults(T, build, src, tmp):
     stop_clean(d, "stewart-calibd (camera faults)")
 
 
+# schedule_status_t states of a daemon that owns the platform: REQUEST, MOVING, SETTLING, CAPTURING,
+# WAITING_CONFIRM and WAITING_MEASUREMENT (daemon/wire.cpp drivesPlatform).
+DRIVING = (1, 2, 3, 4, 9, 10)
+
+
 def two_daemons(T, build, src, tmp):
     cfg = config(src, tmp, "images_t", "two.yaml")
     with running(T, "images_t") as rig:
@@ -257,7 +262,7 @@ def two_daemons(T, build, src, tmp):
         t0 = time.monotonic()
         while time.monotonic() - t0 < 15:
             with rig.lock:
-                if any(s.state in (1, 2, 3, 4) for _, s in rig.sched):
+                if any(s.state in DRIVING for _, s in rig.sched):
                     break
             time.sleep(0.05)
         else:
@@ -268,12 +273,12 @@ def two_daemons(T, build, src, tmp):
         with rig.lock:
             recent = [s for t, s in rig.sched if t > time.monotonic() - 1.5]
         ids = {s.calibration_id for s in recent}
-        driving = {s.calibration_id for s in recent if s.state in (1, 2, 3, 4)}
+        driving = {s.calibration_id for s in recent if s.state in DRIVING}
         if len(ids) != 2:
             fail(f"expected the schedule status of two daemons, saw {ids}")
         if len(driving) > 1:
             fail(f"two daemons drive the platform at once: {driving}")
-        stopped = [s for s in recent if s.state not in (1, 2, 3, 4)]
+        stopped = [s for s in recent if s.state not in DRIVING]
         said = [s.message for s in stopped if "another stewart-calibd (session" in s.message]
         if not said:
             fail(f"the daemon that does not drive does not say why: {[s.message for s in stopped]}")

@@ -79,6 +79,7 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and 
                    Pose{g.home.t + Vec3(10, 0, 0), Vec3::Zero()}};
   rec.ignore_requests = 1;
   ScheduleOptions o;
+  o.request_repeat_us = 0;  // the controller ignores the request: not repeated here (see the next test)
   o.move_timeout_us = 5'000'000;
   o.capture_timeout_us = 2'000'000;
   o.settle_timeout_us = 2'000'000;
@@ -101,6 +102,44 @@ TEST_CASE("unreachable and unmeasurable poses are skipped with their reason and 
   CHECK(rec.identify_calls == 0);
   runner.reset(t);
   CHECK(runner.state() == ScheduleState::Idle);
+}
+
+TEST_CASE("a request after which no leg moves is sent again, at most max_request_repeats times") {
+  for (const int ignored : {1, 100}) {  // one request lost on the way; a controller that never moves
+    IdealRig rig;
+    const Geometry& g = rig.g;
+    Schedule s;
+    for (int i = 0; i < 8; ++i) s.calibration.push_back(Pose{g.home.t + Vec3(4.0 * i - 14, 3, 0), Vec3::Zero()});
+    rig.rec.ignore_requests = ignored;
+    ScheduleOptions o;
+    o.move_timeout_us = 12'000'000;
+    o.settle_timeout_us = 3'000'000;
+    o.capture_timeout_us = 3'000'000;
+    ScheduleRunner runner(g, s, rig.rec, o);
+    std::mt19937_64 rng(3);
+    std::int64_t t = 0;
+    runner.start(t);
+    run(runner, rig.ctrl, t, 200'000'000, rng);
+    const std::vector<PoseTarget>& req = rig.rec.requests;
+    REQUIRE(req.size() >= 2);
+    CHECK(req[0].index == req[1].index);  // the same pose again
+    if (ignored == 1) {
+      // Repeated once, 2 s later; then every pose measured and identified, each requested once more only.
+      CHECK(req.size() == s.calibration.size() + 1);
+      CHECK(rig.rec.skips.empty());
+      CHECK(rig.rec.captured.size() == s.calibration.size());
+      CHECK(runner.state() == ScheduleState::Identifying);
+      bool said = false;
+      for (const std::string& m : rig.rec.messages) said = said || m.find("requested again (1 of at most 3)") != std::string::npos;
+      CHECK(said);
+    } else {
+      // 1 + 3 requests per pose, each pose skipped after the move timeout, saying so; then too few poses.
+      CHECK(req.size() == 4 * s.calibration.size());
+      REQUIRE(rig.rec.skips.size() == s.calibration.size());
+      CHECK(rig.rec.skips[0].find("requested 4 times") != std::string::npos);
+      CHECK(runner.state() == ScheduleState::Fault);
+    }
+  }
 }
 
 TEST_CASE("the schedule holds until the measurement gives a valid pose, and faults with the last reason when none comes") {
