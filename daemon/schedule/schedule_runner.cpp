@@ -323,7 +323,7 @@ void ScheduleRunner::tick(std::int64_t now) {
               ") — check the cameras, the targets in view and bb_T_ee (measurement.coded_targets), then reset and start");
   } else if (state_ == ScheduleState::Moving && dt <= opt_.move_timeout_us) {
     repeatRequestIfLost(now);
-  } else if (state_ == ScheduleState::Moving && dt > opt_.move_timeout_us) {
+  } else if (state_ == ScheduleState::Moving) {  // not reached within the move timeout
     std::ostringstream os;
     os << "not reached within " << secs(opt_.move_timeout_us);
     if (have_legs_) {

@@ -34,7 +34,7 @@ bool toEllipse(const Params& p, Ellipse& e) {
   e.centre = p.c;
   e.a = 1.0 / std::sqrt(es.lo);  // smallest eigenvalue ↔ major axis, at right angles to the largest's
   e.b = 1.0 / std::sqrt(es.hi);
-  e.theta = es.angle > 0 ? es.angle - 1.5707963267948966 : es.angle + 1.5707963267948966;
+  e.theta = es.loAngle();
   return true;
 }
 

@@ -32,8 +32,6 @@ SymmetricEigen2 symmetricEigen2(double a, double b, double c) {
 
 namespace {
 
-constexpr double kHalfPi = 1.5707963267948966;
-
 // Halíř & Flusser's ellipse eigenvector: of Mc = C1⁻¹·M (M = S1 + S2·T positive definite, C1 the constraint
 // 4ac − b²) the eigenvector of the one positive eigenvalue — the eigenvalues are real (Mc is similar to the
 // symmetric M^½·C1⁻¹·M^½) and, by C1's inertia (one positive, two negative), exactly one is positive, so it
@@ -121,7 +119,7 @@ EllipseFit fitEllipse(const std::vector<Eigen::Vector2d>& pts) {
   e.centre = mean + scale * Eigen::Vector2d(cx, cy);
   e.a = scale * std::sqrt(first_major ? s0 : s1);
   e.b = scale * std::sqrt(first_major ? s1 : s0);
-  e.theta = first_major ? (qs.angle > 0 ? qs.angle - kHalfPi : qs.angle + kHalfPi) : qs.angle;
+  e.theta = first_major ? qs.loAngle() : qs.angle;
   // First-order geometric residuals |Q(p)| / |∇Q(p)|.
   double ss = 0;
   for (const auto& p : pts) {

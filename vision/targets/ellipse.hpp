@@ -32,6 +32,8 @@ struct EllipseFit {
 /// lo's is at angle ± π/2.
 struct SymmetricEigen2 {
   double lo = 0, hi = 0, angle = 0;
+  /// The angle of lo's eigenvector, in (−π/2, π/2].
+  double loAngle() const { return angle > 0 ? angle - 1.5707963267948966 : angle + 1.5707963267948966; }
 };
 SymmetricEigen2 symmetricEigen2(double a, double b, double c);
 
